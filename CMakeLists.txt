@@ -1,0 +1,101 @@
+# rubblequake — impact-induced seismic shaking on rubble-pile asteroids.
+#
+# Each pipeline stage is its own library target (rubblequake::core, rubblequake::diffusion, ...)
+# with a small public header set.  Stages that need deal.II or LAMMPS keep those dependencies
+# out of their public headers, so that a research code linking only rubblequake::diffusion
+# never sees deal.II or LAMMPS.
+cmake_minimum_required(VERSION 3.18)
+project(rubblequake VERSION 0.1.0 LANGUAGES CXX C
+        DESCRIPTION "Impact-induced seismic shaking and regolith segregation on rubble-pile asteroids")
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(RQ_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(RQ_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(RQ_WITH_DEALII "Build the deal.II-based parts (parameter files, FEM)" ON)
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+# Warnings for our own code only.
+add_library(rq_warnings INTERFACE)
+target_compile_options(rq_warnings INTERFACE -Wall -Wextra -Wpedantic)
+
+if(RQ_WITH_DEALII)
+  find_package(deal.II 9.4 REQUIRED HINTS ${DEAL_II_DIR} $ENV{DEAL_II_DIR})
+endif()
+
+# Helper: declare a rubblequake stage library with an exported alias rubblequake::<name>.
+function(rq_add_library name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
+  add_library(rq_${name} ${ARG_SOURCES})
+  add_library(rubblequake::${name} ALIAS rq_${name})
+  set_target_properties(rq_${name} PROPERTIES EXPORT_NAME ${name} OUTPUT_NAME rubblequake_${name})
+  target_include_directories(rq_${name} PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_link_libraries(rq_${name} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS} $<BUILD_INTERFACE:rq_warnings>)
+endfunction()
+
+# Stage libraries that can be installed and used from outside (no deal.II/LAMMPS in headers).
+set(RQ_INSTALLED_LIBRARIES rq_core rq_diffusion)
+
+if(RQ_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+endif()
+if(RQ_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+endif()
+
+# Stages in pipeline order.  Each stage folder holds its library, and registers its own
+# tests (tests/) and benchmarks (bench/) through the helpers below, so that a stage can be
+# added without editing shared lists.
+function(rq_add_test name)
+  if(RQ_BUILD_TESTS)
+    cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;LIBS" ${ARGN})
+    add_executable(${name} ${ARG_SOURCES})
+    target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest_main rq_warnings)
+    if(NOT ARG_TIMEOUT)
+      set(ARG_TIMEOUT 60)
+    endif()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${ARG_TIMEOUT})
+  endif()
+endfunction()
+function(rq_add_benchmark name)
+  if(RQ_BUILD_BENCHMARKS)
+    cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+    add_executable(${name} ${ARG_SOURCES})
+    target_link_libraries(${name} PRIVATE ${ARG_LIBS} benchmark::benchmark rq_warnings)
+  endif()
+endfunction()
+
+foreach(stage core diffusion modal meshes history dem app validation tests bench)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${stage}/CMakeLists.txt)
+    add_subdirectory(${stage})
+  endif()
+endforeach()
+
+# ---- installation and the exported CMake package --------------------------------------------
+install(TARGETS ${RQ_INSTALLED_LIBRARIES} EXPORT rubblequakeTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY core/include/ diffusion/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT rubblequakeTargets NAMESPACE rubblequake::
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/rubblequake)
+configure_package_config_file(cmake/rubblequakeConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/rubblequakeConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/rubblequake)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/rubblequakeConfigVersion.cmake
+  COMPATIBILITY SameMajorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/rubblequakeConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/rubblequakeConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/rubblequake)

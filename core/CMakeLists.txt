@@ -1,0 +1,1 @@
+rq_add_library(core SOURCES src/errors.cpp src/properties.cpp)

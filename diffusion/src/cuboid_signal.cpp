@@ -1,0 +1,109 @@
+#include "rubblequake/diffusion/cuboid_signal.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "rubblequake/core/constants.h"
+#include "rubblequake/core/errors.h"
+
+namespace rubblequake::diffusion {
+
+bool Cuboid::contains(const Vec3& p) const {
+  for (int i = 0; i < 3; ++i)
+    if (!(p[i] >= 0.0 && p[i] <= extent(i))) return false;
+  return true;
+}
+
+void Cuboid::require_inside(const std::string& parameter, const Vec3& p) const {
+  if (contains(p)) return;
+  throw InputError(parameter,
+                   "point (" + format_number(p[0]) + ", " + format_number(p[1]) + ", " +
+                       format_number(p[2]) + ") m lies outside the cuboid",
+                   "x in [0, " + format_number(length) + "], y in [0, " + format_number(width) +
+                       "], z in [0, " + format_number(height) + "] m");
+}
+
+void Cuboid::validate() const {
+  require_positive("dims", length, "m");
+  require_positive("dims", width, "m");
+  require_positive("dims", height, "m");
+}
+
+double DiffusionParameters::damping_rate() const {
+  if (std::isinf(quality)) return 0.0;
+  return constants::two_pi * frequency / quality;
+}
+
+void DiffusionParameters::validate() const {
+  require_positive("diffusivity", diffusivity, "m^2/s");
+  require_positive("frequency", frequency, "Hz");
+  if (!(quality > 0.0)) throw InputError("quality", "got " + format_number(quality), "> 0, or inf for no damping");
+  require_non_negative("source-width", source_width, "m");
+}
+
+namespace {
+// Checks every input before the kernels are built, so that errors name the user's parameter.
+const Cuboid& validated(const Cuboid& box, const DiffusionParameters& params, const Vec3& source,
+                        const Vec3& receiver) {
+  box.validate();
+  params.validate();
+  box.require_inside("source", source);
+  box.require_inside("receiver", receiver);
+  return box;
+}
+}  // namespace
+
+CuboidSignal::CuboidSignal(const Cuboid& box, const DiffusionParameters& params,
+                           const Vec3& source, const Vec3& receiver, KernelMethod method)
+    : kx_(validated(box, params, source, receiver).length, params.diffusivity, receiver[0],
+          source[0]),
+      ky_(box.width, params.diffusivity, receiver[1], source[1]),
+      kz_(box.height, params.diffusivity, receiver[2], source[2]),
+      method_(method),
+      damping_(params.damping_rate()),
+      t_sigma_(params.source_time()),
+      diffusivity_(params.diffusivity),
+      distance_(rubblequake::distance(source, receiver)) {
+  if (params.source_width == 0.0 && distance_ == 0.0)
+    throw InputError("receiver",
+                     "equals the source with source-width 0: a delta source has infinite energy "
+                     "density at its own position",
+                     "a receiver distinct from the source, or source-width > 0 m");
+  t_eq_ = std::max({kx_.equilibration_time(), ky_.equilibration_time(), kz_.equilibration_time()});
+}
+
+void CuboidSignal::log_value_and_rate(double t, double& log_eps, double& rate) const {
+  const double tau = t + t_sigma_;
+  double lx, rx, ly, ry, lz, rz;
+  kx_.log_value_and_rate(tau, lx, rx, method_);
+  ky_.log_value_and_rate(tau, ly, ry, method_);
+  kz_.log_value_and_rate(tau, lz, rz, method_);
+  log_eps = -damping_ * t + lx + ly + lz;
+  rate = -damping_ + rx + ry + rz;
+}
+
+double CuboidSignal::operator()(double t) const {
+  if (t + t_sigma_ <= 0.0) return 0.0;
+  double l, r;
+  log_value_and_rate(t, l, r);
+  return std::exp(l);
+}
+
+double CuboidSignal::truncated_mode_sum(double t, int n_terms) const {
+  const double tau = t + t_sigma_;
+  return std::exp(-damping_ * t) * kx_.value_truncated_modes(tau, n_terms) *
+         ky_.value_truncated_modes(tau, n_terms) * kz_.value_truncated_modes(tau, n_terms);
+}
+
+double cuboid_epsilon(const Cuboid& box, const DiffusionParameters& params, const Vec3& source,
+                      const Vec3& point, double t) {
+  const double tau = t + params.source_time();
+  if (tau <= 0.0) return 0.0;
+  const NeumannKernel1D kx(box.length, params.diffusivity, point[0], source[0]);
+  const NeumannKernel1D ky(box.width, params.diffusivity, point[1], source[1]);
+  const NeumannKernel1D kz(box.height, params.diffusivity, point[2], source[2]);
+  return std::exp(-params.damping_rate() * t) * kx.value(tau) * ky.value(tau) * kz.value(tau);
+}
+
+}  // namespace rubblequake::diffusion
