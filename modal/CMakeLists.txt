@@ -1,0 +1,42 @@
+# rubblequake::modal — the breathing-mode frequency of the body (eqs. 2.8, 2.9, 2.12-2.14, 3.22).
+#
+#   rubblequake::modal      Lamb's sphere solution and the material relations; pure C++, its
+#                           headers depend on rubblequake::core only.
+#   rubblequake::modal_fem  deal.II elastic eigenmodes (K u = omega^2 M u) of a sphere or an
+#                           ellipsoid, and seismic_frequency(); deal.II is linked privately and
+#                           none of its headers appear in the public ones.
+rq_add_library(modal
+  SOURCES src/lamb.cpp src/material.cpp
+  PUBLIC_DEPS rq_core)
+
+if(RQ_WITH_DEALII)
+  rq_add_library(modal_fem
+    SOURCES src/fem_modes.cpp src/seismic_frequency.cpp
+    PUBLIC_DEPS rq_modal)
+  # deal.II strictly privately: deal_ii_setup_target() would use the keyword-less
+  # target_link_libraries signature (a CMake error next to rq_add_library's keywords) and would
+  # push deal.II's compile flags onto every consumer.  The imported target carries the link
+  # line; include directories and definitions are added here, for this target only.
+  # deal.IIConfig.cmake does not load its imported targets (deal_ii_setup_target does); load
+  # them once and make them global so that every executable that links rq_modal_fem (tests,
+  # app) resolves "deal.ii" to the imported target and its interface link line.
+  if(NOT TARGET ${DEAL_II_TARGET_RELEASE})
+    include(${DEAL_II_TARGET_CONFIG})
+    set_target_properties(${DEAL_II_TARGET_RELEASE} PROPERTIES IMPORTED_GLOBAL TRUE)
+  endif()
+  target_include_directories(rq_modal_fem SYSTEM PRIVATE ${DEAL_II_INCLUDE_DIRS})
+  target_compile_definitions(rq_modal_fem PRIVATE ${DEAL_II_USER_DEFINITIONS} ${DEAL_II_USER_DEFINITIONS_RELEASE})
+  target_link_libraries(rq_modal_fem PRIVATE ${DEAL_II_TARGET_RELEASE})
+  set_property(GLOBAL APPEND PROPERTY RQ_APP_LIBS rq_modal rq_modal_fem)
+else()
+  set_property(GLOBAL APPEND PROPERTY RQ_APP_LIBS rq_modal)
+endif()
+
+# Tests and benchmarks live in the shared folders but are registered here.
+rq_add_test(test_modal_lamb SOURCES ${PROJECT_SOURCE_DIR}/tests/test_modal_lamb.cpp LIBS rubblequake::modal)
+rq_add_test(test_modal_material SOURCES ${PROJECT_SOURCE_DIR}/tests/test_modal_material.cpp LIBS rubblequake::modal)
+if(RQ_WITH_DEALII)
+  rq_add_test(test_modal_fem SOURCES ${PROJECT_SOURCE_DIR}/tests/test_modal_fem.cpp LIBS rubblequake::modal_fem
+              TIMEOUT 120)
+  rq_add_benchmark(bench_modal SOURCES ${PROJECT_SOURCE_DIR}/bench/bench_modal.cpp LIBS rubblequake::modal_fem)
+endif()

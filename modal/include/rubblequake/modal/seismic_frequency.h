@@ -1,0 +1,29 @@
+#pragma once
+// The seismic frequency f of eqs. 2.5, 2.6 and 2.14 as an explicit pipeline parameter.
+// deal.II-free header; the FEM choice runs solve_fem_modes (library rubblequake::modal_fem).
+#include <array>
+
+#include "rubblequake/modal/fem_modes.h"
+
+namespace rubblequake::modal {
+
+enum class FrequencyChoice {
+  Paper,            ///< the paper's f = 0.0197 Hz (eq. 2.14), or the value given
+  LambEqualVolume,  ///< Lamb's breathing mode 0S0 of the sphere with the body's volume
+  FemBreathing      ///< the FEM breathing(-like) mode of the body itself (largest volumetric participation)
+};
+
+struct SeismicFrequencyInputs {
+  double paper_frequency = 0.0197;                 ///< Hz (eq. 2.14)
+  std::array<double, 3> full_axes{535.0, 294.0, 209.0};  ///< m (the Itokawa-like ellipsoid)
+  double p_wave_speed = 8.0;                       ///< true P-wave speed, m/s
+  double poisson = 0.25;
+  double density = 1900.0;                         ///< kg/m^3 (no effect at fixed v_p and nu)
+  unsigned fem_refinements = 2;
+  unsigned fem_degree = 2;
+};
+
+/// f in Hz for the chosen model.  InputError for inputs out of range, RunError if the FEM fails.
+double seismic_frequency(FrequencyChoice choice, const SeismicFrequencyInputs& inputs = {});
+
+}  // namespace rubblequake::modal
