@@ -29,6 +29,18 @@ target_compile_options(rq_warnings INTERFACE -Wall -Wextra -Wpedantic)
 
 if(RQ_WITH_DEALII)
   find_package(deal.II 9.4 REQUIRED HINTS ${DEAL_II_DIR} $ENV{DEAL_II_DIR})
+  # rq_dealii: deal.II as one keyword-style interface target (deal_ii_setup_target() uses the
+  # plain target_link_libraries signature, which cannot be mixed with ours).  Link it PRIVATE
+  # so that no public rubblequake header needs deal.II.
+  include(${DEAL_II_TARGET_CONFIG})  # defines the imported deal.II targets
+  add_library(rq_dealii INTERFACE)
+  target_include_directories(rq_dealii SYSTEM INTERFACE ${DEAL_II_INCLUDE_DIRS})
+  target_compile_definitions(rq_dealii INTERFACE ${DEAL_II_USER_DEFINITIONS} ${DEAL_II_USER_DEFINITIONS_RELEASE})
+  separate_arguments(_rq_dealii_flags UNIX_COMMAND "${DEAL_II_CXX_FLAGS_RELEASE}")
+  target_compile_options(rq_dealii INTERFACE $<$<COMPILE_LANGUAGE:CXX>:${_rq_dealii_flags}>)
+  separate_arguments(_rq_dealii_ldflags UNIX_COMMAND "${DEAL_II_LINKER_FLAGS} ${DEAL_II_LINKER_FLAGS_RELEASE}")
+  target_link_options(rq_dealii INTERFACE ${_rq_dealii_ldflags})
+  target_link_libraries(rq_dealii INTERFACE ${DEAL_II_TARGET_RELEASE})
 endif()
 
 # Helper: declare a rubblequake stage library with an exported alias rubblequake::<name>.

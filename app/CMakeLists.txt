@@ -1,0 +1,14 @@
+# The command line.  rq_appsupport holds what the executable and the validation programs
+# share (option parsing, JSON, parameter files via deal.II's ParameterHandler, run
+# directories, figures).  Every app/cmd_*.cpp is a self-registering subcommand.
+add_library(rq_appsupport STATIC cli.cpp output.cpp parameters.cpp signature_job.cpp)
+target_include_directories(rq_appsupport PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(rq_appsupport PUBLIC rq_diffusion PRIVATE rq_dealii rq_warnings)
+
+file(GLOB RQ_SUBCOMMANDS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
+add_executable(rubblequake main.cpp ${RQ_SUBCOMMANDS})
+target_compile_definitions(rubblequake PRIVATE RQ_VERSION="${PROJECT_VERSION}")
+get_property(RQ_APP_LIBS GLOBAL PROPERTY RQ_APP_LIBS)
+target_link_libraries(rubblequake PRIVATE rq_appsupport ${RQ_APP_LIBS} rq_warnings)
+set_target_properties(rubblequake PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+install(TARGETS rubblequake RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,103 @@
+#pragma once
+// The command-line framework of `rubblequake <subcommand> [options]`.
+//
+// Each subcommand lives in its own app/cmd_<name>.cpp and registers itself with
+// RQ_REGISTER_SUBCOMMAND; app/CMakeLists.txt compiles every cmd_*.cpp into the executable, so a
+// new stage adds a subcommand without editing shared files.  Conventions (design.md):
+//   * SI units on the command line; --help on every subcommand; --json prints one JSON object.
+//   * bad input: InputError -> one line "rubblequake: error: ..." on stderr, exit status 2;
+//     run failure: RunError -> same form, exit status 1.
+#include <functional>
+#include <map>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "rubblequake/core/vec3.h"
+
+namespace rubblequake::app {
+
+using SubcommandFn = int (*)(const std::vector<std::string>& args);
+
+struct Subcommand {
+  std::string name;
+  std::string summary;
+  SubcommandFn run;
+};
+
+bool register_subcommand(const Subcommand& cmd);
+const std::map<std::string, Subcommand>& subcommands();
+
+#define RQ_REGISTER_SUBCOMMAND(NAME, SUMMARY, FN) \
+  static const bool rq_registered_##FN = ::rubblequake::app::register_subcommand({NAME, SUMMARY, FN})
+
+/// A small, strict option parser: every option is declared with a help string; unknown options,
+/// missing values and malformed numbers are InputErrors naming the option.
+class Options {
+ public:
+  Options(std::string command, std::string synopsis, std::string description);
+
+  /// An option taking a value.  default_value "" means no default (the option is optional or
+  /// required by the subcommand's own logic).
+  Options& value(const std::string& name, const std::string& metavar, const std::string& help,
+                 const std::string& default_value = "");
+  Options& flag(const std::string& name, const std::string& help);
+
+  /// Parses args; returns false if --help was given (help already printed to out).
+  bool parse(const std::vector<std::string>& args, std::ostream& out);
+
+  bool given(const std::string& name) const;
+  bool is_set(const std::string& flag_name) const;
+  std::string str(const std::string& name) const;
+  double number(const std::string& name) const;          ///< accepts "inf"
+  std::vector<double> list(const std::string& name) const;  ///< comma-separated numbers
+  Vec3 vec3(const std::string& name) const;               ///< exactly three numbers x,y,z
+  void help(std::ostream& out) const;
+
+ private:
+  struct Spec {
+    std::string name, metavar, help, default_value;
+    bool is_flag;
+  };
+  const Spec& spec(const std::string& name) const;
+  std::string command_, synopsis_, description_;
+  std::vector<Spec> specs_;
+  std::map<std::string, std::string> values_;
+};
+
+/// Parses a number with the whole string consumed ("inf" allowed); InputError otherwise.
+double parse_number(const std::string& option, const std::string& text);
+
+/// A minimal JSON writer for the --json outputs (one object, keys in insertion order).
+class Json {
+ public:
+  Json& num(const std::string& key, double v);  ///< non-finite numbers are written as null
+  Json& str(const std::string& key, const std::string& v);
+  Json& boolean(const std::string& key, bool v);
+  Json& array(const std::string& key, const std::vector<double>& v);
+  Json& object(const std::string& key, const Json& obj);
+  Json& raw(const std::string& key, const std::string& json_text);
+  std::string dump() const;
+
+ private:
+  std::vector<std::pair<std::string, std::string>> items_;
+};
+
+std::string json_number(double v);
+std::string json_string(const std::string& s);
+
+/// Progress on long runs: a bar on a terminal, plain lines otherwise (every 10 %).
+class Progress {
+ public:
+  Progress(std::string label, long total);
+  void update(long done);
+  void finish();
+
+ private:
+  std::string label_;
+  long total_;
+  int last_percent_ = -1;
+  bool tty_;
+};
+
+}  // namespace rubblequake::app

@@ -1,0 +1,171 @@
+// rubblequake signal — the seismic signal eps(t) at a receiver for one impact.
+#include <cmath>
+#include <iomanip>
+#include <iostream>
+
+#include "cli.h"
+#include "rubblequake/core/errors.h"
+#include "rubblequake/diffusion/metrics.h"
+#include "rubblequake/diffusion/paper_cases.h"
+#include "rubblequake/diffusion/shaking.h"
+
+namespace rubblequake::app {
+namespace {
+
+std::string fmt(double v) { return format_number(v); }
+
+int run_signal(const std::vector<std::string>& args) {
+  using namespace diffusion;
+  const SeismicProperties sp;
+  const DiffusionParameters dp;
+  const Impactor imp;
+  Options o("signal",
+            "signal [--model cuboid|fem] [--dims L,W,H] [--source P] [--receiver P] [--diffusivity K]\n"
+            "                   [--frequency f] [--quality Q] [--source-width sigma] [--times t1,t2,...]\n"
+            "                   [--impactor-diameter D] [--json]",
+            "The normalised seismic energy density eps (energy density / its mean E_i/V) at a receiver\n"
+            "after an impact at a source, from the closed-form solution of eq. 2.1 in the cuboid\n"
+            "[0,L]x[0,W]x[0,H] (eq. 2.4), with its peak, fall-off time (eq. 3.16) and integral.  With\n"
+            "--impactor-diameter also the peak specific seismic energy, Gamma (eq. 2.6) and the\n"
+            "amplitude A (eq. 2.5) for the impactor of tab:properties.  Points are x,y,z in m, or\n"
+            "X1, X2, X3 (the centres of the faces x = L, y = W, z = H).  Defaults: receiver X2 and\n"
+            "source 50 m east of it (fig:signature).");
+  o.value("model", "NAME", "cuboid (closed form, eq. 2.4) or fem (finite elements on --mesh)", "cuboid")
+      .value("dims", "L,W,H", "cuboid dimensions, m", "535,294,209")
+      .value("source", "P", "impact point (x,y,z in m, or X1|X2|X3)", "X2 + 50 m along x")
+      .value("receiver", "P", "receiver point (x,y,z in m, or X1|X2|X3)", "X2")
+      .value("diffusivity", "K", "seismic diffusivity K_s, m^2/s (0.002 km^2/s = 2000 m^2/s)", fmt(dp.diffusivity))
+      .value("frequency", "f", "seismic frequency f, Hz", fmt(dp.frequency))
+      .value("quality", "Q", "quality factor Q (> 0, or inf for no damping)", fmt(dp.quality))
+      .value("source-width", "sigma", "standard deviation of the Gaussian source, m (0 = delta)", fmt(dp.source_width))
+      .value("times", "t1,t2,...", "times at which eps is reported, s (>= 0)", "25 points, 1e-3 .. 1e5 s")
+      .value("fall-off-fraction", "F", "fall-off at F times the peak (eq. 3.16)", "1e-4")
+      .value("impactor-diameter", "D", "impactor diameter, m (enables energy, gamma, amplitude)")
+      .value("impactor-density", "rho", "impactor density, kg/m^3", fmt(imp.density))
+      .value("impact-velocity", "v", "impact speed, m/s", fmt(sp.impact_velocity))
+      .value("efficiency", "eta", "seismic efficiency (eq. 2.10)", fmt(sp.efficiency))
+      .value("surface-density", "rho_a", "surface density of eq. 2.5, kg/m^3", "1900")
+      .value("surface-gravity", "g", "surface gravity at the receiver, m/s^2", "8.5e-5")
+      .value("normalisation", "NAME", "energy normalisation: conserving | paper-implied", "conserving")
+      .value("mesh", "FILE", "volume mesh (.msh) for --model fem")
+      .flag("json", "print one JSON object on stdout");
+  if (!o.parse(args, std::cout)) return 0;
+
+  const std::string model = o.str("model");
+  if (model == "fem") {
+    const auto& cmds = subcommands();
+    const auto it = cmds.find("signal:fem");
+    if (it == cmds.end())
+      throw InputError("--model", "fem is not built into this rubblequake", "cuboid");
+    return it->second.run(args);
+  }
+  if (model != "cuboid") throw InputError("--model", "unknown model '" + model + "'", "cuboid | fem");
+  if (o.given("mesh")) throw InputError("--mesh", "only applies to --model fem", "omit it for the cuboid");
+
+  const auto dims = o.list("dims");
+  if (dims.size() != 3) throw InputError("--dims", "needs three lengths", "L,W,H > 0 in m");
+  Cuboid box{dims[0], dims[1], dims[2]};
+  box.validate();
+  const Vec3 receiver = o.given("receiver") ? parse_point("--receiver", o.str("receiver"), box) : patch_point(box, 2);
+  const Vec3 source = o.given("source") ? parse_point("--source", o.str("source"), box)
+                                        : Vec3{receiver[0] + 50.0, receiver[1], receiver[2]};
+  box.require_inside("--source", source);
+  box.require_inside("--receiver", receiver);
+
+  DiffusionParameters p;
+  p.diffusivity = o.number("diffusivity");
+  p.frequency = o.number("frequency");
+  p.quality = o.number("quality");
+  p.source_width = o.number("source-width");
+  require_positive("--diffusivity", p.diffusivity, "m^2/s");
+  require_positive("--frequency", p.frequency, "Hz");
+  if (!(p.quality > 0)) throw InputError("--quality", "got " + fmt(p.quality), "> 0, or inf");
+  require_non_negative("--source-width", p.source_width, "m");
+  if (p.source_width == 0.0 && distance(source, receiver) == 0.0)
+    throw InputError("--receiver", "equals the source with --source-width 0 (infinite energy density)",
+                     "a receiver distinct from the source, or --source-width > 0 m");
+
+  std::vector<double> times;
+  if (o.given("times")) {
+    times = o.list("times");
+    for (double t : times)
+      if (!(t >= 0.0) || std::isinf(t)) throw InputError("--times", "got " + fmt(t), ">= 0 s, finite");
+  } else {
+    for (int i = 0; i <= 24; ++i) times.push_back(std::pow(10.0, -3.0 + i * (8.0 / 24.0)));
+  }
+
+  MetricOptions mo;
+  mo.fall_off_fraction = o.number("fall-off-fraction");
+  if (!(mo.fall_off_fraction > 0 && mo.fall_off_fraction < 1))
+    throw InputError("--fall-off-fraction", "got " + fmt(mo.fall_off_fraction), "(0, 1)");
+
+  const CuboidSignal s(box, p, source, receiver);
+  std::vector<double> values;
+  for (double t : times) values.push_back(s(t));
+  const SignalMetrics m = compute_metrics(s, mo);
+
+  Json j;
+  j.str("model", "cuboid").array("times", times).array("values", values)
+      .num("peak_time", m.peak_time).num("peak_value", m.peak_value)
+      .num("fall_off_time", m.fall_off_time).num("integral", m.integral)
+      .num("distance", s.distance()).num("source_width", p.source_width);
+
+  bool with_impactor = o.given("impactor-diameter");
+  Shaking sh;
+  if (with_impactor) {
+    Impactor imp2;
+    imp2.diameter = o.number("impactor-diameter");
+    imp2.density = o.number("impactor-density");
+    imp2.velocity = o.number("impact-velocity");
+    require_positive("--impactor-diameter", imp2.diameter, "m");
+    require_positive("--impactor-density", imp2.density, "kg/m^3");
+    require_positive("--impact-velocity", imp2.velocity, "m/s");
+    SeismicProperties props;
+    props.efficiency = o.number("efficiency");
+    require_in_range("--efficiency", props.efficiency, 1e-300, 1.0, "");
+    ShakingModel model_;
+    model_.volume = box.volume();
+    model_.surface_density = o.number("surface-density");
+    model_.surface_gravity = o.number("surface-gravity");
+    model_.frequency = p.frequency;
+    require_positive("--surface-density", model_.surface_density, "kg/m^3");
+    require_positive("--surface-gravity", model_.surface_gravity, "m/s^2");
+    const EnergyNormalisation norm = parse_normalisation(o.str("normalisation"));
+    if (norm == EnergyNormalisation::PaperImplied)
+      model_.normalisation_factor = paper_implied_factor(box, p, props, imp2, model_);
+    sh = shaking_from_peak(m.peak_value, imp2.seismic_energy(props.efficiency), model_);
+    j.num("impactor_diameter", imp2.diameter).str("normalisation", to_string(norm))
+        .num("normalisation_factor", model_.normalisation_factor)
+        .num("seismic_energy", sh.seismic_energy).num("peak_energy_density", sh.energy_density)
+        .num("peak_specific_energy", sh.specific_energy).num("a_max", sh.acceleration)
+        .num("gamma", sh.gamma).num("amplitude", sh.amplitude);
+  }
+
+  if (o.is_set("json")) {
+    std::cout << j.dump() << "\n";
+    return 0;
+  }
+  std::cout << "closed-form cuboid signal (eq. 2.4), cuboid " << fmt(box.length) << " x " << fmt(box.width) << " x "
+            << fmt(box.height) << " m, K = " << fmt(p.diffusivity) << " m^2/s, f = " << fmt(p.frequency)
+            << " Hz, Q = " << fmt(p.quality) << ", sigma = " << fmt(p.source_width) << " m\n"
+            << "source-receiver distance " << fmt(s.distance()) << " m\n\n"
+            << "        t [s]        eps (mean-normalised)\n";
+  for (size_t i = 0; i < times.size(); ++i)
+    std::cout << std::setw(14) << fmt(times[i]) << "   " << std::setw(14) << std::setprecision(8) << values[i] << "\n";
+  std::cout << "\npeak           eps_p = " << fmt(m.peak_value) << " at t = " << fmt(m.peak_time) << " s\n"
+            << "fall-off       t_f = " << fmt(m.fall_off_time) << " s (eps = " << fmt(mo.fall_off_fraction)
+            << " eps_p)\n"
+            << "integral       int_0^t_f eps dt = " << fmt(m.integral) << " s\n";
+  if (with_impactor)
+    std::cout << "seismic energy E_i = " << fmt(sh.seismic_energy) << " J\n"
+              << "peak specific energy " << fmt(sh.specific_energy) << " J/kg (" << o.str("normalisation") << ")\n"
+              << "Gamma = " << fmt(sh.gamma) << ", a_max = " << fmt(sh.acceleration) << " m/s^2, A = "
+              << fmt(sh.amplitude) << " m\n";
+  return 0;
+}
+
+}  // namespace
+
+RQ_REGISTER_SUBCOMMAND("signal", "seismic signal at a receiver for one impact (closed-form cuboid, eq. 2.4)", run_signal);
+
+}  // namespace rubblequake::app

@@ -1,0 +1,96 @@
+#include "output.h"
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <random>
+
+#include "rubblequake/core/errors.h"
+
+namespace fs = std::filesystem;
+
+namespace rubblequake::app {
+
+namespace {
+std::string unique_suffix() {
+  std::random_device rd;
+  return std::to_string(::getpid()) + "-" + std::to_string(rd() % 1000000);
+}
+}  // namespace
+
+RunDirectory::RunDirectory(std::string target) : target_(std::move(target)) {
+  if (target_.empty()) throw InputError("output directory", "is empty", "a directory path");
+  while (target_.size() > 1 && target_.back() == '/') target_.pop_back();
+  std::error_code ec;
+  if (fs::exists(target_, ec)) {
+    if (!fs::is_directory(target_) || !fs::exists(fs::path(target_) / "summary.md"))
+      throw InputError("output directory", "'" + target_ + "' exists and is not an earlier rubblequake run",
+                       "a new path, or a rubblequake run directory to replace");
+  }
+  const fs::path parent = fs::absolute(target_).parent_path();
+  fs::create_directories(parent, ec);
+  if (ec) throw InputError("output directory", "cannot create '" + parent.string() + "': " + ec.message(), "a writable path");
+  tmp_ = target_ + ".tmp-" + unique_suffix();
+  fs::create_directory(tmp_, ec);
+  if (ec) throw InputError("output directory", "cannot create '" + tmp_ + "': " + ec.message(), "a writable path");
+}
+
+RunDirectory::~RunDirectory() {
+  if (!committed_) {
+    std::error_code ec;
+    fs::remove_all(tmp_, ec);
+  }
+}
+
+std::string RunDirectory::path(const std::string& name) const { return (fs::path(tmp_) / name).string(); }
+
+void RunDirectory::commit() {
+  std::error_code ec;
+  std::string old;
+  if (fs::exists(target_)) {
+    old = target_ + ".old-" + unique_suffix();
+    fs::rename(target_, old, ec);
+    if (ec) throw RunError("cannot move the earlier run '" + target_ + "' aside: " + ec.message());
+  }
+  fs::rename(tmp_, target_, ec);
+  if (ec) throw RunError("cannot move the finished run into '" + target_ + "': " + ec.message());
+  committed_ = true;
+  if (!old.empty()) fs::remove_all(old, ec);
+}
+
+void write_file_atomically(const std::string& file, const std::string& content) {
+  const std::string tmp = file + ".tmp-" + unique_suffix();
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    if (!out) throw RunError("cannot write '" + tmp + "'");
+    out << content;
+    if (!out.flush()) throw RunError("cannot write '" + tmp + "'");
+  }
+  std::error_code ec;
+  fs::rename(tmp, file, ec);
+  if (ec) {
+    fs::remove(tmp, ec);
+    throw RunError("cannot rename into '" + file + "'");
+  }
+}
+
+bool run_gnuplot(const std::string& script_file) {
+  if (std::system("command -v gnuplot >/dev/null 2>&1") != 0) {
+    std::cerr << "rubblequake: warning: gnuplot not found; the figure script is kept as " << script_file
+              << " (run 'gnuplot " << fs::path(script_file).filename().string() << "' in the run directory)\n";
+    return false;
+  }
+  const fs::path dir = fs::path(script_file).parent_path();
+  const std::string cmd = "cd '" + dir.string() + "' && gnuplot '" + fs::path(script_file).filename().string() + "' 2>&1";
+  if (std::system(cmd.c_str()) != 0) {
+    std::cerr << "rubblequake: warning: gnuplot failed on " << script_file << "\n";
+    return false;
+  }
+  return true;
+}
+
+}  // namespace rubblequake::app

@@ -1,0 +1,223 @@
+#include "parameters.h"
+
+#include <deal.II/base/parameter_handler.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "cli.h"
+#include "rubblequake/core/errors.h"
+
+namespace rubblequake::app {
+namespace {
+using dealii::ParameterHandler;
+namespace P = dealii::Patterns;
+
+std::string num(double v) {
+  if (std::isinf(v)) return "inf";
+  std::ostringstream s;
+  s.precision(12);
+  s << v;
+  return s.str();
+}
+std::string vec(const Vec3& v) { return num(v[0]) + ", " + num(v[1]) + ", " + num(v[2]); }
+
+void declare(ParameterHandler& prm) {
+  const RunParameters d;
+  prm.enter_subsection("Body");
+  prm.declare_entry("Axes", vec(d.body.axes), P::List(P::Double(0), 3, 3),
+                    "Full lengths of the ellipsoid's principal axes along x, y, z, m (Itokawa-like: 535, 294, 209).");
+  prm.declare_entry("Bulk density", num(d.body.bulk_density), P::Double(0),
+                    "Bulk density of the body, kg/m^3 (Itokawa: 1900; sec:slope).");
+  prm.declare_entry("Spin period", num(d.body.spin_period), P::Double(0), "Spin period, s (12.132 h).");
+  prm.declare_entry("Surface gravity", num(d.body.surface_gravity), P::Double(0),
+                    "Gravitational acceleration g_a at the patch, m/s^2 (eq. 2.6; 8.5e-5 at X).");
+  prm.leave_subsection();
+
+  prm.enter_subsection("Cuboid");
+  prm.declare_entry("Choice", to_string(d.cuboid_choice), P::Selection("bounding-box|equal-volume"),
+                    "Cuboid replacing the ellipsoid in eq. 2.4: bounding-box (L,W,H = the axes) or "
+                    "equal-volume (same aspect ratios, the ellipsoid's volume).");
+  prm.leave_subsection();
+
+  prm.enter_subsection("Seismic properties");
+  prm.declare_entry("Impact velocity", num(d.seismic.impact_velocity), P::Double(0),
+                    "Impact speed v_i, m/s (tab:properties: 10 km/s).");
+  prm.declare_entry("Quality factor", num(d.seismic.quality), P::Anything(),
+                    "Seismic quality factor Q > 0 (eq. 2.1, 2.7), or inf for no viscous damping.");
+  prm.declare_entry("Diffusivity", num(d.seismic.diffusivity), P::Double(0),
+                    "Seismic diffusivity K_s, m^2/s (tab:properties: 0.002 km^2/s = 2000 m^2/s).");
+  prm.declare_entry("Seismic efficiency", num(d.seismic.efficiency), P::Double(0, 1),
+                    "Fraction eta of the impact's kinetic energy that becomes seismic energy (eq. 2.10).");
+  prm.declare_entry("P-wave speed", num(d.seismic.p_wave_speed), P::Double(0),
+                    "P-wave speed v_p, m/s (fig:pwave: 8 m/s).");
+  prm.declare_entry("Seismic frequency", num(d.seismic.frequency), P::Double(0),
+                    "Seismic frequency f, Hz (eq. 2.14: 0.0197 Hz).");
+  prm.declare_entry("Young modulus", num(d.seismic.young_modulus), P::Double(0),
+                    "Effective Young's modulus Y, Pa (eq. 2.9: 80 kPa).");
+  prm.declare_entry("Grain density", num(d.seismic.grain_density), P::Double(0),
+                    "Density of the grains (tab:properties 'bulk density' 3200 kg/m^3).");
+  prm.leave_subsection();
+
+  prm.enter_subsection("Source");
+  prm.declare_entry("Width", num(d.source_width), P::Double(0),
+                    "Standard deviation sigma of the Gaussian source, m (0: the delta source of eq. 2.2).");
+  prm.declare_entry("Energy normalisation", to_string(d.normalisation), P::Selection("conserving|paper-implied"),
+                    "How eps maps to energy: conserving (E_i spread over the cuboid's volume) or "
+                    "paper-implied (scaled so that D_min = 0.015 m gives Gamma = 1 at the farthest point).");
+  prm.declare_entry("Surface density", num(d.surface_density), P::Double(0),
+                    "Local surface density rho_a of eq. 2.5, kg/m^3.");
+  prm.leave_subsection();
+
+  prm.enter_subsection("Impactor");
+  prm.declare_entry("Diameter", num(d.impactor.diameter), P::Double(0), "Impactor diameter D, m.");
+  prm.declare_entry("Density", num(d.impactor.density), P::Double(0), "Impactor density, kg/m^3.");
+  prm.leave_subsection();
+
+  prm.enter_subsection("Signal");
+  prm.declare_entry("Receiver", d.receiver, P::Anything(),
+                    "Receiver: X1, X2, X3 (patch centres on the cuboid's faces) or x,y,z in m in the cuboid frame.");
+  prm.declare_entry("Impact offset", num(d.impact_offset), P::Double(0),
+                    "Distance of the impact east (+x) of the receiver, m (fig:signature: 50 m).");
+  prm.declare_entry("Fall-off fraction", num(d.fall_off_fraction), P::Double(0, 1),
+                    "Fraction of the peak that defines the fall-off time (eq. 3.16: 1e-4).");
+  prm.leave_subsection();
+
+  prm.enter_subsection("Output");
+  prm.declare_entry("Directory", d.output_directory, P::Anything(),
+                    "Run directory (created; an earlier rubblequake run directory there is replaced).");
+  prm.declare_entry("Figures", "true", P::Bool(), "Write PNG figures (needs gnuplot).");
+  prm.leave_subsection();
+}
+
+// deal.II's exception texts span many lines; keep the informative one.
+std::string first_useful_line(const std::string& what) {
+  std::istringstream in(what);
+  std::string line, best;
+  while (std::getline(in, line)) {
+    const auto b = line.find_first_not_of(" \t-");
+    if (b == std::string::npos) continue;
+    line = line.substr(b);
+    if (line.rfind("An error occurred", 0) == 0 || line.rfind("The violated", 0) == 0 ||
+        line.rfind("Additional information", 0) == 0 || line.rfind("Stacktrace", 0) == 0 ||
+        line.rfind("#", 0) == 0 || line.rfind("in function", 0) == 0 || line.find("void dealii") != std::string::npos)
+      continue;
+    if (best.empty() || line.find("entry") != std::string::npos || line.find("line") != std::string::npos) {
+      best = line;
+      if (line.find("line") != std::string::npos) break;
+    }
+  }
+  return best.empty() ? "could not be parsed" : best;
+}
+
+Vec3 get_vec(const ParameterHandler& prm, const std::string& name) {
+  std::vector<double> v;
+  std::stringstream ss(prm.get(name));
+  std::string item;
+  while (std::getline(ss, item, ',')) v.push_back(std::stod(item));
+  return {v.at(0), v.at(1), v.at(2)};
+}
+}  // namespace
+
+diffusion::DiffusionParameters RunParameters::diffusion_parameters() const {
+  diffusion::DiffusionParameters d;
+  d.diffusivity = seismic.diffusivity;
+  d.frequency = seismic.frequency;
+  d.quality = seismic.quality;
+  d.source_width = source_width;
+  return d;
+}
+
+diffusion::ShakingModel RunParameters::shaking_model() const {
+  diffusion::ShakingModel m;
+  m.volume = cuboid().volume();
+  m.surface_density = surface_density;
+  m.surface_gravity = body.surface_gravity;
+  m.frequency = seismic.frequency;
+  return m;
+}
+
+RunParameters read_parameters(const std::string& file) {
+  ParameterHandler prm;
+  declare(prm);
+  if (!file.empty()) {
+    std::ifstream in(file);
+    if (!in) throw InputError("parameter file", "cannot read '" + file + "'", "a readable .prm file");
+    try {
+      prm.parse_input(in, file);
+    } catch (const std::exception& e) {
+      throw InputError("parameter file", "'" + file + "': " + first_useful_line(e.what()),
+                       "entries listed by rubblequake --print-parameters");
+    }
+  }
+  RunParameters p;
+  prm.enter_subsection("Body");
+  p.body.axes = get_vec(prm, "Axes");
+  p.body.bulk_density = prm.get_double("Bulk density");
+  p.body.spin_period = prm.get_double("Spin period");
+  p.body.surface_gravity = prm.get_double("Surface gravity");
+  prm.leave_subsection();
+  prm.enter_subsection("Cuboid");
+  p.cuboid_choice = diffusion::parse_cuboid_choice(prm.get("Choice"));
+  prm.leave_subsection();
+  prm.enter_subsection("Seismic properties");
+  p.seismic.impact_velocity = prm.get_double("Impact velocity");
+  p.seismic.quality = parse_number("Seismic properties/Quality factor", prm.get("Quality factor"));
+  p.seismic.diffusivity = prm.get_double("Diffusivity");
+  p.seismic.efficiency = prm.get_double("Seismic efficiency");
+  p.seismic.p_wave_speed = prm.get_double("P-wave speed");
+  p.seismic.frequency = prm.get_double("Seismic frequency");
+  p.seismic.young_modulus = prm.get_double("Young modulus");
+  p.seismic.grain_density = prm.get_double("Grain density");
+  prm.leave_subsection();
+  prm.enter_subsection("Source");
+  p.source_width = prm.get_double("Width");
+  p.normalisation = diffusion::parse_normalisation(prm.get("Energy normalisation"));
+  p.surface_density = prm.get_double("Surface density");
+  prm.leave_subsection();
+  prm.enter_subsection("Impactor");
+  p.impactor.diameter = prm.get_double("Diameter");
+  p.impactor.density = prm.get_double("Density");
+  p.impactor.velocity = p.seismic.impact_velocity;
+  prm.leave_subsection();
+  prm.enter_subsection("Signal");
+  p.receiver = prm.get("Receiver");
+  p.impact_offset = prm.get_double("Impact offset");
+  p.fall_off_fraction = prm.get_double("Fall-off fraction");
+  prm.leave_subsection();
+  prm.enter_subsection("Output");
+  p.output_directory = prm.get("Directory");
+  p.figures = prm.get_bool("Figures");
+  prm.leave_subsection();
+
+  p.body.validate();
+  p.seismic.validate();
+  p.impactor.validate();
+  return p;
+}
+
+void print_parameters(std::ostream& out) {
+  ParameterHandler prm;
+  declare(prm);
+  prm.print_parameters(out, ParameterHandler::PRM);
+}
+
+void write_parameters(const RunParameters& p, std::ostream& out) {
+  out << "# Parameters of this rubblequake run (rubblequake --print-parameters documents each).\n"
+      << "subsection Body\n  set Axes = " << vec(p.body.axes) << "\n  set Bulk density = " << num(p.body.bulk_density)
+      << "\n  set Spin period = " << num(p.body.spin_period) << "\n  set Surface gravity = " << num(p.body.surface_gravity)
+      << "\nend\nsubsection Cuboid\n  set Choice = " << to_string(p.cuboid_choice)
+      << "\nend\nsubsection Seismic properties\n  set Impact velocity = " << num(p.seismic.impact_velocity)
+      << "\n  set Quality factor = " << num(p.seismic.quality) << "\n  set Diffusivity = " << num(p.seismic.diffusivity)
+      << "\n  set Seismic efficiency = " << num(p.seismic.efficiency) << "\n  set P-wave speed = " << num(p.seismic.p_wave_speed)
+      << "\n  set Seismic frequency = " << num(p.seismic.frequency) << "\n  set Young modulus = " << num(p.seismic.young_modulus)
+      << "\n  set Grain density = " << num(p.seismic.grain_density) << "\nend\nsubsection Source\n  set Width = " << num(p.source_width)
+      << "\n  set Energy normalisation = " << to_string(p.normalisation) << "\n  set Surface density = " << num(p.surface_density)
+      << "\nend\nsubsection Impactor\n  set Diameter = " << num(p.impactor.diameter) << "\n  set Density = " << num(p.impactor.density)
+      << "\nend\nsubsection Signal\n  set Receiver = " << p.receiver << "\n  set Impact offset = " << num(p.impact_offset)
+      << "\n  set Fall-off fraction = " << num(p.fall_off_fraction) << "\nend\nsubsection Output\n  set Directory = "
+      << p.output_directory << "\n  set Figures = " << (p.figures ? "true" : "false") << "\nend\n";
+}
+
+}  // namespace rubblequake::app

@@ -1,0 +1,102 @@
+#include "signature_job.h"
+
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "rubblequake/core/errors.h"
+#include "rubblequake/diffusion/paper_cases.h"
+
+namespace rubblequake::app {
+
+using namespace diffusion;
+
+SignatureResult compute_signature(const RunParameters& p, int samples) {
+  SignatureResult r;
+  r.box = p.cuboid();
+  r.receiver = parse_point("Signal/Receiver", p.receiver, r.box);
+  r.box.require_inside("Signal/Receiver", r.receiver);
+  r.source = {r.receiver[0] + p.impact_offset, r.receiver[1], r.receiver[2]};
+  r.box.require_inside("Signal/Impact offset", r.source);
+  DiffusionParameters dq = p.diffusion_parameters();
+  DiffusionParameters dinf = dq;
+  dinf.quality = std::numeric_limits<double>::infinity();
+  const CuboidSignal sq(r.box, dq, r.source, r.receiver), sinf(r.box, dinf, r.source, r.receiver);
+  MetricOptions mo;
+  mo.fall_off_fraction = p.fall_off_fraction;
+  r.metrics_q = compute_metrics(sq, mo);
+  r.metrics_inf = compute_metrics(sinf, mo);
+  // tau from 1e-1 to 1e8 (t from 1.7 ms to 1.7e6 s): arrival, decay and the Q damping.
+  for (int i = 0; i < samples; ++i) {
+    const double tau = std::pow(10.0, -1.0 + 9.0 * i / (samples - 1));
+    const double t = tau * SignatureCase::time_unit;
+    r.t.push_back(t);
+    r.tau.push_back(tau);
+    r.eps_q.push_back(sq(t));
+    r.eps_inf.push_back(sinf(t));
+  }
+  return r;
+}
+
+namespace {
+std::string f(double v) { return format_number(v); }
+}
+
+void write_signature(const RunParameters& p, const SignatureResult& r, RunDirectory& dir, std::ostream& log) {
+  std::ostringstream csv;
+  csv.precision(12);
+  csv << "# fig:signature: eps (mean-normalised seismic energy density) at the receiver; tau = t / "
+      << SignatureCase::time_unit << " s\n";
+  csv << "t_s,tau,eps_Q" << f(p.seismic.quality) << ",eps_Qinf\n";
+  for (size_t i = 0; i < r.t.size(); ++i) csv << r.t[i] << "," << r.tau[i] << "," << r.eps_q[i] << "," << r.eps_inf[i] << "\n";
+  write_file_atomically(dir.path("signature.csv"), csv.str());
+
+  std::ostringstream gp;
+  gp << "set terminal pngcairo size 900,600 enhanced font 'Sans,11'\n"
+     << "set output 'signature.png'\n"
+     << "set datafile separator ','\n"
+     << "set title 'Seismic energy at X after an impact " << f(p.impact_offset) << " m east (cuboid "
+     << f(r.box.length) << "x" << f(r.box.width) << "x" << f(r.box.height) << " m, K = " << f(p.seismic.diffusivity)
+     << " m^2/s)'\n"
+     << "set xlabel '{/Symbol t} = t / " << SignatureCase::time_unit << " s'\n"
+     << "set ylabel '{/Symbol e}_s (normalised to the mean)'\n"
+     << "set logscale xy\nset format x '10^{%L}'\nset format y '10^{%L}'\nset grid\n"
+     << "set yrange [1e-6:*]\nset key top right\n"
+     << "set label 1 sprintf('peak %.3g at {/Symbol t} = %.3g', " << r.metrics_q.peak_value << ", "
+     << r.metrics_q.peak_time / SignatureCase::time_unit << ") at " << r.metrics_q.peak_time / SignatureCase::time_unit * 3
+     << "," << r.metrics_q.peak_value << "\n"
+     << "plot 'signature.csv' skip 2 using 2:3 with lines lw 2 title 'Q = " << f(p.seismic.quality) << "', \\\n"
+     << "     '' skip 2 using 2:4 with lines lw 2 dt 2 title 'Q = {/Symbol \\245}'\n";
+  write_file_atomically(dir.path("signature.gp"), gp.str());
+  bool png = false;
+  if (p.figures) png = run_gnuplot(dir.path("signature.gp"));
+
+  std::ostringstream prm;
+  write_parameters(p, prm);
+  write_file_atomically(dir.path("parameters.prm"), prm.str());
+
+  auto row = [&](const char* name, const SignalMetrics& m) {
+    std::ostringstream s;
+    s << "| " << name << " | " << f(m.peak_value) << " | " << f(m.peak_time) << " | "
+      << f(m.peak_time / SignatureCase::time_unit) << " | " << f(m.fall_off_time) << " | " << f(m.integral) << " |\n";
+    return s.str();
+  };
+  std::ostringstream md;
+  md << "# rubblequake run: fig:signature\n\n"
+     << "Closed-form seismic signal in the cuboid (eq. 2.4) at the receiver " << p.receiver << " = (" << f(r.receiver[0])
+     << ", " << f(r.receiver[1]) << ", " << f(r.receiver[2]) << ") m for an impact " << f(p.impact_offset)
+     << " m east of it at (" << f(r.source[0]) << ", " << f(r.source[1]) << ", " << f(r.source[2]) << ") m.\n\n"
+     << "Cuboid (" << to_string(p.cuboid_choice) << "): " << f(r.box.length) << " x " << f(r.box.width) << " x "
+     << f(r.box.height) << " m; K = " << f(p.seismic.diffusivity) << " m^2/s; f = " << f(p.seismic.frequency)
+     << " Hz; sigma = " << f(p.source_width) << " m.  eps is the energy density over its mean E_i/V.\n\n"
+     << "| Q | peak eps | peak time (s) | peak tau | fall-off time (s) | integral (s) |\n|---|---|---|---|---|---|\n"
+     << row(("Q = " + f(p.seismic.quality)).c_str(), r.metrics_q) << row("Q = inf", r.metrics_inf)
+     << "\nFall-off at " << f(p.fall_off_fraction) << " of the peak (eq. 3.16); the integral runs from 0 to the "
+     << "fall-off time.  Infinite values (Q = inf) mean the signal never falls off.\n\n"
+     << "Files: `signature.csv` (t, tau, eps), " << (png ? "`signature.png`, " : "") << "`signature.gp` (gnuplot), "
+     << "`parameters.prm` (the parameters used).\n";
+  write_file_atomically(dir.path("summary.md"), md.str());
+  log << md.str();
+}
+
+}  // namespace rubblequake::app

@@ -1,0 +1,25 @@
+#pragma once
+// The main job for now: the paper's fig:signature case — eps at X for an impact 50 m east
+// along the equator, Q as given against Q -> infinity, on the paper's time axis
+// tau = t / 0.0167 s — written as CSV, a PNG figure and a summary.
+#include <ostream>
+#include <vector>
+
+#include "output.h"
+#include "parameters.h"
+#include "rubblequake/diffusion/metrics.h"
+
+namespace rubblequake::app {
+
+struct SignatureResult {
+  diffusion::Cuboid box;
+  Vec3 source{}, receiver{};
+  std::vector<double> t, tau, eps_q, eps_inf;
+  diffusion::SignalMetrics metrics_q, metrics_inf;
+};
+
+SignatureResult compute_signature(const RunParameters& p, int samples = 400);
+/// Writes signature.csv, signature.gp (+ signature.png), summary.md and parameters.prm.
+void write_signature(const RunParameters& p, const SignatureResult& r, RunDirectory& dir, std::ostream& log);
+
+}  // namespace rubblequake::app

@@ -1,0 +1,63 @@
+#include "rubblequake/diffusion/paper_cases.h"
+
+#include <cmath>
+#include <sstream>
+#include <vector>
+
+#include "rubblequake/core/constants.h"
+#include "rubblequake/core/errors.h"
+
+namespace rubblequake::diffusion {
+
+CuboidChoice parse_cuboid_choice(const std::string& name) {
+  if (name == "bounding-box") return CuboidChoice::BoundingBox;
+  if (name == "equal-volume") return CuboidChoice::EqualVolume;
+  throw InputError("cuboid", "unknown choice '" + name + "'", "bounding-box | equal-volume");
+}
+
+std::string to_string(CuboidChoice c) {
+  return c == CuboidChoice::BoundingBox ? "bounding-box" : "equal-volume";
+}
+
+Cuboid cuboid_for(const Body& body, CuboidChoice choice) {
+  body.validate();
+  const double s = choice == CuboidChoice::BoundingBox ? 1.0 : std::cbrt(constants::pi / 6.0);
+  return Cuboid{body.axes[0] * s, body.axes[1] * s, body.axes[2] * s};
+}
+
+Vec3 patch_point(const Cuboid& b, int index) {
+  switch (index) {
+    case 1: return {b.length, b.width / 2, b.height / 2};
+    case 2: return {b.length / 2, b.width, b.height / 2};
+    case 3: return {b.length / 2, b.width / 2, b.height};
+    default: throw InputError("patch", "X" + std::to_string(index) + " does not exist", "X1, X2 or X3");
+  }
+}
+
+Vec3 parse_point(const std::string& parameter, const std::string& text, const Cuboid& box) {
+  if (text == "X1" || text == "X2" || text == "X3") return patch_point(box, text[1] - '0');
+  std::vector<double> v;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    try {
+      size_t pos = 0;
+      v.push_back(std::stod(item, &pos));
+      if (pos != item.size()) throw std::invalid_argument("x");
+    } catch (const std::exception&) {
+      throw InputError(parameter, "'" + text + "' is not a point", "X1 | X2 | X3 | x,y,z in m");
+    }
+  }
+  if (v.size() != 3) throw InputError(parameter, "'" + text + "' is not a point", "X1 | X2 | X3 | x,y,z in m");
+  return {v[0], v[1], v[2]};
+}
+
+SignatureCase signature_case(const Cuboid& box, double offset) {
+  SignatureCase c;
+  c.receiver = patch_point(box, 2);
+  c.source = {c.receiver[0] + offset, c.receiver[1], c.receiver[2]};
+  box.require_inside("impact offset", c.source);
+  return c;
+}
+
+}  // namespace rubblequake::diffusion
