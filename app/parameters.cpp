@@ -5,6 +5,7 @@
 #include <cmath>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 #include "cli.h"
 #include "rubblequake/core/errors.h"
@@ -23,7 +24,25 @@ std::string num(double v) {
 }
 std::string vec(const Vec3& v) { return num(v[0]) + ", " + num(v[1]) + ", " + num(v[2]); }
 
-void declare(ParameterHandler& prm) {
+// Every declaration goes through Declarer, which also records it for --print-parameters
+// (deal.II's own listings show either the defaults or the patterns, not both).
+struct Declarer {
+  ParameterHandler& prm;
+  struct Entry {
+    std::string section, name, value, pattern, doc;
+  };
+  std::vector<Entry> entries;
+  std::string section;
+  void enter_subsection(const std::string& s) { prm.enter_subsection(s); section = s; }
+  void leave_subsection() { prm.leave_subsection(); section.clear(); }
+  void declare_entry(const std::string& name, const std::string& value, const P::PatternBase& pattern,
+                     const std::string& doc) {
+    prm.declare_entry(name, value, pattern, doc);
+    entries.push_back({section, name, value, pattern.description(P::PatternBase::Text), doc});
+  }
+};
+
+void declare(Declarer& prm) {
   const RunParameters d;
   prm.enter_subsection("Body");
   prm.declare_entry("Axes", vec(d.body.axes), P::List(P::Double(0), 3, 3),
@@ -91,24 +110,22 @@ void declare(ParameterHandler& prm) {
   prm.leave_subsection();
 }
 
-// deal.II's exception texts span many lines; keep the informative one.
+// deal.II's exception texts span many lines; keep "Additional information" as one line.
 std::string first_useful_line(const std::string& what) {
-  std::istringstream in(what);
-  std::string line, best;
+  std::string text = what;
+  const auto info = text.find("Additional information:");
+  if (info != std::string::npos) text = text.substr(info + 23);
+  const auto stack = text.find("Stacktrace");
+  if (stack != std::string::npos) text = text.substr(0, stack);
+  std::istringstream in(text);
+  std::string line, out;
   while (std::getline(in, line)) {
-    const auto b = line.find_first_not_of(" \t-");
-    if (b == std::string::npos) continue;
-    line = line.substr(b);
-    if (line.rfind("An error occurred", 0) == 0 || line.rfind("The violated", 0) == 0 ||
-        line.rfind("Additional information", 0) == 0 || line.rfind("Stacktrace", 0) == 0 ||
-        line.rfind("#", 0) == 0 || line.rfind("in function", 0) == 0 || line.find("void dealii") != std::string::npos)
-      continue;
-    if (best.empty() || line.find("entry") != std::string::npos || line.find("line") != std::string::npos) {
-      best = line;
-      if (line.find("line") != std::string::npos) break;
-    }
+    const auto first = line.find_first_not_of(" \t");
+    if (first == std::string::npos || line.find_first_not_of("- \t") == std::string::npos) continue;
+    line = line.substr(first, line.find_last_not_of(" \t") - first + 1);
+    out += (out.empty() ? "" : " ") + line;
   }
-  return best.empty() ? "could not be parsed" : best;
+  return out.empty() ? "could not be parsed" : out;
 }
 
 Vec3 get_vec(const ParameterHandler& prm, const std::string& name) {
@@ -140,7 +157,8 @@ diffusion::ShakingModel RunParameters::shaking_model() const {
 
 RunParameters read_parameters(const std::string& file) {
   ParameterHandler prm;
-  declare(prm);
+  Declarer decl{prm, {}, {}};
+  declare(decl);
   if (!file.empty()) {
     std::ifstream in(file);
     if (!in) throw InputError("parameter file", "cannot read '" + file + "'", "a readable .prm file");
@@ -199,8 +217,22 @@ RunParameters read_parameters(const std::string& file) {
 
 void print_parameters(std::ostream& out) {
   ParameterHandler prm;
-  declare(prm);
-  prm.print_parameters(out, ParameterHandler::PRM);
+  Declarer decl{prm, {}, {}};
+  declare(decl);
+  out << "# rubblequake parameters: every entry with its default, allowed values and meaning.\n"
+         "# This listing is itself a valid parameter file (rubblequake run --parameters FILE).\n"
+         "# Units are SI.\n";
+  std::string section;
+  for (const auto& e : decl.entries) {
+    if (e.section != section) {
+      if (!section.empty()) out << "end\n";
+      out << "\nsubsection " << e.section << "\n";
+      section = e.section;
+    }
+    out << "  # " << e.doc << "\n  #   default: " << e.value << "\n  #   allowed: " << e.pattern << "\n"
+        << "  set " << e.name << " = " << e.value << "\n";
+  }
+  if (!section.empty()) out << "end\n";
 }
 
 void write_parameters(const RunParameters& p, std::ostream& out) {
