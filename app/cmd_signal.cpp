@@ -67,10 +67,10 @@ int run_signal(const std::vector<std::string>& args) {
   Cuboid box{dims[0], dims[1], dims[2]};
   box.validate();
   const Vec3 receiver = o.given("receiver") ? parse_point("--receiver", o.str("receiver"), box) : patch_point(box, 2);
-  const Vec3 source = o.given("source") ? parse_point("--source", o.str("source"), box)
-                                        : Vec3{receiver[0] + 50.0, receiver[1], receiver[2]};
-  box.require_inside("--source", source);
+  const Vec3 x2 = patch_point(box, 2);
+  const Vec3 source = o.given("source") ? parse_point("--source", o.str("source"), box) : Vec3{x2[0] + 50.0, x2[1], x2[2]};
   box.require_inside("--receiver", receiver);
+  box.require_inside("--source", source);
 
   DiffusionParameters p;
   p.diffusivity = o.number("diffusivity");

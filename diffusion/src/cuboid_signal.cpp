@@ -55,7 +55,8 @@ const Cuboid& validated(const Cuboid& box, const DiffusionParameters& params, co
 }  // namespace
 
 CuboidSignal::CuboidSignal(const Cuboid& box, const DiffusionParameters& params,
-                           const Vec3& source, const Vec3& receiver, KernelMethod method)
+                           const Vec3& source, const Vec3& receiver, KernelMethod method,
+                           int fixed_mode_terms)
     : kx_(validated(box, params, source, receiver).length, params.diffusivity, receiver[0],
           source[0]),
       ky_(box.width, params.diffusivity, receiver[1], source[1]),
@@ -71,14 +72,32 @@ CuboidSignal::CuboidSignal(const Cuboid& box, const DiffusionParameters& params,
                      "density at its own position",
                      "a receiver distinct from the source, or source-width > 0 m");
   t_eq_ = std::max({kx_.equilibration_time(), ky_.equilibration_time(), kz_.equilibration_time()});
+  if (method_ == KernelMethod::FixedModes) {
+    fixed_terms_ = fixed_mode_terms;
+    if (fixed_terms_ <= 0) {
+      const double lmax = std::max({box.length, box.width, box.height});
+      const double t0 = std::max(t_sigma_, 0.04 * distance_ * distance_ / (6.0 * diffusivity_));
+      fixed_terms_ = NeumannKernel1D::modes_needed(diffusivity_ * t0 / (lmax * lmax), 1e-12);
+    }
+  }
 }
 
 void CuboidSignal::log_value_and_rate(double t, double& log_eps, double& rate) const {
   const double tau = t + t_sigma_;
+  if (method_ == KernelMethod::Automatic) {
+    // One logarithm for the product of the three kernels (and one for ln t if any of them is
+    // in image form): this is the hot path of the metrics.
+    const auto a = kx_.factored(tau), b = ky_.factored(tau), c = kz_.factored(tau);
+    const int n_img = a.images + b.images + c.images;
+    log_eps = -damping_ * t + a.log_scale + b.log_scale + c.log_scale + std::log(a.factor * b.factor * c.factor);
+    if (n_img) log_eps -= 0.5 * n_img * std::log(tau);
+    rate = -damping_ + a.rate + b.rate + c.rate;
+    return;
+  }
   double lx, rx, ly, ry, lz, rz;
-  kx_.log_value_and_rate(tau, lx, rx, method_);
-  ky_.log_value_and_rate(tau, ly, ry, method_);
-  kz_.log_value_and_rate(tau, lz, rz, method_);
+  kx_.log_value_and_rate(tau, lx, rx, method_, fixed_terms_);
+  ky_.log_value_and_rate(tau, ly, ry, method_, fixed_terms_);
+  kz_.log_value_and_rate(tau, lz, rz, method_, fixed_terms_);
   log_eps = -damping_ * t + lx + ly + lz;
   rate = -damping_ + rx + ry + rz;
 }

@@ -64,36 +64,45 @@ SignalMetrics compute_metrics(const CuboidSignal& s, const MetricOptions& opt) {
   SignalMetrics m;
   const double ts = s.source_time();
   const double lambda = s.damping_rate();
-  auto eval = [&](double u, double& f, double& rate) {
+  auto eval_tau = [&](double tau, double& f, double& rate) {
     ++m.evaluations;
-    s.log_value_and_rate(std::exp(u) - ts, f, rate);
+    s.log_value_and_rate(tau - ts, f, rate);
   };
+  auto eval = [&](double u, double& f, double& rate) { eval_tau(std::exp(u), f, rate); };
 
-  // Scan range in tau = t + t_sigma.  Before 0.02 of the free-space arrival time r^2/(6K) the
-  // direct wave is below exp(-75) of its peak; after equilibration eps = exp(-lambda t).
+  // Scan range in tau = t + t_sigma.  Before 0.04 of the free-space arrival time r^2/(6K) the
+  // direct wave is below 1e-14 of its peak (exp(-37.5) (0.04)^{-3/2} e^{1.5}), which bounds
+  // the neglected part of the integral far below its 1e-9 accuracy; after equilibration
+  // eps = exp(-lambda t) exactly.
   const double r = s.distance();
-  const double tau0 = std::max(ts, 0.02 * r * r / (6.0 * s.diffusivity()));
+  const double tau0 = std::max(ts, 0.04 * r * r / (6.0 * s.diffusivity()));
   const bool starts_at_zero = (tau0 == ts);
   const double tau1 = std::max(s.equilibration_time(), tau0 * 1.0001);
   const double u0 = std::log(tau0), u1 = std::log(tau1);
   const int panels = std::max(1, static_cast<int>(std::ceil((u1 - u0) * opt.panels_per_decade / std::log(10.0))));
   const double h = (u1 - u0) / panels;
 
-  std::vector<Node> nodes;
+  // Reused between calls: metrics are computed for ~1e5 impacts in a row.
+  thread_local std::vector<Node> nodes;
+  nodes.clear();
   nodes.reserve(static_cast<size_t>(panels) * 10 + 2);
+  // tau at the nodes of a panel centred at c is exp(c) * exp(h x_k / 2): the ten factors are
+  // the same for every panel.
+  double node_scale[10];
+  for (int k = 0; k < 10; ++k) node_scale[k] = std::exp(0.5 * h * (k < 5 ? -gl_x[4 - k] : gl_x[k - 5]));
   {  // left boundary
     Node n{u0, tau0 - ts, 0, 0, 0};
     eval(u0, n.f, n.rate);
     nodes.push_back(n);
   }
   for (int p = 0; p < panels; ++p) {
-    const double c = u0 + (p + 0.5) * h;
+    const double c = u0 + (p + 0.5) * h, tau_c = std::exp(c);
     for (int k = 0; k < 10; ++k) {  // ascending nodes
       const double x = k < 5 ? -gl_x[4 - k] : gl_x[k - 5];
       const double w = k < 5 ? gl_w[4 - k] : gl_w[k - 5];
-      Node n{c + 0.5 * h * x, 0, 0, 0, 0.5 * h * w};
-      n.t = std::exp(n.u) - ts;
-      eval(n.u, n.f, n.rate);
+      const double tau = tau_c * node_scale[k];
+      Node n{c + 0.5 * h * x, tau - ts, 0, 0, 0.5 * h * w};
+      eval_tau(tau, n.f, n.rate);
       nodes.push_back(n);
     }
   }
@@ -126,7 +135,7 @@ SignalMetrics compute_metrics(const CuboidSignal& s, const MetricOptions& opt) {
     if (nodes[best].rate > 0.0 && best < last) hi = best + 1;
     else if (best > 0) lo = best - 1;
     if (lo != hi && (nodes[lo].rate > 0.0) != (nodes[hi].rate > 0.0)) {
-      u_peak = brent_root(rate_at, nodes[lo].u, nodes[hi].u, nodes[lo].rate, nodes[hi].rate, 1e-13);
+      u_peak = brent_root(rate_at, nodes[lo].u, nodes[hi].u, nodes[lo].rate, nodes[hi].rate, 1e-10);
     }
   }
   double f_peak, rate_peak;
@@ -144,7 +153,7 @@ SignalMetrics compute_metrics(const CuboidSignal& s, const MetricOptions& opt) {
     for (const Node& n : nodes) {
       if (n.u <= u_peak) continue;
       const double g = n.f - target;
-      if (g <= 0.0) { u_fall = brent_root(excess, ua, n.u, ga, g, 1e-12); break; }
+      if (g <= 0.0) { u_fall = brent_root(excess, ua, n.u, ga, g, 1e-11); break; }
       ua = n.u; ga = g;
     }
   }
@@ -166,8 +175,10 @@ SignalMetrics compute_metrics(const CuboidSignal& s, const MetricOptions& opt) {
   for (int p = 0; p < panels; ++p) {
     const double ua = u0 + p * h, ub = ua + h;
     if (std::exp(ub) - ts <= t_fall) {
-      for (const Node& n : nodes)
-        if (n.w > 0.0 && n.u > ua && n.u < ub) integral += n.w * std::exp(n.f + n.u);
+      for (int k = 1; k <= 10; ++k) {  // nodes[0] is the left boundary
+        const Node& n = nodes[static_cast<size_t>(10 * p + k)];
+        integral += n.w * std::exp(n.f) * (n.t + ts);
+      }
     } else {
       const double uf = std::log(t_fall + ts);
       const double c = 0.5 * (ua + uf), hh = 0.5 * (uf - ua);

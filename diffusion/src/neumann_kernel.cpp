@@ -32,6 +32,42 @@ NeumannKernel1D::NeumannKernel1D(double length, double diffusivity, double x, do
     image_d2_[k++] = b * b;
   }
   std::sort(image_d2_, image_d2_ + n_images);
+  log_prefactor_ = std::log(length / std::sqrt(4.0 * pi * diffusivity));
+  mode_rate_ = pi * pi * diffusivity / (length * length);
+}
+
+// Hot path, mode form (s >= switch_s): q = exp(-pi^2 K t / L^2) <= 0.139, so terms are summed
+// until q^{n^2} drops below 1e-17 (at most 5 terms), with q^{n^2} by recurrence.
+NeumannKernel1D::Factored NeumannKernel1D::fast_modes(double t) const {
+  const double q = std::exp(-mode_rate_ * t), q2 = q * q;
+  double qn2 = q, step = q * q2, sum = 1.0, dsum = 0.0;
+  for (int n = 1; n <= max_modes && qn2 > 1e-17; ++n) {
+    const double term = 2.0 * cos_coeff_[n] * qn2;
+    sum += term;
+    dsum -= n * n * term;
+    qn2 *= step;
+    step *= q2;
+  }
+  return {0.0, sum, mode_rate_ * dsum / sum, false};
+}
+
+// Hot path, image form (s < switch_s, so |m| <= 3 suffices).
+NeumannKernel1D::Factored NeumannKernel1D::fast_images(double t) const {
+  const double u = 1.0 / (4.0 * diffusivity_ * t);
+  const double d0 = image_d2_[0];
+  double w_sum = 1.0, wd_sum = d0;
+  for (int j = 1; j < n_images; ++j) {
+    const double e = (image_d2_[j] - d0) * u;
+    if (e > log_tail) break;
+    const double w = std::exp(-e);
+    w_sum += w;
+    wd_sum += w * image_d2_[j];
+  }
+  return {log_prefactor_ - d0 * u, w_sum, -0.5 / t + (u / t) * (wd_sum / w_sum), true};
+}
+
+NeumannKernel1D::Factored NeumannKernel1D::factored(double t) const {
+  return dimensionless_time(t) >= switch_s ? fast_modes(t) : fast_images(t);
 }
 
 int NeumannKernel1D::modes_needed(double s, double tol) {
@@ -47,12 +83,19 @@ double NeumannKernel1D::equilibration_time() const {
   return 37.5 * length_ * length_ / (pi * pi * diffusivity_);
 }
 
-void NeumannKernel1D::modes(double t, double& value, double& log_k, double& rate) const {
+void NeumannKernel1D::modes(double t, double& value, double& log_k, double& rate, int fixed_terms) const {
   const double s = dimensionless_time(t);
   const double a = pi * pi * diffusivity_ / (length_ * length_);  // decay rate of mode 1
-  const int n_terms = modes_needed(s, 1e-17);
+  const int n_terms = fixed_terms > 0 ? fixed_terms : modes_needed(s, 1e-17);
   double sum = 1.0, dsum = 0.0;
-  if (n_terms <= max_modes) {
+  if (fixed_terms > 0) {
+    // eq. 2.4 as written, term by term.
+    for (int n = 1; n <= n_terms; ++n) {
+      const double term = 2.0 * std::cos(n * pi * x0_ / length_) * std::cos(n * pi * x_ / length_) * std::exp(-a * n * n * t);
+      sum += term;
+      dsum -= n * n * a * term;
+    }
+  } else if (n_terms <= max_modes) {
     // q^{n^2} by the recurrence q^{(n+1)^2} = q^{n^2} q^{2n+1}: one exponential in all.
     const double q = std::exp(-a * t), q2 = q * q;
     double qn2 = q, step = q * q2;  // q^{1}, q^{3}
@@ -114,12 +157,12 @@ void NeumannKernel1D::images(double t, double& log_k, double& rate) const {
 }
 
 void NeumannKernel1D::log_value_and_rate(double t, double& log_k, double& rate,
-                                         KernelMethod method) const {
+                                         KernelMethod method, int fixed_terms) const {
   if (method == KernelMethod::Automatic)
     method = dimensionless_time(t) >= switch_s ? KernelMethod::Modes : KernelMethod::Images;
-  if (method == KernelMethod::Modes) {
+  if (method == KernelMethod::Modes || method == KernelMethod::FixedModes) {
     double v;
-    modes(t, v, log_k, rate);
+    modes(t, v, log_k, rate, method == KernelMethod::FixedModes ? std::max(fixed_terms, 1) : 0);
   } else {
     images(t, log_k, rate);
   }

@@ -51,8 +51,11 @@ struct DiffusionParameters {
 /// exponentials.
 class CuboidSignal {
  public:
+  /// fixed_mode_terms: the number of modes per axis for KernelMethod::FixedModes (0: enough
+  /// for 1e-12 at the earliest time the metrics evaluate, 0.04 r^2 / 6K).
   CuboidSignal(const Cuboid& box, const DiffusionParameters& params, const Vec3& source,
-               const Vec3& receiver, KernelMethod method = KernelMethod::Automatic);
+               const Vec3& receiver, KernelMethod method = KernelMethod::Automatic,
+               int fixed_mode_terms = 0);
 
   /// Mean-normalised energy density eps at the receiver, t >= 0 (t = 0 only if sigma > 0).
   double operator()(double t) const;
@@ -68,10 +71,12 @@ class CuboidSignal {
   double distance() const { return distance_; }
   /// Time after which every 1-D kernel equals 1 to within 1e-16, so eps = exp(-2 pi f t/Q).
   double equilibration_time() const { return t_eq_; }
+  int fixed_mode_terms() const { return fixed_terms_; }
 
  private:
   NeumannKernel1D kx_, ky_, kz_;
   KernelMethod method_;
+  int fixed_terms_ = 0;
   double damping_, t_sigma_, diffusivity_, distance_, t_eq_;
 };
 

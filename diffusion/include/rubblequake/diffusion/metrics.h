@@ -13,7 +13,7 @@ namespace rubblequake::diffusion {
 
 struct MetricOptions {
   double fall_off_fraction = 1e-4;  ///< eq. 3.16
-  int panels_per_decade = 2;        ///< Gauss-Legendre panels per decade of time
+  int panels_per_decade = 1;        ///< Gauss-Legendre panels per decade of time
 };
 
 struct SignalMetrics {

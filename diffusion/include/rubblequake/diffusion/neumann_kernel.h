@@ -16,7 +16,9 @@ namespace rubblequake::diffusion {
 enum class KernelMethod {
   Automatic,  ///< images for s < 0.2, modes for s >= 0.2 (the fast, accurate choice)
   Modes,      ///< the mode sum of eq. 2.4, truncated adaptively to 1e-17 absolute
-  Images      ///< the image sum, truncated adaptively to 1e-17 relative
+  Images,     ///< the image sum, truncated adaptively to 1e-17 relative
+  FixedModes  ///< eq. 2.4 as written: a fixed number of modes, each cosine and exponential
+              ///< computed afresh (the reference the benchmarks compare against)
 };
 
 class NeumannKernel1D {
@@ -30,7 +32,7 @@ class NeumannKernel1D {
   /// ln k(t) and its time derivative d ln k / dt, for t > 0.  Robust for very small t,
   /// where k itself underflows.
   void log_value_and_rate(double t, double& log_k, double& rate,
-                          KernelMethod method = KernelMethod::Automatic) const;
+                          KernelMethod method = KernelMethod::Automatic, int fixed_terms = 0) const;
 
   /// The mode sum of eq. 2.4 cut after n_terms terms, with every cosine and exponential
   /// computed afresh: the straightforward implementation, kept as the reference the fast
@@ -48,15 +50,30 @@ class NeumannKernel1D {
   /// Switch point of the automatic choice, in s = K t / L^2.
   static constexpr double switch_s = 0.2;
 
+  /// The kernel in factored form, k = exp(log_scale - 0.5 [images] ln t) * factor, so that
+  /// a product of kernels needs a single logarithm.  Used by CuboidSignal on its hot path.
+  struct Factored {
+    double log_scale;  ///< ln of the scale, without the -0.5 ln t of the image form
+    double factor;     ///< > 0 in the automatic choice
+    double rate;       ///< d ln k / dt
+    bool images;       ///< true if log_scale omits -0.5 ln t
+  };
+  /// Automatic choice only; t > 0.
+  Factored factored(double t) const;
+
  private:
-  void modes(double t, double& value, double& log_k, double& rate) const;
+  void modes(double t, double& value, double& log_k, double& rate, int fixed_terms = 0) const;
   void images(double t, double& log_k, double& rate) const;
+  Factored fast_modes(double t) const;
+  Factored fast_images(double t) const;
 
   double length_, diffusivity_, x_, x0_;
   static constexpr int max_modes = 12;  // enough for s >= switch_s with margin
   double cos_coeff_[max_modes + 1];     // cos(n pi x0/L) cos(n pi x/L)
   static constexpr int n_images = 14;   // m in [-3, 3], two families
   double image_d2_[n_images];           // squared image distances, ascending
+  double log_prefactor_;                // ln(L / sqrt(4 pi K))
+  double mode_rate_;                    // pi^2 K / L^2
 };
 
 }  // namespace rubblequake::diffusion

@@ -1,0 +1,1 @@
+rq_add_benchmark(bench_signal SOURCES bench_signal.cpp LIBS rubblequake::diffusion)

@@ -1,0 +1,124 @@
+// The command line: exit status 2 and one line naming the parameter for bad input, JSON output
+// with the documented keys, and run directories that appear only when complete.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <sys/wait.h>
+
+namespace fs = std::filesystem;
+
+namespace {
+struct Result {
+  int status;
+  std::string out, err;
+};
+
+Result run(const std::string& args) {
+  const fs::path tmp = fs::temp_directory_path() / ("rq_cli_" + std::to_string(::getpid()));
+  fs::create_directories(tmp);
+  const std::string o = (tmp / "out").string(), e = (tmp / "err").string();
+  const std::string cmd = std::string(RQ_EXE) + " " + args + " >" + o + " 2>" + e;
+  const int raw = std::system(cmd.c_str());
+  auto slurp = [](const std::string& f) {
+    std::ifstream in(f);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  Result r{WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, slurp(o), slurp(e)};
+  fs::remove_all(tmp);
+  return r;
+}
+
+int lines(const std::string& s) {
+  int n = 0;
+  for (char c : s) n += c == '\n';
+  return n;
+}
+
+void expect_input_error(const std::string& args, const std::string& must_mention) {
+  const Result r = run(args);
+  EXPECT_EQ(r.status, 2) << args;
+  EXPECT_EQ(lines(r.err), 1) << args << "\n" << r.err;
+  EXPECT_EQ(r.err.rfind("rubblequake: error: ", 0), 0u) << r.err;
+  EXPECT_NE(r.err.find(must_mention), std::string::npos) << args << " -> " << r.err;
+  EXPECT_NE(r.err.find("allowed"), std::string::npos) << r.err;
+  EXPECT_TRUE(r.out.empty()) << r.out;
+}
+}  // namespace
+
+TEST(CommandLine, VersionHelpAndParameters) {
+  EXPECT_EQ(run("--version").status, 0);
+  EXPECT_NE(run("--version").out.find("rubblequake 0."), std::string::npos);
+  const Result h = run("--help");
+  EXPECT_EQ(h.status, 0);
+  EXPECT_NE(h.out.find("signal"), std::string::npos);
+  const Result sh = run("signal --help");
+  EXPECT_EQ(sh.status, 0);
+  EXPECT_NE(sh.out.find("--diffusivity"), std::string::npos);
+  const Result p = run("--print-parameters");
+  EXPECT_EQ(p.status, 0);
+  EXPECT_NE(p.out.find("set Diffusivity = 2000"), std::string::npos);
+  EXPECT_NE(p.out.find("allowed:"), std::string::npos);
+}
+
+TEST(CommandLine, BadInputExitsWithStatus2AndOneLine) {
+  expect_input_error("signal --receiver 600,10,10", "--receiver");
+  expect_input_error("signal --source 10,-1,10", "--source");
+  expect_input_error("signal --diffusivity 0", "--diffusivity");
+  expect_input_error("signal --diffusivity -5", "--diffusivity");
+  expect_input_error("signal --frequency 0", "--frequency");
+  expect_input_error("signal --quality -1", "--quality");
+  expect_input_error("signal --times 1,-2", "--times");
+  expect_input_error("signal --source X2 --receiver X2", "--receiver");
+  expect_input_error("signal --source-width -1", "--source-width");
+  expect_input_error("signal --frobnicate 3", "--frobnicate");
+  expect_input_error("signal --diffusivity abc", "--diffusivity");
+  expect_input_error("signal --receiver 1,2", "--receiver");
+  expect_input_error("signal --normalisation magic --impactor-diameter 0.1", "normalisation");
+  expect_input_error("signal --impactor-diameter 0", "--impactor-diameter");
+  expect_input_error("teleport", "teleport");
+}
+
+TEST(CommandLine, SignalJsonHasTheDocumentedKeys) {
+  const Result r = run("signal --source 317.5,294,104.5 --receiver X2 --times 0.1,0.2,1 --impactor-diameter 0.1 --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(lines(r.out), 1);
+  for (const char* key : {"\"values\"", "\"peak_time\"", "\"peak_value\"", "\"fall_off_time\"", "\"integral\"",
+                          "\"peak_specific_energy\"", "\"gamma\"", "\"amplitude\""})
+    EXPECT_NE(r.out.find(key), std::string::npos) << key;
+  // Q = inf: the fall-off time is infinite and printed as null
+  const Result q = run("signal --quality inf --json");
+  ASSERT_EQ(q.status, 0) << q.err;
+  EXPECT_NE(q.out.find("\"fall_off_time\": null"), std::string::npos) << q.out;
+}
+
+TEST(CommandLine, RunWritesACompleteDirectoryOrNothing) {
+  const fs::path dir = fs::temp_directory_path() / ("rq_run_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  const Result ok = run("run --no-figures --out " + dir.string());
+  ASSERT_EQ(ok.status, 0) << ok.err;
+  for (const char* f : {"summary.md", "signature.csv", "parameters.prm", "signature.gp"})
+    EXPECT_TRUE(fs::exists(dir / f)) << f;
+  // re-running replaces the earlier run directory
+  EXPECT_EQ(run("run --no-figures --out " + dir.string()).status, 0);
+  // a bad parameter file leaves nothing behind
+  const fs::path bad = fs::temp_directory_path() / ("rq_bad_" + std::to_string(::getpid()) + ".prm");
+  { std::ofstream(bad) << "subsection Seismic properties\n  set Diffusivity = -3\nend\n"; }
+  const fs::path dir2 = dir.string() + "_bad";
+  const Result r = run("run --parameters " + bad.string() + " --out " + dir2.string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(lines(r.err), 1) << r.err;
+  EXPECT_FALSE(fs::exists(dir2));
+  for (const auto& e : fs::directory_iterator(fs::temp_directory_path()))
+    EXPECT_EQ(e.path().filename().string().find(dir2.filename().string() + ".tmp"), std::string::npos);
+  // an existing directory that is not a run is never overwritten
+  const fs::path foreign = dir.string() + "_foreign";
+  fs::create_directories(foreign);
+  EXPECT_EQ(run("run --no-figures --out " + foreign.string()).status, 2);
+  fs::remove_all(dir);
+  fs::remove_all(foreign);
+  fs::remove(bad);
+}
