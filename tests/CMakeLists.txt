@@ -6,3 +6,9 @@ rq_add_test(test_shaking SOURCES test_shaking.cpp LIBS rubblequake::diffusion)
 rq_add_test(test_cli SOURCES test_cli.cpp)
 target_compile_definitions(test_cli PRIVATE RQ_EXE="$<TARGET_FILE:rubblequake>")
 add_dependencies(test_cli rubblequake)
+
+# An outside project finds the installed package and links rubblequake::diffusion alone.
+add_test(NAME Install.ConsumerLinksDiffusionWithoutDealII
+         COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR} -DSRC=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
+set_tests_properties(Install.ConsumerLinksDiffusionWithoutDealII PROPERTIES TIMEOUT 120)
