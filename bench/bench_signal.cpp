@@ -102,9 +102,17 @@ BENCHMARK_CAPTURE(BM_MetricsBatch, mode_sum_sample, KernelMethod::FixedModes, 10
 class RatioReporter : public benchmark::ConsoleReporter {
  public:
   std::map<std::string, double> seconds_per_iteration;
+  std::map<std::string, int> repetitions;
   void ReportRuns(const std::vector<Run>& runs) override {
-    for (const auto& r : runs)
-      seconds_per_iteration[r.benchmark_name()] = r.cpu_accumulated_time / static_cast<double>(r.iterations);
+    for (const auto& r : runs) {
+      // the plain runs, or the "mean" row when only aggregates are reported
+      if (r.run_type == Run::RT_Aggregate && r.aggregate_name != "mean") continue;
+      // CPU time per iteration in seconds (one thread: the "one core" time)
+      std::string name = r.run_name.str();
+      const double t = r.GetAdjustedCPUTime() / benchmark::GetTimeUnitMultiplier(r.time_unit);
+      const int n = ++repetitions[name];
+      seconds_per_iteration[name] += (t - seconds_per_iteration[name]) / n;
+    }
     ConsoleReporter::ReportRuns(runs);
   }
 };

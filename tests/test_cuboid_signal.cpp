@@ -3,11 +3,13 @@
 // early times and the finite (Gaussian) source.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
 #include "rubblequake/core/errors.h"
 #include "rubblequake/diffusion/cuboid_signal.h"
+#include "rubblequake/diffusion/paper_cases.h"
 
 using namespace rubblequake;
 using namespace rubblequake::diffusion;
@@ -143,4 +145,29 @@ TEST(CuboidGreen, RejectsBadInputNamingTheParameter) {
   p = paper();
   p.source_width = 1.0;
   EXPECT_NO_THROW(CuboidSignal(box, p, in, in));
+}
+
+// The ellipsoid -> cuboid map sends the ends of the axes to the face centres (the paper's X1,
+// X2, X3), keeps the centre, keeps surface points on the surface, and rejects outside points.
+TEST(EllipsoidToCuboid, MapsPatchPointsToFaceCentresAndSurfaceToSurface) {
+  const Vec3 axes{535.0, 294.0, 209.0};
+  for (int i = 1; i <= 3; ++i) {
+    Vec3 p{0, 0, 0};
+    p[i - 1] = axes[i - 1] / 2;
+    const Vec3 q = ellipsoid_to_cuboid(p, axes, box), x = patch_point(box, i);
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(q[k], x[k], 1e-9);
+  }
+  const Vec3 c = ellipsoid_to_cuboid({0, 0, 0}, axes, box);
+  EXPECT_NEAR(c[0], box.length / 2, 1e-12);
+  for (double th : {0.3, 1.1, 2.0}) {
+    for (double ph : {0.2, 1.5, 4.0}) {
+      const Vec3 s{axes[0] / 2 * std::sin(th) * std::cos(ph), axes[1] / 2 * std::sin(th) * std::sin(ph), axes[2] / 2 * std::cos(th)};
+      const Vec3 q = ellipsoid_to_cuboid(s, axes, box);
+      double on_face = 1e300;
+      for (int k = 0; k < 3; ++k) on_face = std::min({on_face, std::fabs(q[k]), std::fabs(q[k] - box.extent(k))});
+      EXPECT_LT(on_face, 1e-9);
+      EXPECT_TRUE(box.contains(q));
+    }
+  }
+  EXPECT_THROW(ellipsoid_to_cuboid({300.0, 0, 0}, axes, box), InputError);
 }

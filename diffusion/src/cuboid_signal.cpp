@@ -82,16 +82,23 @@ CuboidSignal::CuboidSignal(const Cuboid& box, const DiffusionParameters& params,
   }
 }
 
+void CuboidSignal::log_value_and_rate_at_tau(double tau, double log_tau, double& log_eps, double& rate) const {
+  if (method_ != KernelMethod::Automatic) {
+    log_value_and_rate(tau - t_sigma_, log_eps, rate);
+    return;
+  }
+  // One logarithm for the product of the three kernels: this is the hot path of the metrics.
+  const auto a = kx_.factored(tau), b = ky_.factored(tau), c = kz_.factored(tau);
+  const int n_img = a.images + b.images + c.images;
+  log_eps = -damping_ * (tau - t_sigma_) + a.log_scale + b.log_scale + c.log_scale +
+            std::log(a.factor * b.factor * c.factor) - 0.5 * n_img * log_tau;
+  rate = -damping_ + a.rate + b.rate + c.rate;
+}
+
 void CuboidSignal::log_value_and_rate(double t, double& log_eps, double& rate) const {
   const double tau = t + t_sigma_;
   if (method_ == KernelMethod::Automatic) {
-    // One logarithm for the product of the three kernels (and one for ln t if any of them is
-    // in image form): this is the hot path of the metrics.
-    const auto a = kx_.factored(tau), b = ky_.factored(tau), c = kz_.factored(tau);
-    const int n_img = a.images + b.images + c.images;
-    log_eps = -damping_ * t + a.log_scale + b.log_scale + c.log_scale + std::log(a.factor * b.factor * c.factor);
-    if (n_img) log_eps -= 0.5 * n_img * std::log(tau);
-    rate = -damping_ + a.rate + b.rate + c.rate;
+    log_value_and_rate_at_tau(tau, std::log(tau), log_eps, rate);
     return;
   }
   double lx, rx, ly, ry, lz, rz;

@@ -64,11 +64,10 @@ SignalMetrics compute_metrics(const CuboidSignal& s, const MetricOptions& opt) {
   SignalMetrics m;
   const double ts = s.source_time();
   const double lambda = s.damping_rate();
-  auto eval_tau = [&](double tau, double& f, double& rate) {
+  auto eval = [&](double u, double& f, double& rate) {
     ++m.evaluations;
-    s.log_value_and_rate(tau - ts, f, rate);
+    s.log_value_and_rate_at_tau(std::exp(u), u, f, rate);
   };
-  auto eval = [&](double u, double& f, double& rate) { eval_tau(std::exp(u), f, rate); };
 
   // Scan range in tau = t + t_sigma.  Before 0.04 of the free-space arrival time r^2/(6K) the
   // direct wave is below 1e-14 of its peak (exp(-37.5) (0.04)^{-3/2} e^{1.5}), which bounds
@@ -102,7 +101,8 @@ SignalMetrics compute_metrics(const CuboidSignal& s, const MetricOptions& opt) {
       const double w = k < 5 ? gl_w[4 - k] : gl_w[k - 5];
       const double tau = tau_c * node_scale[k];
       Node n{c + 0.5 * h * x, tau - ts, 0, 0, 0.5 * h * w};
-      eval_tau(tau, n.f, n.rate);
+      ++m.evaluations;
+      s.log_value_and_rate_at_tau(tau, n.u, n.f, n.rate);
       nodes.push_back(n);
     }
   }

@@ -1,5 +1,6 @@
 #include "rubblequake/diffusion/paper_cases.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <vector>
@@ -50,6 +51,20 @@ Vec3 parse_point(const std::string& parameter, const std::string& text, const Cu
   }
   if (v.size() != 3) throw InputError(parameter, "'" + text + "' is not a point", "X1 | X2 | X3 | x,y,z in m");
   return {v[0], v[1], v[2]};
+}
+
+Vec3 ellipsoid_to_cuboid(const Vec3& p, const Vec3& axes, const Cuboid& box) {
+  Vec3 q{2.0 * p[0] / axes[0], 2.0 * p[1] / axes[1], 2.0 * p[2] / axes[2]};
+  const double r = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]);
+  if (r > 1.0 + 1e-9)
+    throw InputError("point", "(" + format_number(p[0]) + ", " + format_number(p[1]) + ", " + format_number(p[2]) +
+                                  ") m lies outside the ellipsoid",
+                     "x^2/a^2 + y^2/b^2 + z^2/c^2 <= 1 with semi-axes " + format_number(axes[0] / 2) + ", " +
+                         format_number(axes[1] / 2) + ", " + format_number(axes[2] / 2) + " m");
+  const double m = std::max({std::fabs(q[0]), std::fabs(q[1]), std::fabs(q[2])});
+  if (m > 0.0)
+    for (double& c : q) c *= r / m;  // same direction, same relative depth, on the cube
+  return {0.5 * (1.0 + q[0]) * box.length, 0.5 * (1.0 + q[1]) * box.width, 0.5 * (1.0 + q[2]) * box.height};
 }
 
 SignatureCase signature_case(const Cuboid& box, double offset) {

@@ -61,6 +61,9 @@ class CuboidSignal {
   double operator()(double t) const;
   /// ln eps(t) and d ln eps / dt.
   void log_value_and_rate(double t, double& log_eps, double& rate) const;
+  /// The same at tau = t + sigma^2/2K given with ln tau (saves a logarithm on the metrics'
+  /// scan, whose nodes are spaced in ln tau).
+  void log_value_and_rate_at_tau(double tau, double log_tau, double& log_eps, double& rate) const;
 
   /// eq. 2.4 with each 1-D mode sum cut after n_terms terms (the reference implementation).
   double truncated_mode_sum(double t, int n_terms) const;

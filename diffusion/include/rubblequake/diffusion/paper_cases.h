@@ -27,6 +27,13 @@ Vec3 patch_point(const Cuboid& box, int index);
 /// Parses "X1" | "X2" | "X3" | "x,y,z"; InputError(parameter) otherwise.
 Vec3 parse_point(const std::string& parameter, const std::string& text, const Cuboid& box);
 
+/// Maps a point of the ellipsoid centred at the origin with full axes `axes` (a point on its
+/// surface or inside it) into the cuboid frame: the point is scaled to the unit ball,
+/// (x/a, y/b, z/c), pushed radially onto the cube [-1,1]^3 (surface points to the cube's
+/// surface), and the cube is stretched onto [0,L]x[0,W]x[0,H].  The ends of the axes go to the
+/// centres of the faces (X1, X2, X3), the equator z = 0 to the cuboid's equator z = H/2.
+Vec3 ellipsoid_to_cuboid(const Vec3& point, const Vec3& axes, const Cuboid& box);
+
 /// The fig:signature configuration: receiver at X2, source 50 m east of it along +x.
 struct SignatureCase {
   Vec3 receiver;
