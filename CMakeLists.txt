@@ -58,6 +58,15 @@ endfunction()
 # Stage libraries that can be installed and used from outside (no deal.II/LAMMPS in headers).
 set(RQ_INSTALLED_LIBRARIES rq_core rq_diffusion)
 
+# HDF5 for tables and time series: the MPI flavour, the one deal.II links (stack-notes), so that
+# no process loads both flavours.
+set(HDF5_PREFER_PARALLEL TRUE)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(MPI REQUIRED COMPONENTS C)
+if(NOT HDF5_IS_PARALLEL)
+  message(WARNING "found a serial HDF5; deal.II links the MPI flavour (libhdf5-openmpi-dev)")
+endif()
+
 if(RQ_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "rubblequake/core/errors.h"
+#include "rubblequake/core/hdf5_file.h"
 #include "rubblequake/diffusion/paper_cases.h"
 
 namespace rubblequake::app {
@@ -75,6 +76,32 @@ void write_signature(const RunParameters& p, const SignatureResult& r, RunDirect
   write_parameters(p, prm);
   write_file_atomically(dir.path("parameters.prm"), prm.str());
 
+  {  // the same time series in HDF5, with units and every input parameter as attributes
+    Hdf5File h5(dir.path("signature.h5"));
+    h5.attribute("/", "description", "rubblequake fig:signature: mean-normalised seismic energy density at the receiver");
+    h5.attribute("/", "parameters.prm", prm.str());
+    h5.dataset("/t", r.t, "s", "time since the impact");
+    h5.dataset("/tau", r.tau, "1", "t / 0.0166667 s (P-wave time over 50 m in basalt)");
+    h5.dataset("/eps_Q", r.eps_q, "1", "eps for Q = " + f(p.seismic.quality));
+    h5.dataset("/eps_Qinf", r.eps_inf, "1", "eps for Q = inf");
+    h5.group("/metrics");
+    h5.attribute("/metrics", "peak_value", r.metrics_q.peak_value);
+    h5.attribute("/metrics", "peak_time_s", r.metrics_q.peak_time);
+    h5.attribute("/metrics", "fall_off_time_s", r.metrics_q.fall_off_time);
+    h5.attribute("/metrics", "integral_s", r.metrics_q.integral);
+    h5.group("/parameters");
+    h5.attribute("/parameters", "cuboid_L_m", r.box.length);
+    h5.attribute("/parameters", "cuboid_W_m", r.box.width);
+    h5.attribute("/parameters", "cuboid_H_m", r.box.height);
+    h5.attribute("/parameters", "diffusivity_m2_per_s", p.seismic.diffusivity);
+    h5.attribute("/parameters", "frequency_Hz", p.seismic.frequency);
+    h5.attribute("/parameters", "quality", p.seismic.quality);
+    h5.attribute("/parameters", "source_width_m", p.source_width);
+    h5.attribute("/parameters", "impact_offset_m", p.impact_offset);
+    h5.attribute("/parameters", "receiver", p.receiver);
+    h5.close();
+  }
+
   auto row = [&](const char* name, const SignalMetrics& m) {
     std::ostringstream s;
     s << "| " << name << " | " << f(m.peak_value) << " | " << f(m.peak_time) << " | "
@@ -94,7 +121,7 @@ void write_signature(const RunParameters& p, const SignatureResult& r, RunDirect
      << "\nFall-off at " << f(p.fall_off_fraction) << " of the peak (eq. 3.16); the integral runs from 0 to the "
      << "fall-off time.  Infinite values (Q = inf) mean the signal never falls off.\n\n"
      << "Files: `signature.csv` (t, tau, eps), " << (png ? "`signature.png`, " : "") << "`signature.gp` (gnuplot), "
-     << "`parameters.prm` (the parameters used).\n";
+     << "`signature.h5` (the same in HDF5), `parameters.prm` (the parameters used).\n";
   write_file_atomically(dir.path("summary.md"), md.str());
   log << md.str();
 }

@@ -12,3 +12,5 @@ add_test(NAME Install.ConsumerLinksDiffusionWithoutDealII
          COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR} -DSRC=${CMAKE_CURRENT_SOURCE_DIR}/consumer
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
 set_tests_properties(Install.ConsumerLinksDiffusionWithoutDealII PROPERTIES TIMEOUT 120)
+rq_add_test(test_hdf5_file SOURCES test_hdf5_file.cpp LIBS rq_hdf5io ${HDF5_C_LIBRARIES} MPI::MPI_C)
+target_include_directories(test_hdf5_file SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})

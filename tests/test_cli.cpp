@@ -100,7 +100,7 @@ TEST(CommandLine, RunWritesACompleteDirectoryOrNothing) {
   fs::remove_all(dir);
   const Result ok = run("run --no-figures --out " + dir.string());
   ASSERT_EQ(ok.status, 0) << ok.err;
-  for (const char* f : {"summary.md", "signature.csv", "parameters.prm", "signature.gp"})
+  for (const char* f : {"summary.md", "signature.csv", "signature.h5", "parameters.prm", "signature.gp"})
     EXPECT_TRUE(fs::exists(dir / f)) << f;
   // re-running replaces the earlier run directory
   EXPECT_EQ(run("run --no-figures --out " + dir.string()).status, 0);

@@ -1,0 +1,34 @@
+#pragma once
+// A small HDF5 writer for run outputs: 1-D double datasets with "units" and "description"
+// attributes, and string or number attributes on the file or a group (every input parameter
+// goes there).  The file is created (truncated) on construction and closed by close() or the
+// destructor.  RunError on any HDF5 failure.  This header does not include hdf5.h.
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace rubblequake {
+
+class Hdf5File {
+ public:
+  explicit Hdf5File(const std::string& path);
+  ~Hdf5File();
+  Hdf5File(const Hdf5File&) = delete;
+  Hdf5File& operator=(const Hdf5File&) = delete;
+
+  /// Creates a group (and its parents), e.g. "/parameters/Seismic properties".
+  void group(const std::string& path);
+  /// Attribute on the object at `object_path` ("/" for the file).
+  void attribute(const std::string& object_path, const std::string& name, const std::string& value);
+  void attribute(const std::string& object_path, const std::string& name, double value);
+  /// A 1-D dataset of doubles.
+  void dataset(const std::string& path, const std::vector<double>& data, const std::string& units,
+               const std::string& description);
+  void close();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace rubblequake

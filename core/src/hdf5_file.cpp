@@ -1,0 +1,90 @@
+#include "rubblequake/core/hdf5_file.h"
+
+#include <hdf5.h>
+
+#include "rubblequake/core/errors.h"
+
+namespace rubblequake {
+
+struct Hdf5File::Impl {
+  hid_t file = -1;
+  std::string path;
+};
+
+namespace {
+void check(herr_t status, const std::string& what) {
+  if (status < 0) throw RunError("HDF5: " + what + " failed");
+}
+hid_t check_id(hid_t id, const std::string& what) {
+  if (id < 0) throw RunError("HDF5: " + what + " failed");
+  return id;
+}
+}  // namespace
+
+Hdf5File::Hdf5File(const std::string& path) : impl_(std::make_unique<Impl>()) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // errors become RunError, not stderr noise
+  impl_->path = path;
+  impl_->file = check_id(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), "creating " + path);
+}
+
+Hdf5File::~Hdf5File() {
+  if (impl_ && impl_->file >= 0) H5Fclose(impl_->file);
+}
+
+void Hdf5File::close() {
+  if (impl_->file >= 0) {
+    check(H5Fclose(impl_->file), "closing " + impl_->path);
+    impl_->file = -1;
+  }
+}
+
+void Hdf5File::group(const std::string& path) {
+  hid_t lcpl = H5Pcreate(H5P_LINK_CREATE);
+  H5Pset_create_intermediate_group(lcpl, 1);
+  const hid_t g = H5Gcreate2(impl_->file, path.c_str(), lcpl, H5P_DEFAULT, H5P_DEFAULT);
+  H5Pclose(lcpl);
+  check(H5Gclose(check_id(g, "creating group " + path)), "closing group " + path);
+}
+
+void Hdf5File::attribute(const std::string& object, const std::string& name, const std::string& value) {
+  const hid_t type = H5Tcopy(H5T_C_S1);
+  H5Tset_size(type, value.empty() ? 1 : value.size());
+  H5Tset_strpad(type, H5T_STR_NULLTERM);
+  const hid_t space = H5Screate(H5S_SCALAR);
+  const hid_t a = check_id(H5Acreate_by_name(impl_->file, object.c_str(), name.c_str(), type, space, H5P_DEFAULT,
+                                             H5P_DEFAULT, H5P_DEFAULT),
+                           "attribute " + name);
+  const std::string v = value.empty() ? std::string(1, '\0') : value;
+  check(H5Awrite(a, type, v.c_str()), "writing attribute " + name);
+  H5Aclose(a);
+  H5Sclose(space);
+  H5Tclose(type);
+}
+
+void Hdf5File::attribute(const std::string& object, const std::string& name, double value) {
+  const hid_t space = H5Screate(H5S_SCALAR);
+  const hid_t a = check_id(H5Acreate_by_name(impl_->file, object.c_str(), name.c_str(), H5T_NATIVE_DOUBLE, space,
+                                             H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                           "attribute " + name);
+  check(H5Awrite(a, H5T_NATIVE_DOUBLE, &value), "writing attribute " + name);
+  H5Aclose(a);
+  H5Sclose(space);
+}
+
+void Hdf5File::dataset(const std::string& path, const std::vector<double>& data, const std::string& units,
+                       const std::string& description) {
+  const hsize_t n = data.size();
+  const hid_t space = H5Screate_simple(1, &n, nullptr);
+  hid_t lcpl = H5Pcreate(H5P_LINK_CREATE);
+  H5Pset_create_intermediate_group(lcpl, 1);
+  const hid_t d = check_id(H5Dcreate2(impl_->file, path.c_str(), H5T_NATIVE_DOUBLE, space, lcpl, H5P_DEFAULT, H5P_DEFAULT),
+                           "creating dataset " + path);
+  H5Pclose(lcpl);
+  check(H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()), "writing dataset " + path);
+  H5Dclose(d);
+  H5Sclose(space);
+  attribute(path, "units", units);
+  attribute(path, "description", description);
+}
+
+}  // namespace rubblequake
