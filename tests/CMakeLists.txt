@@ -3,3 +3,14 @@ rq_add_test(test_neumann_kernel SOURCES test_neumann_kernel.cpp LIBS rubblequake
 rq_add_test(test_cuboid_signal SOURCES test_cuboid_signal.cpp LIBS rubblequake::diffusion)
 rq_add_test(test_metrics SOURCES test_metrics.cpp LIBS rubblequake::diffusion)
 rq_add_test(test_shaking SOURCES test_shaking.cpp LIBS rubblequake::diffusion)
+rq_add_test(test_cli SOURCES test_cli.cpp)
+target_compile_definitions(test_cli PRIVATE RQ_EXE="$<TARGET_FILE:rubblequake>")
+add_dependencies(test_cli rubblequake)
+
+# An outside project finds the installed package and links rubblequake::diffusion alone.
+add_test(NAME Install.ConsumerLinksDiffusionWithoutDealII
+         COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR} -DSRC=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
+set_tests_properties(Install.ConsumerLinksDiffusionWithoutDealII PROPERTIES TIMEOUT 120)
+rq_add_test(test_hdf5_file SOURCES test_hdf5_file.cpp LIBS rq_hdf5io ${HDF5_C_LIBRARIES} MPI::MPI_C)
+target_include_directories(test_hdf5_file SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
