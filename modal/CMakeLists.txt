@@ -13,20 +13,8 @@ if(RQ_WITH_DEALII)
   rq_add_library(modal_fem
     SOURCES src/fem_modes.cpp src/seismic_frequency.cpp
     PUBLIC_DEPS rq_modal)
-  # deal.II strictly privately: deal_ii_setup_target() would use the keyword-less
-  # target_link_libraries signature (a CMake error next to rq_add_library's keywords) and would
-  # push deal.II's compile flags onto every consumer.  The imported target carries the link
-  # line; include directories and definitions are added here, for this target only.
-  # deal.IIConfig.cmake does not load its imported targets (deal_ii_setup_target does); load
-  # them once and make them global so that every executable that links rq_modal_fem (tests,
-  # app) resolves "deal.ii" to the imported target and its interface link line.
-  if(NOT TARGET ${DEAL_II_TARGET_RELEASE})
-    include(${DEAL_II_TARGET_CONFIG})
-    set_target_properties(${DEAL_II_TARGET_RELEASE} PROPERTIES IMPORTED_GLOBAL TRUE)
-  endif()
-  target_include_directories(rq_modal_fem SYSTEM PRIVATE ${DEAL_II_INCLUDE_DIRS})
-  target_compile_definitions(rq_modal_fem PRIVATE ${DEAL_II_USER_DEFINITIONS} ${DEAL_II_USER_DEFINITIONS_RELEASE})
-  target_link_libraries(rq_modal_fem PRIVATE ${DEAL_II_TARGET_RELEASE})
+  # deal.II strictly privately, through the project's keyword-style interface target.
+  target_link_libraries(rq_modal_fem PRIVATE rq_dealii)
   set_property(GLOBAL APPEND PROPERTY RQ_APP_LIBS rq_modal rq_modal_fem)
 else()
   set_property(GLOBAL APPEND PROPERTY RQ_APP_LIBS rq_modal)
