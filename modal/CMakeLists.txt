@@ -26,5 +26,12 @@ rq_add_test(test_modal_material SOURCES ${PROJECT_SOURCE_DIR}/tests/test_modal_m
 if(RQ_WITH_DEALII)
   rq_add_test(test_modal_fem SOURCES ${PROJECT_SOURCE_DIR}/tests/test_modal_fem.cpp LIBS rubblequake::modal_fem
               TIMEOUT 120)
+  # The subcommand through the executable (app/ defines the target after this folder; the
+  # dependency and the generator expression are resolved at generate time).
+  rq_add_test(test_modal_cli SOURCES ${PROJECT_SOURCE_DIR}/tests/test_modal_cli.cpp TIMEOUT 120)
+  if(TARGET test_modal_cli)
+    target_compile_definitions(test_modal_cli PRIVATE RQ_EXE="$<TARGET_FILE:rubblequake>")
+    add_dependencies(test_modal_cli rubblequake)
+  endif()
   rq_add_benchmark(bench_modal SOURCES ${PROJECT_SOURCE_DIR}/bench/bench_modal.cpp LIBS rubblequake::modal_fem)
 endif()

@@ -142,6 +142,7 @@ TEST(SeismicFrequency, PaperLambAndFemChoices) {
   EXPECT_DOUBLE_EQ(seismic_frequency(FrequencyChoice::LambEqualVolume, in), lamb_breathing_frequency(8.0, R, 0.25));
   in.full_axes = {324.0, 324.0, 324.0};
   in.fem_refinements = 1;
+  in.fem_degree = 2;
   const double f = seismic_frequency(FrequencyChoice::FemBreathing, in);
   EXPECT_NEAR(f, lamb_breathing_frequency(8.0, 162.0, 0.25), 5e-3 * f);  // as above
 }

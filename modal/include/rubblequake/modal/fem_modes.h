@@ -23,8 +23,8 @@ struct FemModalOptions {
   double poisson = 0.25;      ///< nu in (-1, 0.5)
   double density = 1900.0;    ///< kg/m^3 (the frequencies do not depend on it at fixed v_p, nu)
 
-  unsigned fe_degree = 2;     ///< polynomial degree of FE_Q and of MappingQ (1 ... 4)
-  unsigned refinements = 2;   ///< global refinements of the 7-cell ball mesh (0 ... 5)
+  unsigned fe_degree = 3;     ///< polynomial degree of FE_Q and of MappingQ (1 ... 4)
+  unsigned refinements = 1;   ///< global refinements of the 7-cell ball mesh (0 ... 5)
   /// If > 0 (m): refine until the largest cell diameter is at most this (overrides refinements).
   double max_cell_size = 0.0;
 

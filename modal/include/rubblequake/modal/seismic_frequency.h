@@ -19,8 +19,8 @@ struct SeismicFrequencyInputs {
   double p_wave_speed = 8.0;                       ///< true P-wave speed, m/s
   double poisson = 0.25;
   double density = 1900.0;                         ///< kg/m^3 (no effect at fixed v_p and nu)
-  unsigned fem_refinements = 2;
-  unsigned fem_degree = 2;
+  unsigned fem_refinements = 1;  ///< with degree 3: 4953 DoFs, ~15 s (docs/modal.md)
+  unsigned fem_degree = 3;
 };
 
 /// f in Hz for the chosen model.  InputError for inputs out of range, RunError if the FEM fails.
