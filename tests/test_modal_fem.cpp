@@ -115,6 +115,18 @@ TEST(FemSphere, SolverFindsTheSixRigidModesWithoutDeflation) {
   EXPECT_GT(r.modes[6].omega_squared, 0.1 * w2);  // then the elastic spectrum starts (0T2 ~ 0.32 w2)
 }
 
+// The discrete breathing mode has the character of Lamb's exact one: volumetric participation
+// 0.7665 and radial participation 0.9720 for nu = 1/4 (lamb_breathing_character, a 1-D
+// quadrature of u = j1(k r), independent of the FEM).  Both are ratios of quadratic forms of
+// the mode, so their error is of the order of the eigenvector error, ~h^3 for Q2: measured
+// 1e-4 on this mesh; tolerance 2e-3.
+TEST(FemSphere, BreathingModeHasLambsCharacter) {
+  const auto& b = coarse_result().modes[coarse_result().breathing_index];
+  const BreathingModeCharacter exact = lamb_breathing_character(0.25);
+  EXPECT_NEAR(b.volumetric_participation, exact.volumetric_participation, 2e-3);
+  EXPECT_NEAR(b.radial_participation, exact.radial_participation, 2e-3);
+}
+
 // Every reported pair passed the solver's own residual check (1e-6); in practice ~1e-13.
 TEST(FemSphere, EigenpairResidualsAreSmall) {
   for (const auto& m : coarse_result().modes) EXPECT_LT(m.relative_residual, 1e-9);

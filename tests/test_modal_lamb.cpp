@@ -124,6 +124,27 @@ TEST(LambSphere, EqualVolumeRadiusOfItokawaEllipsoid) {
   EXPECT_NEAR(R, 160.17, 0.01);
 }
 
+// Character of 0S0.  As nu -> -1, xi0 -> 0 and u = j1(xi r) -> xi r / 3, a uniform dilatation,
+// so the volumetric participation tends to 1; as nu grows, div u = k j0(k r) becomes less
+// uniform and the participation falls (towards the Cauchy-Schwarz ratio of j0(pi r) at
+// nu -> 1/2).  Checked: monotone decrease in nu, the limit near nu = -1, and the nu = 1/4
+// values 0.7664646 / 0.9720005 (evaluated independently with a 20000-point midpoint rule;
+// tolerance 2e-6 covers the midpoint rule's O(h^2) error).
+TEST(LambSphere, BreathingModeCharacter) {
+  const auto c = lamb_breathing_character(0.25);
+  EXPECT_NEAR(c.volumetric_participation, 0.7664646, 2e-6);
+  EXPECT_NEAR(c.radial_participation, 0.9720005, 2e-6);
+  double last = 1.0;
+  for (double nu : {-0.5, 0.0, 0.25, 0.4, 0.49}) {
+    const auto k = lamb_breathing_character(nu);
+    EXPECT_LT(k.volumetric_participation, last) << nu;
+    EXPECT_GT(k.volumetric_participation, 0.0);
+    last = k.volumetric_participation;
+  }
+  // nu = -0.999: xi0 = 0.05, u deviates from uniform dilatation by O(xi^2) ~ 3e-3 in relative terms.
+  EXPECT_NEAR(lamb_breathing_character(-0.999).volumetric_participation, 1.0, 1e-3);
+}
+
 // Bad input: one InputError naming the parameter and the allowed range.
 TEST(LambInput, RejectsPoissonOutsideOpenIntervalAndNonPositiveSpeedOrRadius) {
   for (double nu : {-1.0, -1.5, 0.5, 0.7, std::nan("")}) {

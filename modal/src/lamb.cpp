@@ -106,6 +106,39 @@ double lamb_breathing_frequency(double p_wave_speed, double radius, double nu, i
   return xi * p_wave_speed / (constants::two_pi * radius);
 }
 
+BreathingModeCharacter lamb_breathing_character(double nu) {
+  const double b2 = shear_to_p_speed_ratio_squared(nu);
+  const double xi = lamb_radial_roots(nu, 1)[0];
+  // Units: R = 1, M = lambda + 2 mu = 1.  u = j1(xi r), div u = xi j0(xi r), eps_rr = du/dr,
+  // eps_thth = eps_phph = u / r; int div u dV = 4 pi u(1) (divergence theorem).
+  const double mu = b2, lambda = 1.0 - 2.0 * b2, bulk = lambda + 2.0 * mu / 3.0;
+  const int n = 2000;  // even
+  double energy = 0.0, ux = 0.0, uu = 0.0, xx = 0.0;
+  for (int i = 0; i <= n; ++i) {
+    const double r = static_cast<double>(i) / n;
+    const double w = (i == 0 || i == n) ? 1.0 : (i % 2 ? 4.0 : 2.0);
+    double u = 0.0, du = xi / 3.0, div = xi, u_over_r = xi / 3.0;  // limits at r = 0
+    if (i > 0) {
+      const double x = xi * r;
+      const double j0 = std::sph_bessel(0u, x), j1 = std::sph_bessel(1u, x);
+      u = j1;
+      du = xi * (j0 - 2.0 * j1 / x);
+      div = xi * j0;
+      u_over_r = j1 / r;
+    }
+    const double shell = 4.0 * constants::pi * r * r * w;
+    energy += (lambda * div * div + 2.0 * mu * (du * du + 2.0 * u_over_r * u_over_r)) * shell;
+    ux += u * r * shell;
+    uu += u * u * shell;
+    xx += r * r * shell;
+  }
+  const double g = 4.0 * constants::pi * std::sph_bessel(1u, xi);
+  const double volume = 4.0 / 3.0 * constants::pi;
+  // The common Simpson factor h/3 cancels in both ratios except in the energy: restore it.
+  const double h3 = 1.0 / (3.0 * n);
+  return {bulk * g * g / (volume * energy * h3), ux * ux / (uu * xx)};
+}
+
 // Traction-free conditions for the spheroidal field of order n at r = R = 1, v_s = 1, mu = 1,
 // so that eta = k (shear wavenumber) and h = beta eta (P wavenumber):
 //   phi = A j_n(h r) Y,  psi = B j_n(k r) Y,  u = grad phi + curl curl (r psi)

@@ -28,6 +28,18 @@ std::vector<double> lamb_radial_roots(double nu, int count);
 /// f = xi_overtone v_p / (2 pi R).
 double lamb_breathing_frequency(double p_wave_speed, double radius, double nu, int overtone = 0);
 
+/// Character of the exact breathing mode u = j1(xi r / R) e_r (the FEM identifies its
+/// discrete counterpart by these):
+///   volumetric participation  K (int div u dV)^2 / (V int (lambda (div u)^2 + 2 mu eps:eps) dV),
+///   radial participation      (int u . x dV)^2 / (int u . u dV  int x . x dV).
+/// Both are dimensionless, depend on nu only, and are computed by composite Simpson quadrature
+/// (2000 panels, relative error ~1e-12).
+struct BreathingModeCharacter {
+  double volumetric_participation;
+  double radial_participation;
+};
+BreathingModeCharacter lamb_breathing_character(double nu);
+
 /// Spheroidal frequency determinant D_n(eta) for angular order n >= 1 at eta = omega R / v_s
 /// (2x2 determinant of the radial and tangential tractions, in units of mu; see docs/modal.md).
 double spheroidal_determinant(int n, double eta, double nu);
