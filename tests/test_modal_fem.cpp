@@ -146,6 +146,31 @@ TEST(FemSphere, FrequencyScalesAsVpOverRAndIgnoresDensity) {
   EXPECT_NEAR(f2 / f1, 1.5, 1e-8);
 }
 
+// Ellipsoid path, volume-preserving stretch (a, b, c) = R (1 + e, 1, 1/(1 + e)).  Perturbation
+// theory: the simple eigenvalue 0S0 shifts only at second order in e (the first-order term is
+// the average of a Y_2 boundary displacement over the sphere, which vanishes), whereas the
+// degenerate 0T2 quintuplet splits at first order.  On the same mesh as the sphere (so that the
+// discretisation error, 0.07 %, cancels) we measure shifts of 0S0 of -0.10 % (e = 0.05) and
+// -0.30 % (e = 0.1) against a first-order scale of e = 5 % and 10 %; the lowest mode moves by -5 %
+// and -10 %.  Assertions: |shift of 0S0| < 0.5 % (a tenth of the first-order scale at e = 0.05),
+// the lowest mode drops by more than 0.5 e (half its measured first-order rate of ~1 e), and the volumetric
+// character is kept (P_vol > 0.6 against 0.77 on the sphere).
+TEST(FemEllipsoid, BreathingModeShiftsAtSecondOrderLowestModeAtFirstOrder) {
+  const auto& sphere = coarse_result();
+  for (double e : {0.05, 0.1}) {
+    FemModalOptions o = coarse_sphere();
+    o.shape = BodyShape::Ellipsoid;
+    o.semi_axes = {162.0 * (1 + e), 162.0, 162.0 / (1 + e)};
+    const FemModalResult r = solve_fem_modes(o);
+    EXPECT_EQ(r.n_rigid, 6);
+    EXPECT_NEAR(r.breathing_frequency(), sphere.breathing_frequency(), 5e-3 * sphere.breathing_frequency()) << e;
+    EXPECT_LT(r.lowest_frequency(), (1.0 - 0.5 * e) * sphere.lowest_frequency()) << e;
+    EXPECT_GT(r.modes[r.breathing_index].volumetric_participation, 0.6) << e;
+    // The FE volume converges to the ellipsoid's 4/3 pi abc = the sphere's (0.2 % geometry error).
+    EXPECT_NEAR(r.volume, 4.0 / 3.0 * M_PI * 162.0 * 162.0 * 162.0, 3e-3 * r.volume);
+  }
+}
+
 // seismic_frequency: the three choices of the pipeline's f.
 TEST(SeismicFrequency, PaperLambAndFemChoices) {
   SeismicFrequencyInputs in;
