@@ -282,11 +282,8 @@ class ElasticModalSolver {
 
   // One shift-and-invert ARPACK solve for the nev eigenvalues nearest sigma.
   // M-orthogonal projection onto the complement of the rigid motions: y -= sum z (z^T M y).
-  void project_out_rigid(Vector<double>& y, Vector<double>& scratch) const {
-    for (const auto& z : rigid_) {
-      mass_.vmult(scratch, z);
-      y.add(-(y * scratch), z);
-    }
+  void project_out_rigid(Vector<double>& y) const {
+    for (std::size_t k = 0; k < rigid_.size(); ++k) y.add(-(y * mass_rigid_[k]), rigid_[k]);
   }
 
   // The six rigid motions u = t and u = w x (x - 0), interpolated (exactly: they are linear in
@@ -297,10 +294,13 @@ class ElasticModalSolver {
     for (int k = 0; k < 6; ++k) {
       Vector<double> z(n);
       VectorTools::interpolate(mapping_, dof_handler_, RigidMotion(k), z);
-      for (int pass = 0; pass < 2; ++pass) project_out_rigid(z, scratch);
+      for (int pass = 0; pass < 2; ++pass) project_out_rigid(z);
       mass_.vmult(scratch, z);
-      z /= std::sqrt(z * scratch);
+      const double norm = std::sqrt(z * scratch);
+      z /= norm;
+      scratch /= norm;
       rigid_.push_back(std::move(z));
+      mass_rigid_.push_back(scratch);  // M z, kept for the projections
     }
   }
 
@@ -336,12 +336,12 @@ class ElasticModalSolver {
     iparam[2] = static_cast<int>(options_.max_iterations);
     iparam[6] = 3;  // shift-invert mode
     unsigned nev_arpack = nev;
-    Vector<double> x(n), y(n), scratch(n);
+    Vector<double> x(n), y(n);
     {
       std::mt19937_64 rng(20261213);
       std::uniform_real_distribution<double> uni(-1.0, 1.0);
       for (unsigned i = 0; i < n; ++i) x[i] = uni(rng);
-      project_out_rigid(x, scratch);
+      project_out_rigid(x);
       std::copy(x.begin(), x.end(), resid.begin());
     }
     while (true) {
@@ -361,7 +361,7 @@ class ElasticModalSolver {
             mass_.vmult(y, x);
           }
           inverse.solve(y);
-          project_out_rigid(y, scratch);
+          project_out_rigid(y);
         }
         std::copy(y.begin(), y.end(), out);
         continue;
@@ -568,7 +568,7 @@ class ElasticModalSolver {
   SparsityPattern sparsity_;
   SparseMatrix<double> stiffness_, mass_;
   Vector<double> divergence_functional_;
-  std::vector<Vector<double>> rigid_;
+  std::vector<Vector<double>> rigid_, mass_rigid_;
   std::vector<double> values_;
   std::vector<Vector<double>> vectors_;
   FemModalResult result_;
