@@ -84,7 +84,9 @@ TEST(LambRadial, AuxeticLimitSendsTheBreathingModeToZero) {
   EXPECT_NEAR(lamb_radial_roots(nu, 1)[0], expected, 1e-3 * expected);
 }
 
-// 0S2 for nu = 1/4: omega R / v_s = 2.6399 (Lamb 1882; the reference value, 4 decimals).
+// 0S2 for nu = 1/4: omega R / v_s = 2.6399 (Lamb 1882; the reference value, 4 decimals,
+// hence 1e-4).  The determinant at the bisected root is |D'| * ulp ~ 1e-14 (D and D' are O(1-10)
+// there); 1e-10 leaves margin for the Bessel-function rounding.
 TEST(LambSpheroidal, QuadrupoleForQuarterPoissonIs26399) {
   const double eta = spheroidal_roots(2, 0.25, 1)[0];
   EXPECT_NEAR(eta, 2.6399, 1e-4);

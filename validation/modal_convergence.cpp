@@ -69,17 +69,12 @@ void ellipsoid_table(const std::vector<std::pair<unsigned, unsigned>>& configs) 
       if (!m.rigid && shown++ < 8) std::printf(" %.6f", m.frequency_hz);
     std::printf("\n  modes with volumetric participation > 0.01:\n");
     std::printf("  | f (Hz) | f / f_Lamb | vol. part. | radial part. |\n  |---|---|---|---|\n");
-    double sw = 0, swf = 0;
     for (const auto& m : r.modes) {
       if (m.rigid) continue;
-      sw += m.volumetric_participation;
-      swf += m.volumetric_participation * m.frequency_hz;
       if (m.volumetric_participation > 0.01)
         std::printf("  | %.6f | %.4f | %.4f | %.4f |\n", m.frequency_hz, m.frequency_hz / f0, m.volumetric_participation,
                     m.radial_participation);
     }
-    std::printf("  participation-weighted mean frequency of the computed modes: %.6f Hz (sum of participations %.3f)\n",
-                swf / sw, sw);
     std::fflush(stdout);
   }
 }
