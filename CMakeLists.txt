@@ -109,7 +109,14 @@ install(TARGETS ${RQ_INSTALLED_LIBRARIES} EXPORT rubblequakeTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(DIRECTORY core/include/ diffusion/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY core/include/ diffusion/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+        PATTERN hdf5_file.h EXCLUDE)
+if(TARGET rq_modal)  # Lamb's sphere and the material relations: pure C++ as well
+  install(TARGETS rq_modal EXPORT rubblequakeTargets
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(FILES modal/include/rubblequake/modal/lamb.h modal/include/rubblequake/modal/material.h
+          DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/rubblequake/modal)
+endif()
 install(EXPORT rubblequakeTargets NAMESPACE rubblequake::
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/rubblequake)
 configure_package_config_file(cmake/rubblequakeConfig.cmake.in

@@ -4,11 +4,13 @@
 
 #include <cmath>
 #include <fstream>
+#include <iostream>
 #include <sstream>
 #include <vector>
 
 #include "cli.h"
 #include "rubblequake/core/errors.h"
+#include "rubblequake/modal/seismic_frequency.h"
 
 namespace rubblequake::app {
 namespace {
@@ -72,7 +74,13 @@ void declare(Declarer& prm) {
   prm.declare_entry("P-wave speed", num(d.seismic.p_wave_speed), P::Double(0),
                     "P-wave speed v_p, m/s (fig:pwave: 8 m/s).");
   prm.declare_entry("Seismic frequency", num(d.seismic.frequency), P::Double(0),
-                    "Seismic frequency f, Hz (eq. 2.14: 0.0197 Hz).");
+                    "Seismic frequency f, Hz (eq. 2.14: 0.0197 Hz); used when Frequency choice = paper.");
+  prm.declare_entry("Frequency choice", d.frequency_choice, P::Selection("paper|lamb-equal-volume|fem-breathing"),
+                    "Source of f: paper (Seismic frequency), lamb-equal-volume (Lamb's breathing mode of the "
+                    "sphere with the body's volume, from P-wave speed and Poisson ratio) or fem-breathing (the "
+                    "finite-element breathing-like mode of the ellipsoid, ~15 s).  See docs/modal.md.");
+  prm.declare_entry("Poisson ratio", num(d.poisson), P::Double(-0.999, 0.499),
+                    "Poisson ratio nu of the body for the modal frequency choices, -1 < nu < 0.5.");
   prm.declare_entry("Young modulus", num(d.seismic.young_modulus), P::Double(0),
                     "Effective Young's modulus Y, Pa (eq. 2.9: 80 kPa).");
   prm.declare_entry("Grain density", num(d.seismic.grain_density), P::Double(0),
@@ -187,6 +195,8 @@ RunParameters read_parameters(const std::string& file) {
   p.seismic.p_wave_speed = prm.get_double("P-wave speed");
   p.seismic.frequency = prm.get_double("Seismic frequency");
   p.seismic.young_modulus = prm.get_double("Young modulus");
+  p.frequency_choice = prm.get("Frequency choice");
+  p.poisson = prm.get_double("Poisson ratio");
   p.seismic.grain_density = prm.get_double("Grain density");
   prm.leave_subsection();
   prm.enter_subsection("Source");
@@ -212,6 +222,19 @@ RunParameters read_parameters(const std::string& file) {
   p.body.validate();
   p.seismic.validate();
   p.impactor.validate();
+  if (p.frequency_choice != "paper") {
+    modal::SeismicFrequencyInputs in;
+    in.paper_frequency = p.seismic.frequency;
+    in.full_axes = {p.body.axes[0], p.body.axes[1], p.body.axes[2]};
+    in.p_wave_speed = p.seismic.p_wave_speed;
+    in.poisson = p.poisson;
+    in.density = p.body.bulk_density;
+    const auto choice = p.frequency_choice == "lamb-equal-volume" ? modal::FrequencyChoice::LambEqualVolume
+                                                                  : modal::FrequencyChoice::FemBreathing;
+    if (choice == modal::FrequencyChoice::FemBreathing)
+      std::cerr << "rubblequake: computing the FEM breathing mode of the body (about 15 s)\n";
+    p.seismic.frequency = modal::seismic_frequency(choice, in);
+  }
   return p;
 }
 
@@ -243,7 +266,10 @@ void write_parameters(const RunParameters& p, std::ostream& out) {
       << "\nend\nsubsection Seismic properties\n  set Impact velocity = " << num(p.seismic.impact_velocity)
       << "\n  set Quality factor = " << num(p.seismic.quality) << "\n  set Diffusivity = " << num(p.seismic.diffusivity)
       << "\n  set Seismic efficiency = " << num(p.seismic.efficiency) << "\n  set P-wave speed = " << num(p.seismic.p_wave_speed)
-      << "\n  set Seismic frequency = " << num(p.seismic.frequency) << "\n  set Young modulus = " << num(p.seismic.young_modulus)
+      << "\n  set Seismic frequency = " << num(p.seismic.frequency)
+      << (p.frequency_choice == "paper" ? "" : "  # resolved from Frequency choice = " + p.frequency_choice)
+      << "\n  set Frequency choice = paper"
+      << "\n  set Poisson ratio = " << num(p.poisson) << "\n  set Young modulus = " << num(p.seismic.young_modulus)
       << "\n  set Grain density = " << num(p.seismic.grain_density) << "\nend\nsubsection Source\n  set Width = " << num(p.source_width)
       << "\n  set Energy normalisation = " << to_string(p.normalisation) << "\n  set Surface density = " << num(p.surface_density)
       << "\nend\nsubsection Impactor\n  set Diameter = " << num(p.impactor.diameter) << "\n  set Density = " << num(p.impactor.density)

@@ -24,6 +24,10 @@ struct RunParameters {
   std::string receiver = "X2";
   double impact_offset = 50.0;  ///< m east of the receiver (fig:signature)
   double fall_off_fraction = 1e-4;
+  /// Where the seismic frequency f comes from (eq. 2.14): "paper" (Seismic frequency as given),
+  /// "lamb-equal-volume" or "fem-breathing" (modal stage, from v_p, Poisson ratio and the body).
+  std::string frequency_choice = "paper";
+  double poisson = 0.25;
   std::string output_directory = "runs/default";
   bool figures = true;
 

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -121,4 +122,24 @@ TEST(CommandLine, RunWritesACompleteDirectoryOrNothing) {
   fs::remove_all(dir);
   fs::remove_all(foreign);
   fs::remove(bad);
+}
+
+// The seismic frequency is a pipeline parameter: with Frequency choice = lamb-equal-volume the
+// run uses Lamb's breathing mode of the equal-volume sphere, f = 0.407983 v_p / R_eq with
+// R_eq = (535*294*209/8)^(1/3) = 160.17 m (Lamb's nu = 1/4 root, test_modal_lamb), and records
+// the value it used in parameters.prm.
+TEST(CommandLine, FrequencyChoiceLambFeedsTheRun) {
+  const fs::path dir = fs::temp_directory_path() / ("rq_freq_" + std::to_string(::getpid()));
+  const fs::path prm = dir.string() + ".prm";
+  { std::ofstream(prm) << "subsection Seismic properties\n  set Frequency choice = lamb-equal-volume\nend\n"; }
+  const Result r = run("run --no-figures --parameters " + prm.string() + " --out " + dir.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  std::ifstream in(dir / "parameters.prm");
+  std::string line, f;
+  while (std::getline(in, line))
+    if (line.find("set Seismic frequency") != std::string::npos) f = line.substr(line.find('=') + 1);
+  const double r_eq = std::cbrt(535.0 * 294.0 * 209.0 / 8.0);
+  EXPECT_NEAR(std::stod(f), 0.407983 * 8.0 / r_eq, 1e-6);
+  fs::remove_all(dir);
+  fs::remove(prm);
 }
