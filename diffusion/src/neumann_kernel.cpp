@@ -20,9 +20,18 @@ NeumannKernel1D::NeumannKernel1D(double length, double diffusivity, double x, do
   require_positive("diffusivity", diffusivity, "m^2/s");
   require_in_range("receiver coordinate", x, 0.0, length, "m");
   require_in_range("source coordinate", x0, 0.0, length, "m");
+  // cos(n a) by the Chebyshev recurrence cos((n+1)a) = 2 cos(a) cos(na) - cos((n-1)a): two
+  // cosines instead of 2 * max_modes (the constructor runs once per impact); for n <= 12 the
+  // recurrence loses < 1e-14.
   cos_coeff_[0] = 1.0;
-  for (int n = 1; n <= max_modes; ++n)
-    cos_coeff_[n] = std::cos(n * pi * x0 / length) * std::cos(n * pi * x / length);
+  const double ca = std::cos(pi * x0 / length), cb = std::cos(pi * x / length);
+  double a_prev = 1.0, a_cur = ca, b_prev = 1.0, b_cur = cb;
+  for (int n = 1; n <= max_modes; ++n) {
+    cos_coeff_[n] = a_cur * b_cur;
+    const double a_next = 2.0 * ca * a_cur - a_prev, b_next = 2.0 * cb * b_cur - b_prev;
+    a_prev = a_cur; a_cur = a_next;
+    b_prev = b_cur; b_cur = b_next;
+  }
   // Image distances: family A, x - x0 + 2mL; family B, x + x0 + 2mL; m = -3..3.
   int k = 0;
   for (int m = -3; m <= 3; ++m) {
