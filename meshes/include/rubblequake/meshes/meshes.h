@@ -1,0 +1,72 @@
+#pragma once
+// rubblequake::meshes — volume meshes for the finite-element diffusion solver.
+//
+// Generation uses the Gmsh C++ API (OpenCASCADE kernel, linear tetrahedra); reading checks a
+// user's .msh file and reports its size and volume.  Gmsh is an implementation detail: this
+// header does not include gmsh.h, and the library owns Gmsh's one-per-process initialisation
+// (gmsh::initialize on first use, gmsh::finalize at process exit) behind a mutex, so callers
+// never touch Gmsh state.  See docs/meshes.md.
+//
+// Geometry conventions (SI units, metres):
+//   cuboid     [0, L] x [0, W] x [0, H]  (the frame of eq. 2.4 and diffusion::Cuboid)
+//   ellipsoid  x^2/a^2 + y^2/b^2 + z^2/c^2 <= 1, centred at the origin, axes along x, y, z
+//   sphere     |x| <= R, centred at the origin
+#include <optional>
+#include <string>
+
+#include "rubblequake/core/vec3.h"
+
+namespace rubblequake::meshes {
+
+enum class Shape { Cuboid, Ellipsoid, Sphere };
+
+/// Parses "cuboid", "ellipsoid" or "sphere"; InputError("shape", ...) otherwise.
+Shape parse_shape(const std::string& name);
+std::string to_string(Shape shape);
+
+/// Optional local refinement: element size h0 within `radius` of `centre`, growing linearly to
+/// the global size h over a further `grading_length` (Gmsh Threshold field on the distance).
+struct LocalRefinement {
+  Vec3 centre{0.0, 0.0, 0.0};  ///< refine-near, m
+  double size = 0.0;           ///< refine-size h0, m (0 < h0 <= h)
+  double radius = 0.0;         ///< m; 0 means 4 h0
+  double grading_length = 0.0; ///< m; 0 means 4 (h - h0)
+};
+
+struct MeshSpec {
+  Shape shape = Shape::Ellipsoid;
+  /// cuboid: L, W, H; ellipsoid: semi-axes a, b, c; sphere: {R, R, R} (only [0] is read).
+  Vec3 dims{267.5, 147.0, 104.5};
+  double size = 20.0;  ///< target element size h, m
+  std::optional<LocalRefinement> refinement;
+  /// Exact volume of the shape the mesh approximates, m^3: L W H, 4/3 pi a b c for semi-axes
+  /// a, b, c (= pi/6 A B C for full axes A = 2a, ...), 4/3 pi R^3.
+  double exact_volume() const;
+  /// Throws InputError naming the CLI parameter (dims/axes/radius, size, refine-size, ...).
+  void validate() const;
+};
+
+/// What a volume mesh contains.
+struct MeshInfo {
+  std::string path;
+  int dimension = 0;                ///< highest element dimension present (3 for a volume mesh)
+  std::size_t n_nodes = 0;
+  std::size_t n_tetrahedra = 0;     ///< linear tetrahedra
+  std::size_t n_hexahedra = 0;      ///< linear hexahedra
+  std::size_t n_other_volume = 0;   ///< prisms, pyramids, higher-order volume elements
+  double volume = 0.0;              ///< sum of |det J|/6 over linear tetrahedra, m^3 (0 if none)
+  double min_tet_volume = 0.0;      ///< smallest tetrahedron volume, m^3 (inverted: < 0)
+  Vec3 bbox_min{0, 0, 0}, bbox_max{0, 0, 0};  ///< bounding box of the nodes, m
+};
+
+/// Generates the volume mesh of `spec` and writes it to `out_path` (Gmsh MSH 4.1 ASCII, which
+/// deal.II's GridIn::read_msh reads).  Returns the mesh's info.  InputError for a bad spec or
+/// an unwritable path; RunError if Gmsh fails to mesh.
+MeshInfo generate_mesh(const MeshSpec& spec, const std::string& out_path);
+
+/// Reads and checks a user's mesh file.  InputError(parameter, ...) with a one-line message if
+/// the file is missing, unreadable, not a mesh, or holds no 3-D elements, or if a tetrahedron
+/// is degenerate or inverted.
+MeshInfo read_mesh_info(const std::string& path, const std::string& parameter = "mesh");
+
+}  // namespace rubblequake::meshes

@@ -1,0 +1,267 @@
+#include "rubblequake/meshes/meshes.h"
+
+#include <gmsh.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <unordered_map>
+
+#include "gmsh_session.h"
+#include "rubblequake/core/constants.h"
+#include "rubblequake/core/errors.h"
+
+namespace rubblequake::meshes {
+
+Shape parse_shape(const std::string& name) {
+  if (name == "cuboid") return Shape::Cuboid;
+  if (name == "ellipsoid") return Shape::Ellipsoid;
+  if (name == "sphere") return Shape::Sphere;
+  throw InputError("shape", "unknown shape '" + name + "'", "cuboid, ellipsoid or sphere");
+}
+
+std::string to_string(Shape shape) {
+  switch (shape) {
+    case Shape::Cuboid: return "cuboid";
+    case Shape::Ellipsoid: return "ellipsoid";
+    case Shape::Sphere: return "sphere";
+  }
+  return "?";
+}
+
+double MeshSpec::exact_volume() const {
+  const double four_thirds_pi = 4.0 / 3.0 * constants::pi;
+  switch (shape) {
+    case Shape::Cuboid: return dims[0] * dims[1] * dims[2];
+    case Shape::Ellipsoid: return four_thirds_pi * dims[0] * dims[1] * dims[2];
+    case Shape::Sphere: return four_thirds_pi * dims[0] * dims[0] * dims[0];
+  }
+  return 0.0;
+}
+
+namespace {
+const char* dims_parameter(Shape shape) {
+  return shape == Shape::Cuboid ? "dims" : shape == Shape::Ellipsoid ? "axes" : "radius";
+}
+double smallest_extent(const MeshSpec& spec) {
+  if (spec.shape == Shape::Sphere) return 2.0 * spec.dims[0];
+  const double m = std::min({spec.dims[0], spec.dims[1], spec.dims[2]});
+  return spec.shape == Shape::Cuboid ? m : 2.0 * m;
+}
+}  // namespace
+
+void MeshSpec::validate() const {
+  const int n = shape == Shape::Sphere ? 1 : 3;
+  for (int i = 0; i < n; ++i) require_positive(dims_parameter(shape), dims[i], "m");
+  require_positive("size", size, "m");
+  // A mesh with fewer than ~2 elements across its thinnest direction cannot represent the
+  // body; a size below 1e-4 of the thinnest extent would need > 1e12 elements.
+  const double d = smallest_extent(*this);
+  if (size > d)
+    throw InputError("size", "got " + format_number(size) + " m, larger than the body's thinnest extent " +
+                                 format_number(d) + " m",
+                     "0 < size <= " + format_number(d) + " m");
+  if (size < 1e-4 * d)
+    throw InputError("size", "got " + format_number(size) + " m: the mesh would have > 1e12 elements",
+                     ">= " + format_number(1e-4 * d) + " m");
+  if (refinement) {
+    const LocalRefinement& r = *refinement;
+    require_positive("refine-size", r.size, "m");
+    if (r.size > size)
+      throw InputError("refine-size", "got " + format_number(r.size) + " m, larger than size " + format_number(size) + " m",
+                       "0 < refine-size <= size");
+    if (r.size < 1e-4 * d)
+      throw InputError("refine-size", "got " + format_number(r.size) + " m, too small for this body",
+                       ">= " + format_number(1e-4 * d) + " m");
+    require_non_negative("refine-radius", r.radius, "m");
+    require_non_negative("refine-grading", r.grading_length, "m");
+    for (double c : r.centre)
+      if (!std::isfinite(c)) throw InputError("refine-near", "coordinates must be finite", "x,y,z in m");
+  }
+}
+
+namespace {
+
+// Reads the current Gmsh model's mesh into a MeshInfo: counts elements by dimension and type,
+// sums the volumes of the linear tetrahedra (det J / 6) and finds the smallest one.
+MeshInfo collect_info(const std::string& path) {
+  MeshInfo info;
+  info.path = path;
+  std::vector<std::size_t> node_tags;
+  std::vector<double> coords, parametric;
+  gmsh::model::mesh::getNodes(node_tags, coords, parametric, -1, -1, false, false);
+  info.n_nodes = node_tags.size();
+  std::unordered_map<std::size_t, std::size_t> index;
+  index.reserve(node_tags.size());
+  for (std::size_t i = 0; i < node_tags.size(); ++i) index[node_tags[i]] = i;
+  if (!node_tags.empty()) {
+    info.bbox_min = {coords[0], coords[1], coords[2]};
+    info.bbox_max = info.bbox_min;
+    for (std::size_t i = 0; i < node_tags.size(); ++i)
+      for (int k = 0; k < 3; ++k) {
+        info.bbox_min[k] = std::min(info.bbox_min[k], coords[3 * i + k]);
+        info.bbox_max[k] = std::max(info.bbox_max[k], coords[3 * i + k]);
+      }
+  }
+  for (int dim = 3; dim >= 0 && info.dimension == 0; --dim) {
+    std::vector<int> types;
+    std::vector<std::vector<std::size_t>> element_tags, element_nodes;
+    gmsh::model::mesh::getElements(types, element_tags, element_nodes, dim, -1);
+    std::size_t count = 0;
+    for (const auto& tags : element_tags) count += tags.size();
+    if (count > 0) info.dimension = dim;
+    if (dim != 3) continue;
+    info.min_tet_volume = std::numeric_limits<double>::infinity();
+    for (std::size_t k = 0; k < types.size(); ++k) {
+      const std::size_t n = element_tags[k].size();
+      if (types[k] == 4) {  // 4-node tetrahedron
+        info.n_tetrahedra += n;
+        const auto& nodes = element_nodes[k];
+        for (std::size_t e = 0; e < n; ++e) {
+          double p[4][3];
+          for (int v = 0; v < 4; ++v) {
+            const auto it = index.find(nodes[4 * e + v]);
+            if (it == index.end()) throw RunError("mesh element refers to an unknown node");
+            for (int c = 0; c < 3; ++c) p[v][c] = coords[3 * it->second + c];
+          }
+          double a[3], b[3], c[3];
+          for (int i = 0; i < 3; ++i) {
+            a[i] = p[1][i] - p[0][i];
+            b[i] = p[2][i] - p[0][i];
+            c[i] = p[3][i] - p[0][i];
+          }
+          const double det = a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) +
+                             a[2] * (b[0] * c[1] - b[1] * c[0]);
+          info.volume += std::abs(det) / 6.0;
+          info.min_tet_volume = std::min(info.min_tet_volume, det / 6.0);
+        }
+      } else if (types[k] == 5) {
+        info.n_hexahedra += n;
+      } else {
+        info.n_other_volume += n;
+      }
+    }
+    if (info.n_tetrahedra == 0) info.min_tet_volume = 0.0;
+  }
+  return info;
+}
+
+}  // namespace
+
+MeshInfo generate_mesh(const MeshSpec& spec, const std::string& out_path) {
+  spec.validate();
+  if (out_path.empty()) throw InputError("out", "no output file given", "a path ending in .msh");
+  if (out_path.size() < 4 || out_path.substr(out_path.size() - 4) != ".msh")
+    throw InputError("out", "'" + out_path + "' does not end in .msh", "a path ending in .msh");
+  {
+    std::ofstream probe(out_path + ".partial.msh");
+    if (!probe) throw InputError("out", "cannot write '" + out_path + "'", "a writable path");
+  }
+
+  detail::GmshLock lock;
+  const double h = spec.size;
+  MeshInfo info;
+  try {
+    gmsh::model::add("rubblequake");
+    [[maybe_unused]] int volume = 0;
+    switch (spec.shape) {
+      case Shape::Cuboid:
+        volume = gmsh::model::occ::addBox(0.0, 0.0, 0.0, spec.dims[0], spec.dims[1], spec.dims[2]);
+        break;
+      case Shape::Ellipsoid:
+        // A unit sphere stretched by (a, b, c) is the ellipsoid x^2/a^2 + y^2/b^2 + z^2/c^2 = 1.
+        volume = gmsh::model::occ::addSphere(0.0, 0.0, 0.0, 1.0);
+        gmsh::model::occ::dilate({{3, volume}}, 0.0, 0.0, 0.0, spec.dims[0], spec.dims[1], spec.dims[2]);
+        break;
+      case Shape::Sphere:
+        volume = gmsh::model::occ::addSphere(0.0, 0.0, 0.0, spec.dims[0]);
+        break;
+    }
+    gmsh::model::occ::synchronize();
+
+    // The element size comes from one background field only: h everywhere, or a Threshold on
+    // the distance to the refinement centre (h0 inside r, linear growth to h over g).
+    gmsh::option::setNumber("Mesh.MeshSizeFromPoints", 0);
+    gmsh::option::setNumber("Mesh.MeshSizeFromCurvature", 0);
+    gmsh::option::setNumber("Mesh.MeshSizeExtendFromBoundary", 0);
+    gmsh::option::setNumber("Mesh.MeshSizeMax", h);
+    gmsh::option::setNumber("Mesh.MeshSizeMin", spec.refinement ? spec.refinement->size : h);
+    int field = 0;
+    if (spec.refinement) {
+      const LocalRefinement& r = *spec.refinement;
+      const double radius = r.radius > 0.0 ? r.radius : 4.0 * r.size;
+      const double grading = r.grading_length > 0.0 ? r.grading_length : std::max(4.0 * (h - r.size), 1e-12 * h);
+      std::ostringstream f;
+      f.precision(17);
+      f << "Sqrt((x-(" << r.centre[0] << "))^2+(y-(" << r.centre[1] << "))^2+(z-(" << r.centre[2] << "))^2)";
+      const int distance = gmsh::model::mesh::field::add("MathEval");
+      gmsh::model::mesh::field::setString(distance, "F", f.str());
+      field = gmsh::model::mesh::field::add("Threshold");
+      gmsh::model::mesh::field::setNumber(field, "InField", distance);
+      gmsh::model::mesh::field::setNumber(field, "SizeMin", r.size);
+      gmsh::model::mesh::field::setNumber(field, "SizeMax", h);
+      gmsh::model::mesh::field::setNumber(field, "DistMin", radius);
+      gmsh::model::mesh::field::setNumber(field, "DistMax", radius + grading);
+    } else {
+      std::ostringstream f;
+      f.precision(17);
+      f << h;
+      field = gmsh::model::mesh::field::add("MathEval");
+      gmsh::model::mesh::field::setString(field, "F", f.str());
+    }
+    gmsh::model::mesh::field::setAsBackgroundMesh(field);
+    gmsh::model::mesh::generate(3);
+    info = collect_info(out_path);
+    if (info.dimension != 3 || info.n_tetrahedra == 0)
+      throw RunError("gmsh produced no tetrahedra for the " + to_string(spec.shape));
+    // MSH 4.1 ASCII: read by deal.II's GridIn::read_msh and by Gmsh itself.  Without physical
+    // groups Gmsh writes every element; deal.II uses the surface triangles for boundary ids.
+    gmsh::option::setNumber("Mesh.MshFileVersion", 4.1);
+    gmsh::option::setNumber("Mesh.Binary", 0);
+    gmsh::write(out_path + ".partial.msh");
+  } catch (const std::string& e) {
+    std::remove((out_path + ".partial.msh").c_str());
+    throw RunError("gmsh failed to mesh the " + to_string(spec.shape) + ": " + e);
+  } catch (const RunError&) {
+    std::remove((out_path + ".partial.msh").c_str());
+    throw;
+  }
+  if (std::rename((out_path + ".partial.msh").c_str(), out_path.c_str()) != 0)
+    throw InputError("out", "cannot rename the finished mesh to '" + out_path + "'", "a writable path");
+  return info;
+}
+
+MeshInfo read_mesh_info(const std::string& path, const std::string& parameter) {
+  {
+    std::ifstream in(path);
+    if (!in) throw InputError(parameter, "cannot open '" + path + "' (missing or unreadable)", "a readable Gmsh .msh file");
+    std::string first;
+    std::getline(in, first);
+    if (first.rfind("$MeshFormat", 0) != 0)
+      throw InputError(parameter, "'" + path + "' is not a Gmsh mesh (no $MeshFormat header)", "a Gmsh .msh file");
+  }
+  detail::GmshLock lock;
+  MeshInfo info;
+  try {
+    gmsh::open(path);
+    info = collect_info(path);
+  } catch (const std::string& e) {
+    throw InputError(parameter, "cannot read '" + path + "': " + e, "a valid Gmsh .msh file");
+  } catch (const RunError& e) {
+    throw InputError(parameter, "cannot read '" + path + "': " + e.what(), "a valid Gmsh .msh file");
+  }
+  if (info.dimension != 3)
+    throw InputError(parameter,
+                     "'" + path + "' holds no 3-D elements (highest dimension " + std::to_string(info.dimension) + ")",
+                     "a volume mesh of tetrahedra or hexahedra");
+  if (info.n_tetrahedra > 0 && !(info.min_tet_volume > 0.0))
+    throw InputError(parameter, "'" + path + "' has a degenerate or inverted tetrahedron (volume " +
+                                    format_number(info.min_tet_volume) + " m^3)",
+                     "positively oriented tetrahedra");
+  return info;
+}
+
+}  // namespace rubblequake::meshes
