@@ -1,0 +1,91 @@
+#pragma once
+// rubblequake::diffusion::fem — damped seismic-energy diffusion (eq. 2.1) on any volume mesh,
+// by finite elements (deal.II) and adaptive BDF time stepping (SUNDIALS IDA).
+//
+//   d eps/dt = K lap(eps) - (2 pi f / Q) eps  in the body,   d eps/dn = 0 on its surface,
+//   eps(x, 0) = V g(x) / int_body g,   g(x) = exp(-|x - x0|^2 / (2 sigma^2)),
+//
+// i.e. a Gaussian source of width sigma > 0 centred at x0 (usually a surface point),
+// restricted to the body and normalised so that the volume integral of eps is V at t = 0:
+// eps is the energy density divided by its mean E_i / V, as in the closed-form cuboid signal
+// (cuboid_signal.h).  With eps = exp(-2 pi f t / Q) phi, phi solves the undamped heat equation;
+// the damping factor is applied exactly and int phi = V is conserved by the discretisation.
+// The time variable is stretched, t = tau0 (e^s - 1), so that samples equally spaced in s are
+// equally spaced in t before tau0 and in ln t after it.  See docs/fem-diffusion.md.
+//
+// This header does not include deal.II: the solver is behind a pointer to its implementation.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "rubblequake/core/vec3.h"
+#include "rubblequake/diffusion/cuboid_signal.h"
+#include "rubblequake/diffusion/metrics.h"
+
+namespace rubblequake::diffusion::fem {
+
+struct FemOptions {
+  int degree = 2;                   ///< polynomial degree of the Lagrange elements (1 or 2)
+  double end_time = 1000.0;         ///< last sample, s (the late-time plateau)
+  double time_scale = 1e-3;         ///< tau0 of the time stretch, s (~ the first arrival)
+  int samples_per_decade = 40;      ///< output samples per decade of t for t >> tau0
+  double relative_tolerance = 1e-6; ///< IDA local error tolerance, relative (on phi)
+  double absolute_tolerance = 1e-8; ///< IDA local error tolerance, absolute (phi has mean 1)
+  void validate() const;
+};
+
+/// One solve's output: samples of eps at every receiver and of the total energy.
+struct FemSolution {
+  std::vector<double> times;                 ///< s, increasing, times[0] = 0
+  std::vector<std::vector<double>> epsilon;  ///< [receiver][sample], mean-normalised eps
+  /// d eps / dt at the samples, 1/s, for Hermite interpolation between samples.
+  std::vector<std::vector<double>> epsilon_rate;
+  std::vector<double> total_energy;          ///< int eps dV / V at the samples (exp(-2 pi f t/Q) exactly)
+  std::vector<double> receiver_offsets;      ///< distance of each receiver from the mesh, m (0 inside)
+
+  /// eps at receiver r and time t by cubic Hermite interpolation in the stretched time s.
+  double epsilon_at(std::size_t receiver, double t) const;
+  /// Metrics of receiver r's time series (metrics_from_samples).
+  SignalMetrics metrics(std::size_t receiver, double fall_off_fraction = 1e-4) const;
+
+  // Run statistics.
+  std::size_t n_dofs = 0, n_cells = 0;
+  long n_steps = 0, n_residuals = 0, n_jacobian_setups = 0, n_linear_solves = 0;
+  double time_scale = 0.0;  ///< tau0 used, s
+  double wall_seconds = 0.0;           ///< whole solve, s
+  double factorization_seconds = 0.0;  ///< LU factorisations of the IDA Jacobian, s
+  double solve_seconds = 0.0;          ///< LU back-substitutions, s
+};
+
+/// The solver on one mesh: set up once (mesh, DoFs, mass and stiffness matrices), then solve for
+/// any number of sources.  Serial; the parts that an MPI version distributes are marked in the
+/// implementation.
+class FemDiffusion {
+ public:
+  /// Reads a Gmsh .msh file (checked by meshes::read_mesh_info; InputError if unusable).
+  FemDiffusion(const std::string& mesh_file, const DiffusionParameters& params, const FemOptions& options = {});
+  /// A structured hexahedral mesh of the cuboid [0,L]x[0,W]x[0,H] with n[i] cells along axis i
+  /// (used to cross-check the closed form without a mesh file).
+  FemDiffusion(const Cuboid& box, const std::array<int, 3>& cells, const DiffusionParameters& params,
+               const FemOptions& options = {});
+  ~FemDiffusion();
+  FemDiffusion(FemDiffusion&&) noexcept;
+  FemDiffusion& operator=(FemDiffusion&&) noexcept;
+
+  /// Solves for a Gaussian source of width params.source_width (> 0) at `source` and records
+  /// eps at `receivers` (interior or surface points; points up to one cell size outside a
+  /// curved, faceted surface are moved to the nearest point of the mesh).
+  FemSolution solve(const Vec3& source, const std::vector<Vec3>& receivers) const;
+
+  double volume() const;        ///< volume of the mesh, m^3 (the V of the normalisation)
+  std::size_t n_dofs() const;
+  std::size_t n_cells() const;
+  double min_cell_diameter() const;
+  double max_cell_diameter() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace rubblequake::diffusion::fem

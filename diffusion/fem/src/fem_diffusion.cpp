@@ -1,0 +1,427 @@
+// The deal.II / SUNDIALS implementation of FemDiffusion (the only translation unit of
+// rubblequake::diffusion_fem that includes deal.II).
+//
+// Mathematics (docs/fem-diffusion.md has the full derivation):
+//   eps = exp(-gamma t) phi with gamma = 2 pi f / Q turns eq. 2.1 into the heat equation
+//   d phi / dt = K lap(phi), d phi / dn = 0.  Galerkin finite elements give
+//       M dphi/dt + A phi = 0,   M_ij = int N_i N_j,   A_ij = K int grad N_i . grad N_j.
+//   Since the constant function is in the finite-element space and A 1 = 0, the total
+//   1^T M phi = int phi is conserved exactly by any linear multistep method (BDF) whose linear
+//   systems are solved exactly; here they are solved by a sparse LU factorisation.
+//   Stretched time t = tau0 (e^s - 1) (dt/ds = t + tau0) gives
+//       M dphi/ds + (t(s) + tau0) A phi = 0,
+//   integrated by SUNDIALS IDA (variable-order variable-step BDF with local error control) with
+//   outputs every Delta s, i.e. equally spaced in ln t once t >> tau0.
+//
+// MPI: setup_system/assemble_system/solve keep the step-26 structure.  A distributed version
+// replaces Triangulation by parallel::fullydistributed::Triangulation, Vector/SparseMatrix by
+// PETSc or Trilinos MPI types, the LU factorisation by CG + AMG (which conserves int phi only
+// to the solver tolerance), and the receiver weights by a reduction over the owning rank.
+#include "rubblequake/diffusion/fem/fem_diffusion.h"
+
+#include <deal.II/base/quadrature_lib.h>
+#include <deal.II/dofs/dof_handler.h>
+#include <deal.II/dofs/dof_tools.h>
+#include <deal.II/fe/fe_q.h>
+#include <deal.II/fe/fe_simplex_p.h>
+#include <deal.II/fe/fe_values.h>
+#include <deal.II/fe/mapping_fe.h>
+#include <deal.II/fe/mapping_q.h>
+#include <deal.II/grid/grid_generator.h>
+#include <deal.II/grid/grid_in.h>
+#include <deal.II/grid/grid_tools.h>
+#include <deal.II/grid/tria.h>
+#include <deal.II/lac/dynamic_sparsity_pattern.h>
+#include <deal.II/lac/precondition.h>
+#include <deal.II/lac/solver_cg.h>
+#include <deal.II/lac/solver_control.h>
+#include <deal.II/lac/sparse_direct.h>
+#include <deal.II/lac/sparse_matrix.h>
+#include <deal.II/lac/sparsity_pattern.h>
+#include <deal.II/lac/vector.h>
+#include <deal.II/sundials/ida.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <limits>
+
+#include "rubblequake/core/errors.h"
+#include "rubblequake/meshes/meshes.h"
+
+namespace rubblequake::diffusion::fem {
+
+using namespace dealii;
+
+void FemOptions::validate() const {
+  if (degree != 1 && degree != 2) throw InputError("fem-degree", "got " + std::to_string(degree), "1 or 2");
+  require_positive("end-time", end_time, "s");
+  require_positive("time-scale", time_scale, "s");
+  if (!(time_scale < end_time)) throw InputError("time-scale", "must be below end-time", "0 < time-scale < end-time");
+  if (samples_per_decade < 2 || samples_per_decade > 1000)
+    throw InputError("samples-per-decade", "got " + std::to_string(samples_per_decade), "2 to 1000");
+  require_in_range("relative-tolerance", relative_tolerance, 1e-12, 1e-2, "");
+  require_in_range("absolute-tolerance", absolute_tolerance, 1e-15, 1e-2, "");
+}
+
+namespace {
+
+struct PointWeights {
+  std::vector<types::global_dof_index> dofs;
+  std::vector<double> weights;
+  double offset = 0.0;  // distance the point was moved to reach the mesh, m
+  double apply(const Vector<double>& v) const {
+    double s = 0.0;
+    for (std::size_t i = 0; i < dofs.size(); ++i) s += weights[i] * v[dofs[i]];
+    return s;
+  }
+};
+
+Point<3> to_point(const Vec3& p) { return Point<3>(p[0], p[1], p[2]); }
+
+}  // namespace
+
+struct FemDiffusion::Impl {
+  DiffusionParameters params;
+  FemOptions options;
+  Triangulation<3> triangulation;
+  std::unique_ptr<FiniteElement<3>> fe;
+  std::unique_ptr<Mapping<3>> mapping;
+  std::unique_ptr<Quadrature<3>> quadrature;         // exact for the mass matrix
+  std::unique_ptr<Quadrature<3>> source_quadrature;  // for the Gaussian source
+  DoFHandler<3> dof_handler;
+  SparsityPattern sparsity;
+  SparseMatrix<double> mass, stiffness;  // M and A = K x (Laplacian)
+  Vector<double> mass_row_sums;           // M 1: int N_i, so int phi = mass_row_sums . phi
+  double volume = 0.0;
+  Point<3> centroid;
+
+  Impl(const DiffusionParameters& p, const FemOptions& o) : params(p), options(o) {
+    params.validate();
+    options.validate();
+    if (!(params.source_width > 0.0))
+      throw InputError("source-width", "got " + format_number(params.source_width) + " m",
+                       "> 0 m for the finite-element model (a delta source cannot be represented)");
+  }
+
+  void setup_system();
+  void assemble_system();
+  Vector<double> project_source(const Vec3& source) const;
+  PointWeights locate(const Vec3& point, const std::string& parameter) const;
+};
+
+// Chooses the element family by the mesh's cells: Lagrange P_k on tetrahedra (FE_SimplexP,
+// with an affine MappingFE, exact for the straight-sided tetrahedra that Gmsh writes) or Q_k
+// on hexahedra.  Then distributes DoFs and builds the common sparsity pattern of M and A.
+void FemDiffusion::Impl::setup_system() {
+  const unsigned int k = options.degree;
+  if (triangulation.all_reference_cells_are_simplex()) {
+    fe = std::make_unique<FE_SimplexP<3>>(k);
+    mapping = std::make_unique<MappingFE<3>>(FE_SimplexP<3>(1));
+    quadrature = std::make_unique<QGaussSimplex<3>>(k + 1);
+    source_quadrature = std::make_unique<QGaussSimplex<3>>(4);
+  } else if (triangulation.all_reference_cells_are_hyper_cube()) {
+    fe = std::make_unique<FE_Q<3>>(k);
+    mapping = std::make_unique<MappingQ<3>>(1);
+    quadrature = std::make_unique<QGauss<3>>(k + 1);
+    source_quadrature = std::make_unique<QGauss<3>>(k + 3);
+  } else {
+    throw InputError("mesh", "mixed tetrahedral/hexahedral meshes are not supported",
+                     "a mesh of only tetrahedra or only hexahedra");
+  }
+  dof_handler.reinit(triangulation);
+  dof_handler.distribute_dofs(*fe);
+  DynamicSparsityPattern dsp(dof_handler.n_dofs());
+  DoFTools::make_sparsity_pattern(dof_handler, dsp);
+  sparsity.copy_from(dsp);
+  mass.reinit(sparsity);
+  stiffness.reinit(sparsity);
+}
+
+// M_ij = int N_i N_j and A_ij = K int grad N_i . grad N_j, cell by cell; also V = int 1.
+void FemDiffusion::Impl::assemble_system() {
+  FEValues<3> fe_values(*mapping, *fe, *quadrature, update_values | update_gradients | update_JxW_values |
+                                                        update_quadrature_points);
+  const unsigned int n = fe->n_dofs_per_cell();
+  FullMatrix<double> cell_mass(n, n), cell_stiffness(n, n);
+  std::vector<types::global_dof_index> dofs(n);
+  volume = 0.0;
+  Tensor<1, 3> first_moment;
+  for (const auto& cell : dof_handler.active_cell_iterators()) {
+    fe_values.reinit(cell);
+    cell_mass = 0.0;
+    cell_stiffness = 0.0;
+    for (unsigned int q = 0; q < fe_values.n_quadrature_points; ++q) {
+      const double jxw = fe_values.JxW(q);
+      volume += jxw;
+      first_moment += jxw * fe_values.quadrature_point(q);
+      for (unsigned int i = 0; i < n; ++i) {
+        const double vi = fe_values.shape_value(i, q);
+        const Tensor<1, 3> gi = fe_values.shape_grad(i, q);
+        for (unsigned int j = 0; j < n; ++j) {
+          cell_mass(i, j) += vi * fe_values.shape_value(j, q) * jxw;
+          cell_stiffness(i, j) += params.diffusivity * (gi * fe_values.shape_grad(j, q)) * jxw;
+        }
+      }
+    }
+    cell->get_dof_indices(dofs);
+    for (unsigned int i = 0; i < n; ++i)
+      for (unsigned int j = 0; j < n; ++j) {
+        mass.add(dofs[i], dofs[j], cell_mass(i, j));
+        stiffness.add(dofs[i], dofs[j], cell_stiffness(i, j));
+      }
+  }
+  centroid = Point<3>(first_moment / volume);
+  Vector<double> ones(dof_handler.n_dofs());
+  ones = 1.0;
+  mass_row_sums.reinit(dof_handler.n_dofs());
+  mass.vmult(mass_row_sums, ones);
+}
+
+// The initial phi: the L2 projection of V g / int g, g the Gaussian of width sigma at the
+// source.  Because the N_i sum to 1, int phi_h = sum_i (V G_i / sum_j G_j) = V exactly (up to the
+// CG tolerance of the mass solve), whatever the quadrature error of G_i = int g N_i.
+Vector<double> FemDiffusion::Impl::project_source(const Vec3& source) const {
+  const Point<3> x0 = to_point(source);
+  const double two_sigma2 = 2.0 * params.source_width * params.source_width;
+  FEValues<3> fe_values(*mapping, *fe, *source_quadrature, update_values | update_JxW_values | update_quadrature_points);
+  const unsigned int n = fe->n_dofs_per_cell();
+  std::vector<types::global_dof_index> dofs(n);
+  Vector<double> rhs(dof_handler.n_dofs());
+  for (const auto& cell : dof_handler.active_cell_iterators()) {
+    fe_values.reinit(cell);
+    cell->get_dof_indices(dofs);
+    for (unsigned int q = 0; q < fe_values.n_quadrature_points; ++q) {
+      const double g = std::exp(-fe_values.quadrature_point(q).distance_square(x0) / two_sigma2) * fe_values.JxW(q);
+      if (g == 0.0) continue;
+      for (unsigned int i = 0; i < n; ++i) rhs[dofs[i]] += g * fe_values.shape_value(i, q);
+    }
+  }
+  double total = 0.0;
+  for (double v : rhs) total += v;
+  if (!(total > 0.0))
+    throw InputError("source", "the Gaussian source does not overlap the mesh", "a point on or inside the body");
+  rhs *= volume / total;
+  Vector<double> phi(dof_handler.n_dofs());
+  SolverControl control(1000, 1e-14 * rhs.l2_norm());
+  SolverCG<Vector<double>> cg(control);
+  PreconditionSSOR<SparseMatrix<double>> ssor;
+  ssor.initialize(mass, 1.2);
+  cg.solve(mass, phi, rhs, ssor);
+  return phi;
+}
+
+// Finds the cell holding `point` and the values of the shape functions there, so that
+// phi(point) = sum_i w_i phi_i for every later time (the precomputed form of
+// VectorTools::point_value).  A point outside the faceted mesh (e.g. a receiver on the true
+// curved surface) is moved towards the mesh centroid until it is found; the distance moved is
+// reported, and more than one cell diameter is an input error.
+PointWeights FemDiffusion::Impl::locate(const Vec3& point, const std::string& parameter) const {
+  const Point<3> p = to_point(point);
+  const double h_max = GridTools::maximal_cell_diameter(triangulation);
+  std::pair<DoFHandler<3>::active_cell_iterator, Point<3>> found;
+  bool ok = false;
+  Point<3> q = p;
+  for (int attempt = 0; attempt < 40 && !ok; ++attempt) {
+    // Moves 0, then 1e-9 h_max growing by x2 up to ~ h_max towards the centroid.
+    const double step = attempt == 0 ? 0.0 : 1e-9 * h_max * std::pow(2.0, attempt - 1);
+    if (step > 2.0 * h_max) break;
+    const Tensor<1, 3> dir = centroid - p;
+    q = p + (dir.norm() > 0 ? step / dir.norm() : 0.0) * dir;
+    try {
+      found = GridTools::find_active_cell_around_point(*mapping, dof_handler, q);
+      ok = found.first.state() == IteratorState::valid;
+    } catch (...) {
+      ok = false;
+    }
+  }
+  if (!ok || p.distance(q) > h_max)
+    throw InputError(parameter,
+                     "point (" + format_number(point[0]) + ", " + format_number(point[1]) + ", " +
+                         format_number(point[2]) + ") m is not in the mesh",
+                     "a point inside the body or on its surface");
+  PointWeights w;
+  w.offset = p.distance(q);
+  const Quadrature<3> at_point(std::vector<Point<3>>{found.second});
+  FEValues<3> fe_values(*mapping, *fe, at_point, update_values);
+  fe_values.reinit(found.first);
+  w.dofs.resize(fe->n_dofs_per_cell());
+  found.first->get_dof_indices(w.dofs);
+  for (unsigned int i = 0; i < fe->n_dofs_per_cell(); ++i) w.weights.push_back(fe_values.shape_value(i, 0));
+  return w;
+}
+
+FemDiffusion::FemDiffusion(const std::string& mesh_file, const DiffusionParameters& params, const FemOptions& options)
+    : impl_(std::make_unique<Impl>(params, options)) {
+  meshes::read_mesh_info(mesh_file, "mesh");  // one-line InputError for unusable files
+  std::ifstream in(mesh_file);
+  GridIn<3> grid_in;
+  grid_in.attach_triangulation(impl_->triangulation);
+  try {
+    grid_in.read_msh(in);
+  } catch (const std::exception&) {
+    throw InputError("mesh", "deal.II cannot read '" + mesh_file + "' as a 3-D Gmsh mesh",
+                     "a Gmsh MSH 2.2 or 4.1 ASCII volume mesh");
+  }
+  impl_->setup_system();
+  impl_->assemble_system();
+}
+
+FemDiffusion::FemDiffusion(const Cuboid& box, const std::array<int, 3>& cells, const DiffusionParameters& params,
+                           const FemOptions& options)
+    : impl_(std::make_unique<Impl>(params, options)) {
+  box.validate();
+  for (int c : cells)
+    if (c < 1 || c > 1000) throw InputError("cells", "got " + std::to_string(c), "1 to 1000 per axis");
+  GridGenerator::subdivided_hyper_rectangle(impl_->triangulation,
+                                            {static_cast<unsigned>(cells[0]), static_cast<unsigned>(cells[1]),
+                                             static_cast<unsigned>(cells[2])},
+                                            Point<3>(0, 0, 0), Point<3>(box.length, box.width, box.height));
+  impl_->setup_system();
+  impl_->assemble_system();
+}
+
+FemDiffusion::~FemDiffusion() = default;
+FemDiffusion::FemDiffusion(FemDiffusion&&) noexcept = default;
+FemDiffusion& FemDiffusion::operator=(FemDiffusion&&) noexcept = default;
+
+double FemDiffusion::volume() const { return impl_->volume; }
+std::size_t FemDiffusion::n_dofs() const { return impl_->dof_handler.n_dofs(); }
+std::size_t FemDiffusion::n_cells() const { return impl_->triangulation.n_active_cells(); }
+double FemDiffusion::min_cell_diameter() const { return GridTools::minimal_cell_diameter(impl_->triangulation); }
+double FemDiffusion::max_cell_diameter() const { return GridTools::maximal_cell_diameter(impl_->triangulation); }
+
+FemSolution FemDiffusion::solve(const Vec3& source, const std::vector<Vec3>& receivers) const {
+  const auto wall_start = std::chrono::steady_clock::now();
+  const Impl& m = *impl_;
+  const FemOptions& o = m.options;
+  const double tau0 = o.time_scale;
+  const double gamma = m.params.damping_rate();
+  const std::size_t n = m.dof_handler.n_dofs();
+
+  std::vector<PointWeights> where;
+  for (std::size_t r = 0; r < receivers.size(); ++r) where.push_back(m.locate(receivers[r], "receiver"));
+
+  // Output grid in s: s_end = ln(1 + t_end / tau0) split into whole steps of about
+  // ln(10) / samples_per_decade.
+  const double s_end = std::log1p(o.end_time / tau0);
+  const long n_out = std::max(2L, std::lround(std::ceil(s_end / (std::log(10.0) / o.samples_per_decade))));
+  const double ds = s_end / static_cast<double>(n_out);
+
+  FemSolution out;
+  out.n_dofs = n;
+  out.n_cells = m.triangulation.n_active_cells();
+  out.time_scale = tau0;
+  out.epsilon.assign(receivers.size(), {});
+  out.epsilon_rate.assign(receivers.size(), {});
+  for (const auto& w : where) out.receiver_offsets.push_back(w.offset);
+
+  auto record = [&](double s, const Vector<double>& y, const Vector<double>& y_s) {
+    const double t = tau0 * std::expm1(s);
+    if (!out.times.empty() && !(t > out.times.back())) return;  // IDA repeats the final time
+    const double damping = std::exp(-gamma * t);
+    out.times.push_back(t);
+    out.total_energy.push_back(damping * (m.mass_row_sums * y) / m.volume);
+    for (std::size_t r = 0; r < where.size(); ++r) {
+      const double phi = where[r].apply(y), phi_s = where[r].apply(y_s);
+      out.epsilon[r].push_back(damping * phi);
+      // d eps/dt = e^{-gamma t} (phi_s / (t + tau0) - gamma phi).
+      out.epsilon_rate[r].push_back(damping * (phi_s / (t + tau0) - gamma * phi));
+    }
+  };
+
+  Vector<double> y = m.project_source(source);
+  Vector<double> y_s(n), tmp(n);
+  {
+    // Consistent initial slope: M y_s = -tau0 A y at s = 0.
+    m.stiffness.vmult(tmp, y);
+    tmp *= -tau0;
+    SolverControl control(2000, 1e-14 * std::max(tmp.l2_norm(), 1e-300));
+    SolverCG<Vector<double>> cg(control);
+    PreconditionSSOR<SparseMatrix<double>> ssor;
+    ssor.initialize(m.mass, 1.2);
+    cg.solve(m.mass, y_s, tmp, ssor);
+  }
+  record(0.0, y, y_s);
+
+  using IDA = SUNDIALS::IDA<Vector<double>>;
+  IDA::AdditionalData data;
+  data.initial_time = 0.0;
+  data.final_time = s_end;
+  data.output_period = ds;
+  data.initial_step_size = 1e-3 * ds;
+  data.minimum_step_size = 1e-14;
+  data.maximum_order = 5;
+  data.maximum_non_linear_iterations = 10;
+  data.relative_tolerance = o.relative_tolerance;
+  data.absolute_tolerance = o.absolute_tolerance;
+  data.ic_type = IDA::AdditionalData::none;
+  data.reset_type = IDA::AdditionalData::none;
+  IDA ida(data);
+
+  SparseMatrix<double> jacobian(m.sparsity);
+  SparseDirectUMFPACK lu;
+  ida.reinit_vector = [n](Vector<double>& v) { v.reinit(n); };
+  // F(s, y, y_s) = M y_s + (t(s) + tau0) A y.
+  ida.residual = [&](const double s, const Vector<double>& yy, const Vector<double>& yy_s, Vector<double>& res) {
+    ++out.n_residuals;
+    m.mass.vmult(res, yy_s);
+    m.stiffness.vmult(tmp, yy);
+    res.add(tau0 * std::exp(s), tmp);
+    return 0;
+  };
+  // dF/dy + alpha dF/dy_s = alpha M + (t + tau0) A, factorised once per IDA request.
+  ida.setup_jacobian = [&](const double s, const Vector<double>&, const Vector<double>&, const double alpha) {
+    ++out.n_jacobian_setups;
+    const auto start = std::chrono::steady_clock::now();
+    jacobian.copy_from(m.stiffness);
+    jacobian *= tau0 * std::exp(s);
+    jacobian.add(alpha, m.mass);
+    lu.factorize(jacobian);
+    out.factorization_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return 0;
+  };
+  ida.solve_with_jacobian = [&](const Vector<double>& rhs, Vector<double>& dst, const double) {
+    ++out.n_linear_solves;
+    const auto start = std::chrono::steady_clock::now();
+    lu.vmult(dst, rhs);
+    out.solve_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return 0;
+  };
+  ida.output_step = [&](const double s, const Vector<double>& yy, const Vector<double>& yy_s, const unsigned int) {
+    record(s, yy, yy_s);
+  };
+  try {
+    ida.solve_dae(y, y_s);
+  } catch (const std::exception& e) {
+    throw RunError(std::string("SUNDIALS IDA failed in the finite-element diffusion solve: ") +
+                   std::string(e.what()).substr(0, 200));
+  }
+  out.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  return out;
+}
+
+// ---- FemSolution ------------------------------------------------------------------------------
+
+double FemSolution::epsilon_at(std::size_t receiver, double t) const {
+  if (receiver >= epsilon.size()) throw InputError("receiver", "index out of range", "< number of receivers");
+  if (!(t >= 0.0) || t > times.back() * (1 + 1e-12))
+    throw InputError("time", "got " + format_number(t) + " s", "[0, " + format_number(times.back()) + "] s");
+  const auto it = std::upper_bound(times.begin(), times.end(), t);
+  std::size_t k = it == times.begin() ? 0 : static_cast<std::size_t>(it - times.begin()) - 1;
+  if (k + 1 >= times.size()) return epsilon[receiver].back();
+  // Hermite cubic in t on [t_k, t_k+1] from eps and d eps / dt at both ends.
+  const double t0 = times[k], t1 = times[k + 1], h = t1 - t0, u = (t - t0) / h;
+  const double h00 = (1 + 2 * u) * (1 - u) * (1 - u), h10 = u * (1 - u) * (1 - u);
+  const double h01 = u * u * (3 - 2 * u), h11 = u * u * (u - 1);
+  return h00 * epsilon[receiver][k] + h10 * h * epsilon_rate[receiver][k] + h01 * epsilon[receiver][k + 1] +
+         h11 * h * epsilon_rate[receiver][k + 1];
+}
+
+SignalMetrics FemSolution::metrics(std::size_t receiver, double fall_off_fraction) const {
+  if (receiver >= epsilon.size()) throw InputError("receiver", "index out of range", "< number of receivers");
+  return metrics_from_samples(times, epsilon[receiver], fall_off_fraction);
+}
+
+}  // namespace rubblequake::diffusion::fem
