@@ -45,6 +45,8 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <functional>
+#include <map>
 #include <limits>
 
 #include "rubblequake/core/errors.h"
@@ -109,6 +111,8 @@ struct FemDiffusion::Impl {
   void assemble_system();
   Vector<double> project_source(const Vec3& source) const;
   PointWeights locate(const Vec3& point, const std::string& parameter) const;
+  void integrate(const Vec3& source, FemRunStats& stats,
+                 const std::function<void(double, double, const Vector<double>&, const Vector<double>&)>& observe) const;
 };
 
 // Chooses the element family by the mesh's cells: Lagrange P_k on tetrahedra (FE_SimplexP,
@@ -292,56 +296,42 @@ std::size_t FemDiffusion::n_cells() const { return impl_->triangulation.n_active
 double FemDiffusion::min_cell_diameter() const { return GridTools::minimal_cell_diameter(impl_->triangulation); }
 double FemDiffusion::max_cell_diameter() const { return GridTools::maximal_cell_diameter(impl_->triangulation); }
 
-FemSolution FemDiffusion::solve(const Vec3& source, const std::vector<Vec3>& receivers) const {
+// Integrates phi from the projected source to end_time and calls `observe(t, s, phi, dphi/ds)`
+// at t = 0 and at every output time.  Fills the run statistics of `stats`.
+void FemDiffusion::Impl::integrate(const Vec3& source, FemRunStats& stats,
+                                   const std::function<void(double, double, const Vector<double>&,
+                                                            const Vector<double>&)>& observe) const {
   const auto wall_start = std::chrono::steady_clock::now();
-  const Impl& m = *impl_;
-  const FemOptions& o = m.options;
-  const double tau0 = o.time_scale;
-  const double gamma = m.params.damping_rate();
-  const std::size_t n = m.dof_handler.n_dofs();
-
-  std::vector<PointWeights> where;
-  for (std::size_t r = 0; r < receivers.size(); ++r) where.push_back(m.locate(receivers[r], "receiver"));
+  const double tau0 = options.time_scale;
+  const std::size_t n = dof_handler.n_dofs();
+  stats.n_dofs = n;
+  stats.n_cells = triangulation.n_active_cells();
+  stats.time_scale = tau0;
 
   // Output grid in s: s_end = ln(1 + t_end / tau0) split into whole steps of about
   // ln(10) / samples_per_decade.
-  const double s_end = std::log1p(o.end_time / tau0);
-  const long n_out = std::max(2L, std::lround(std::ceil(s_end / (std::log(10.0) / o.samples_per_decade))));
+  const double s_end = std::log1p(options.end_time / tau0);
+  const long n_out = std::max(2L, std::lround(std::ceil(s_end / (std::log(10.0) / options.samples_per_decade))));
   const double ds = s_end / static_cast<double>(n_out);
-
-  FemSolution out;
-  out.n_dofs = n;
-  out.n_cells = m.triangulation.n_active_cells();
-  out.time_scale = tau0;
-  out.epsilon.assign(receivers.size(), {});
-  out.epsilon_rate.assign(receivers.size(), {});
-  for (const auto& w : where) out.receiver_offsets.push_back(w.offset);
-
+  double last_t = -1.0;
   auto record = [&](double s, const Vector<double>& y, const Vector<double>& y_s) {
     const double t = tau0 * std::expm1(s);
-    if (!out.times.empty() && !(t > out.times.back())) return;  // IDA repeats the final time
-    const double damping = std::exp(-gamma * t);
-    out.times.push_back(t);
-    out.total_energy.push_back(damping * (m.mass_row_sums * y) / m.volume);
-    for (std::size_t r = 0; r < where.size(); ++r) {
-      const double phi = where[r].apply(y), phi_s = where[r].apply(y_s);
-      out.epsilon[r].push_back(damping * phi);
-      // d eps/dt = e^{-gamma t} (phi_s / (t + tau0) - gamma phi).
-      out.epsilon_rate[r].push_back(damping * (phi_s / (t + tau0) - gamma * phi));
-    }
+    if (!(t > last_t)) return;  // IDA repeats the final time
+    last_t = t;
+    observe(t, s, y, y_s);
   };
 
-  Vector<double> y = m.project_source(source);
+  Vector<double> y = project_source(source);
   Vector<double> y_s(n), tmp(n);
   {
     // Consistent initial slope: M y_s = -tau0 A y at s = 0.
-    m.stiffness.vmult(tmp, y);
+    stiffness.vmult(tmp, y);
     tmp *= -tau0;
     SolverControl control(2000, 1e-14 * std::max(tmp.l2_norm(), 1e-300));
     SolverCG<Vector<double>> cg(control);
     PreconditionSSOR<SparseMatrix<double>> ssor;
-    ssor.initialize(m.mass, 1.2);
-    cg.solve(m.mass, y_s, tmp, ssor);
+    ssor.initialize(mass, 1.2);
+    cg.solve(mass, y_s, tmp, ssor);
   }
   record(0.0, y, y_s);
 
@@ -354,39 +344,39 @@ FemSolution FemDiffusion::solve(const Vec3& source, const std::vector<Vec3>& rec
   data.minimum_step_size = 1e-14;
   data.maximum_order = 5;
   data.maximum_non_linear_iterations = 10;
-  data.relative_tolerance = o.relative_tolerance;
-  data.absolute_tolerance = o.absolute_tolerance;
+  data.relative_tolerance = options.relative_tolerance;
+  data.absolute_tolerance = options.absolute_tolerance;
   data.ic_type = IDA::AdditionalData::none;
   data.reset_type = IDA::AdditionalData::none;
   IDA ida(data);
 
-  SparseMatrix<double> jacobian(m.sparsity);
+  SparseMatrix<double> jacobian(sparsity);
   SparseDirectUMFPACK lu;
   ida.reinit_vector = [n](Vector<double>& v) { v.reinit(n); };
   // F(s, y, y_s) = M y_s + (t(s) + tau0) A y.
   ida.residual = [&](const double s, const Vector<double>& yy, const Vector<double>& yy_s, Vector<double>& res) {
-    ++out.n_residuals;
-    m.mass.vmult(res, yy_s);
-    m.stiffness.vmult(tmp, yy);
+    ++stats.n_residuals;
+    mass.vmult(res, yy_s);
+    stiffness.vmult(tmp, yy);
     res.add(tau0 * std::exp(s), tmp);
     return 0;
   };
   // dF/dy + alpha dF/dy_s = alpha M + (t + tau0) A, factorised once per IDA request.
   ida.setup_jacobian = [&](const double s, const Vector<double>&, const Vector<double>&, const double alpha) {
-    ++out.n_jacobian_setups;
+    ++stats.n_jacobian_setups;
     const auto start = std::chrono::steady_clock::now();
-    jacobian.copy_from(m.stiffness);
+    jacobian.copy_from(stiffness);
     jacobian *= tau0 * std::exp(s);
-    jacobian.add(alpha, m.mass);
+    jacobian.add(alpha, mass);
     lu.factorize(jacobian);
-    out.factorization_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    stats.factorization_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return 0;
   };
   ida.solve_with_jacobian = [&](const Vector<double>& rhs, Vector<double>& dst, const double) {
-    ++out.n_linear_solves;
+    ++stats.n_linear_solves;
     const auto start = std::chrono::steady_clock::now();
     lu.vmult(dst, rhs);
-    out.solve_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    stats.solve_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return 0;
   };
   ida.output_step = [&](const double s, const Vector<double>& yy, const Vector<double>& yy_s, const unsigned int) {
@@ -398,30 +388,81 @@ FemSolution FemDiffusion::solve(const Vec3& source, const std::vector<Vec3>& rec
     throw RunError(std::string("SUNDIALS IDA failed in the finite-element diffusion solve: ") +
                    std::string(e.what()).substr(0, 200));
   }
-  out.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  stats.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+}
+
+FemSolution FemDiffusion::solve(const Vec3& source, const std::vector<Vec3>& receivers) const {
+  const Impl& m = *impl_;
+  const double tau0 = m.options.time_scale;
+  const double gamma = m.params.damping_rate();
+  std::vector<PointWeights> where;
+  for (const Vec3& r : receivers) where.push_back(m.locate(r, "receiver"));
+  FemSolution out;
+  out.epsilon.assign(receivers.size(), {});
+  out.epsilon_rate.assign(receivers.size(), {});
+  for (const auto& w : where) out.receiver_offsets.push_back(w.offset);
+  m.integrate(source, out, [&](double t, double, const Vector<double>& y, const Vector<double>& y_s) {
+    const double damping = std::exp(-gamma * t);
+    out.times.push_back(t);
+    out.total_energy.push_back(damping * (m.mass_row_sums * y) / m.volume);
+    for (std::size_t r = 0; r < where.size(); ++r) {
+      const double phi = where[r].apply(y), phi_s = where[r].apply(y_s);
+      out.epsilon[r].push_back(damping * phi);
+      // d eps/dt = e^{-gamma t} (phi_s / (t + tau0) - gamma phi).
+      out.epsilon_rate[r].push_back(damping * (phi_s / (t + tau0) - gamma * phi));
+    }
+  });
   return out;
 }
 
-// ---- FemSolution ------------------------------------------------------------------------------
-
-double FemSolution::epsilon_at(std::size_t receiver, double t) const {
-  if (receiver >= epsilon.size()) throw InputError("receiver", "index out of range", "< number of receivers");
-  if (!(t >= 0.0) || t > times.back() * (1 + 1e-12))
-    throw InputError("time", "got " + format_number(t) + " s", "[0, " + format_number(times.back()) + "] s");
-  const auto it = std::upper_bound(times.begin(), times.end(), t);
-  std::size_t k = it == times.begin() ? 0 : static_cast<std::size_t>(it - times.begin()) - 1;
-  if (k + 1 >= times.size()) return epsilon[receiver].back();
-  // Hermite cubic in t on [t_k, t_k+1] from eps and d eps / dt at both ends.
-  const double t0 = times[k], t1 = times[k + 1], h = t1 - t0, u = (t - t0) / h;
-  const double h00 = (1 + 2 * u) * (1 - u) * (1 - u), h10 = u * (1 - u) * (1 - u);
-  const double h01 = u * u * (3 - 2 * u), h11 = u * u * (u - 1);
-  return h00 * epsilon[receiver][k] + h10 * h * epsilon_rate[receiver][k] + h01 * epsilon[receiver][k + 1] +
-         h11 * h * epsilon_rate[receiver][k + 1];
-}
-
-SignalMetrics FemSolution::metrics(std::size_t receiver, double fall_off_fraction) const {
-  if (receiver >= epsilon.size()) throw InputError("receiver", "index out of range", "< number of receivers");
-  return metrics_from_samples(times, epsilon[receiver], fall_off_fraction);
+// The surface sites are the mesh vertices on the boundary (their values are DoF values of the
+// Lagrange elements); the triangles are the boundary faces (quadrilaterals split in two).
+TransferTable FemDiffusion::transfer_table(const Vec3& patch) const {
+  const Impl& m = *impl_;
+  const double tau0 = m.options.time_scale;
+  const double gamma = m.params.damping_rate();
+  TransferTable table;
+  table.patch = patch;
+  table.source_width = m.params.source_width;
+  table.diffusivity = m.params.diffusivity;
+  table.damping_rate = gamma;
+  std::map<types::global_dof_index, std::size_t> site_of_dof;
+  std::vector<types::global_dof_index> site_dofs;
+  for (const auto& cell : m.dof_handler.active_cell_iterators())
+    for (const unsigned int f : cell->face_indices()) {
+      if (!cell->face(f)->at_boundary()) continue;
+      const auto face = cell->face(f);
+      std::vector<std::size_t> corner;
+      for (const unsigned int v : face->vertex_indices()) {
+        const types::global_dof_index dof = face->vertex_dof_index(v, 0);
+        auto it = site_of_dof.find(dof);
+        if (it == site_of_dof.end()) {
+          it = site_of_dof.emplace(dof, site_dofs.size()).first;
+          site_dofs.push_back(dof);
+          const Point<3> x = face->vertex(v);
+          table.sites.push_back({x[0], x[1], x[2]});
+        }
+        corner.push_back(it->second);
+      }
+      if (corner.size() == 3) {
+        table.triangles.push_back({corner[0], corner[1], corner[2]});
+      } else if (corner.size() == 4) {  // deal.II quadrilateral vertex order 0 1 / 2 3
+        table.triangles.push_back({corner[0], corner[1], corner[3]});
+        table.triangles.push_back({corner[0], corner[3], corner[2]});
+      }
+    }
+  table.values.assign(site_dofs.size(), {});
+  table.rates.assign(site_dofs.size(), {});
+  m.integrate(patch, table.stats, [&](double t, double, const Vector<double>& y, const Vector<double>& y_s) {
+    const double damping = std::exp(-gamma * t);
+    table.times.push_back(t);
+    for (std::size_t i = 0; i < site_dofs.size(); ++i) {
+      const double phi = y[site_dofs[i]], phi_s = y_s[site_dofs[i]];
+      table.values[i].push_back(damping * phi);
+      table.rates[i].push_back(damping * (phi_s / (t + tau0) - gamma * phi));
+    }
+  });
+  return table;
 }
 
 }  // namespace rubblequake::diffusion::fem
