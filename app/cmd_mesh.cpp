@@ -1,0 +1,105 @@
+// rubblequake mesh — volume meshes of the cuboid, the ellipsoid and the sphere (Gmsh).
+#include <iostream>
+
+#include "cli.h"
+#include "rubblequake/core/errors.h"
+#include "rubblequake/meshes/meshes.h"
+
+namespace rubblequake::app {
+namespace {
+
+int run_mesh(const std::vector<std::string>& args) {
+  using namespace meshes;
+  Options o("mesh",
+            "mesh --shape cuboid|ellipsoid|sphere (--dims L,W,H | --axes A,B,C | --radius R) --size h\n"
+            "                 [--refine-near x,y,z --refine-size h0 [--refine-radius r]] --out FILE.msh [--json]",
+            "A tetrahedral volume mesh (Gmsh, linear tetrahedra, MSH 4.1 ASCII) for the finite-element\n"
+            "signal (signal --model fem).  The cuboid spans [0,L]x[0,W]x[0,H] (the frame of eq. 2.4); the\n"
+            "ellipsoid and the sphere are centred at the origin with their axes along x, y, z.  --axes are\n"
+            "the FULL axis lengths, as the paper quotes them (535,294,209 m: semi-axes 267.5, 147, 104.5 m,\n"
+            "volume pi/6 A B C).  With --refine-near the element size is h0 within --refine-radius of the\n"
+            "point (default 4 h0) and grows linearly to h over a further 4 (h - h0).  All lengths in m.");
+  o.value("shape", "NAME", "cuboid | ellipsoid | sphere")
+      .value("dims", "L,W,H", "cuboid edge lengths, m")
+      .value("axes", "A,B,C", "ellipsoid full axis lengths, m (e.g. 535,294,209)")
+      .value("radius", "R", "sphere radius, m")
+      .value("size", "h", "target element size, m")
+      .value("refine-near", "x,y,z", "centre of local refinement, m (e.g. the source point)")
+      .value("refine-size", "h0", "element size near --refine-near, m (0 < h0 <= h)")
+      .value("refine-radius", "r", "radius of the region of size h0, m", "4 h0")
+      .value("out", "FILE.msh", "output mesh file (written via a temporary file)")
+      .flag("json", "print one JSON object on stdout");
+  if (!o.parse(args, std::cout)) return 0;
+  if (!o.given("shape")) throw InputError("--shape", "is required", "cuboid | ellipsoid | sphere");
+  if (!o.given("size")) throw InputError("--size", "is required", "element size h > 0 in m");
+  if (!o.given("out")) throw InputError("--out", "is required", "a path ending in .msh");
+
+  MeshSpec spec;
+  try {
+    spec.shape = parse_shape(o.str("shape"));
+  } catch (const InputError& e) {
+    throw InputError("--shape", e.problem(), e.allowed());
+  }
+  const char* needed = spec.shape == Shape::Cuboid ? "dims" : spec.shape == Shape::Ellipsoid ? "axes" : "radius";
+  for (const char* opt : {"dims", "axes", "radius"})
+    if (o.given(opt) && std::string(opt) != needed)
+      throw InputError(std::string("--") + opt, "does not apply to --shape " + to_string(spec.shape),
+                       std::string("--") + needed);
+  if (!o.given(needed)) throw InputError(std::string("--") + needed, "is required for --shape " + to_string(spec.shape), "positive lengths in m");
+  if (spec.shape == Shape::Sphere) {
+    const double r = o.number("radius");
+    spec.dims = {r, r, r};
+  } else {
+    const Vec3 v = o.vec3(needed);
+    spec.dims = v;
+    if (spec.shape == Shape::Ellipsoid)
+      for (double& d : spec.dims) d *= 0.5;  // full axes -> semi-axes
+  }
+  spec.size = o.number("size");
+  if (o.given("refine-near") != o.given("refine-size"))
+    throw InputError(o.given("refine-near") ? "--refine-size" : "--refine-near", "is required with the other",
+                     "both --refine-near x,y,z and --refine-size h0, or neither");
+  if (o.given("refine-radius") && !o.given("refine-near"))
+    throw InputError("--refine-radius", "needs --refine-near and --refine-size", "all three, or none");
+  if (o.given("refine-near")) {
+    LocalRefinement r;
+    r.centre = o.vec3("refine-near");
+    r.size = o.number("refine-size");
+    if (o.given("refine-radius")) {
+      r.radius = o.number("refine-radius");
+      require_positive("--refine-radius", r.radius, "m");
+    }
+    spec.refinement = r;
+  }
+  MeshInfo info;
+  try {
+    info = generate_mesh(spec, o.str("out"));
+  } catch (const InputError& e) {
+    // MeshSpec names its parameters without dashes; the command line has them.
+    const std::string p = e.parameter();
+    throw InputError(p.rfind("--", 0) == 0 ? p : "--" + p, e.problem(), e.allowed());
+  }
+  const double exact = spec.exact_volume();
+  if (o.is_set("json")) {
+    Json j;
+    j.str("shape", to_string(spec.shape)).str("out", o.str("out")).num("size", spec.size)
+        .num("nodes", static_cast<double>(info.n_nodes)).num("tetrahedra", static_cast<double>(info.n_tetrahedra))
+        .num("volume", info.volume).num("exact_volume", exact).num("relative_volume_error", info.volume / exact - 1.0)
+        .array("bbox_min", {info.bbox_min[0], info.bbox_min[1], info.bbox_min[2]})
+        .array("bbox_max", {info.bbox_max[0], info.bbox_max[1], info.bbox_max[2]});
+    if (spec.refinement) j.num("refine_size", spec.refinement->size);
+    std::cout << j.dump() << "\n";
+    return 0;
+  }
+  std::cout << "wrote " << o.str("out") << ": " << to_string(spec.shape) << ", " << info.n_tetrahedra
+            << " tetrahedra, " << info.n_nodes << " nodes\n"
+            << "volume " << format_number(info.volume) << " m^3 (exact " << format_number(exact)
+            << " m^3, relative difference " << format_number(info.volume / exact - 1.0) << ")\n";
+  return 0;
+}
+
+}  // namespace
+
+RQ_REGISTER_SUBCOMMAND("mesh", "tetrahedral volume mesh of a cuboid, ellipsoid or sphere (Gmsh)", run_mesh);
+
+}  // namespace rubblequake::app
