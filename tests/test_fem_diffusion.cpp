@@ -276,3 +276,57 @@ TEST(FemInput, RejectsBadMeshesAndDeltaSources) {
   o.degree = 3;
   EXPECT_THROW(fem::FemDiffusion(kBox, {2, 2, 2}, p, o), InputError);
 }
+
+// The refinement table of docs/fem-diffusion.md (not part of the default run: ~2 min).
+//   test_fem_diffusion --gtest_also_run_disabled_tests --gtest_filter='*RefinementTable*'
+// Rows: mesh, h (h0 near the source), DoFs, max relative error from the peak on over the three
+// receivers at 2-3.6 sigma, and the same for the peak value alone.
+TEST(FemConvergence, DISABLED_RefinementTable) {
+  const DiffusionParameters p = small_box_parameters();
+  fem::FemOptions o;
+  o.end_time = 0.3;
+  o.samples_per_decade = 20;
+  o.relative_tolerance = 1e-8;
+  o.absolute_tolerance = 1e-10;
+  const std::vector<Vec3> receivers{kReceivers[0], kReceivers[1], kReceivers[2]};
+  auto row = [&](const std::string& name, const fem::FemDiffusion& solver, const std::string& h) {
+    const fem::FemSolution s = solver.solve(kSource, receivers);
+    double worst = 0.0, worst_peak = 0.0;
+    for (std::size_t r = 0; r < receivers.size(); ++r) {
+      const CuboidSignal exact(kBox, p, kSource, receivers[r]);
+      const SignalMetrics me = compute_metrics(exact);
+      worst_peak = std::max(worst_peak, std::abs(s.metrics(r).peak_value / me.peak_value - 1.0));
+      for (std::size_t k = 0; k < s.times.size(); ++k)
+        if (s.times[k] >= me.peak_time) worst = std::max(worst, std::abs(s.epsilon[r][k] / exact(s.times[k]) - 1.0));
+    }
+    std::printf("| %s | %s | %zu | %.2e | %.2e | %.1f |\n", name.c_str(), h.c_str(), s.n_dofs, worst, worst_peak,
+                s.wall_seconds);
+    std::fflush(stdout);
+  };
+  std::printf("| mesh | h (h0) [m] | DoFs | max rel. error, t >= t_peak | peak value error | wall [s] |\n");
+  std::printf("|---|---|---|---|---|---|\n");
+  for (int degree : {1, 2})
+    for (int n : {1, 2, 4}) {
+      if (degree == 2 && n == 4) continue;  // 33825 DoFs: a few minutes of LU factorisations
+      o.degree = degree;
+      row("Q" + std::to_string(degree) + " hex", fem::FemDiffusion(kBox, {5 * n, 4 * n, 3 * n}, p, o),
+          format_number(0.2 / n));
+    }
+  o.degree = 2;
+  // Gmsh meshes refined to h0 = h / 5 within a fixed 0.2 m = 2 sigma of the source (the region
+  // that the signal at >= 2 sigma comes from early on), h elsewhere.
+  for (double h : {0.3, 0.2, 0.15, 0.1}) {
+    meshes::MeshSpec spec;
+    spec.shape = meshes::Shape::Cuboid;
+    spec.dims = {kBox.length, kBox.width, kBox.height};
+    spec.size = h;
+    meshes::LocalRefinement r;
+    r.centre = kSource;
+    r.size = h / 5;
+    r.radius = 0.2;
+    spec.refinement = r;
+    const std::string path = temp_path("table.msh");
+    meshes::generate_mesh(spec, path);
+    row("P2 tet (Gmsh)", fem::FemDiffusion(path, p, o), format_number(h) + " (" + format_number(h / 5) + ")");
+  }
+}

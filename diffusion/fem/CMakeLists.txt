@@ -12,3 +12,9 @@ rq_add_test(test_fem_diffusion SOURCES ${PROJECT_SOURCE_DIR}/tests/test_fem_diff
   LIBS rubblequake::diffusion_fem rubblequake::meshes TIMEOUT 120)
 rq_add_test(test_fem_transfer SOURCES ${PROJECT_SOURCE_DIR}/tests/test_fem_transfer.cpp
   LIBS rubblequake::diffusion_fem TIMEOUT 120)
+
+# The cuboid-vs-ellipsoid validation program (validation/ holds the source; registered here so
+# that the FEM stage owns its build rule).
+add_executable(cuboid_vs_ellipsoid ${PROJECT_SOURCE_DIR}/validation/cuboid_vs_ellipsoid.cpp)
+target_link_libraries(cuboid_vs_ellipsoid PRIVATE rq_diffusion_fem rq_meshes rq_warnings)
+set_target_properties(cuboid_vs_ellipsoid PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

@@ -1,0 +1,136 @@
+// cuboid_vs_ellipsoid — the paper's best-fit-cuboid signal (eq. 2.4) against the finite-element
+// signal on the true triaxial ellipsoid, for the same body dimensions, source and receiver.
+//
+//   cuboid_vs_ellipsoid [--axes A,B,C] [--patch X1|X2|X3] [--offset d] [--source-width sigma]
+//                       [--size h] [--refine-size h0] [--end-time T] [--out DIR]
+//
+// Geometry.  The cuboid [0,A]x[0,B]x[0,C] and the ellipsoid with semi-axes A/2, B/2, C/2 centred at
+// the origin share their centre (A/2, B/2, C/2 in the cuboid frame).  The patch X_i is the centre
+// of the face / the apex on the positive i axis.  The impact lies on the surface `offset` metres
+// from X_i along +x for X2 and X3 (the paper's "50 m east") and along +y for X1: on the cuboid
+// face at X_i + offset e_j; on the ellipsoid at the surface point with coordinate `offset` along e_j.
+// Both use the same Gaussian source width sigma and the physical parameters of tab:properties.
+// Writes signals.csv (t, eps cuboid, eps ellipsoid) and summary.md into DIR.
+#include <sys/stat.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iostream>
+#include <string>
+
+#include "rubblequake/core/errors.h"
+#include "rubblequake/diffusion/cuboid_signal.h"
+#include "rubblequake/diffusion/fem/fem_diffusion.h"
+#include "rubblequake/diffusion/metrics.h"
+#include "rubblequake/meshes/meshes.h"
+
+using namespace rubblequake;
+using namespace rubblequake::diffusion;
+
+namespace {
+Vec3 parse3(const char* s) {
+  Vec3 v{};
+  if (std::sscanf(s, "%lf,%lf,%lf", &v[0], &v[1], &v[2]) != 3) throw InputError("--axes", "needs A,B,C", "three lengths in m");
+  return v;
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  Vec3 axes{535.0, 294.0, 209.0};
+  int patch = 2;
+  double offset = 50.0, sigma = 10.0, h = 40.0, h0 = 4.0, end_time = 1e5;
+  std::string out = "runs/cuboid_vs_ellipsoid";
+  try {
+    for (int i = 1; i < argc; ++i) {
+      const std::string a = argv[i];
+      if (i + 1 >= argc) throw InputError(a, "needs a value", "see the header of cuboid_vs_ellipsoid.cpp");
+      const char* v = argv[++i];
+      if (a == "--axes") axes = parse3(v);
+      else if (a == "--patch") patch = std::string(v) == "X1" ? 1 : std::string(v) == "X3" ? 3 : std::string(v) == "X2" ? 2 : 0;
+      else if (a == "--offset") offset = std::atof(v);
+      else if (a == "--source-width") sigma = std::atof(v);
+      else if (a == "--size") h = std::atof(v);
+      else if (a == "--refine-size") h0 = std::atof(v);
+      else if (a == "--end-time") end_time = std::atof(v);
+      else if (a == "--out") out = v;
+      else throw InputError(a, "unknown option", "--axes --patch --offset --source-width --size --refine-size --end-time --out");
+    }
+    if (patch == 0) throw InputError("--patch", "unknown patch", "X1, X2 or X3");
+    const int i = patch - 1, j = i == 0 ? 1 : 0;  // X1: along y; X2, X3: along x (east)
+    const Vec3 semi{axes[0] / 2, axes[1] / 2, axes[2] / 2};
+    require_in_range("--offset", offset, 0.0, 0.9 * semi[j], "m");
+
+    // Cuboid frame: corner at the origin.  Ellipsoid frame: centre at the origin.
+    Vec3 x_cuboid = semi, s_cuboid = semi;
+    x_cuboid[i] = axes[i];
+    s_cuboid[i] = axes[i];
+    s_cuboid[j] += offset;
+    Vec3 x_ell{0, 0, 0}, s_ell{0, 0, 0};
+    x_ell[i] = semi[i];
+    s_ell[j] = offset;
+    s_ell[i] = semi[i] * std::sqrt(1.0 - (offset / semi[j]) * (offset / semi[j]));
+
+    DiffusionParameters p;  // tab:properties: K = 2000 m^2/s, f = 0.0197 Hz, Q = 1500
+    p.source_width = sigma;
+    fem::FemOptions o;
+    o.end_time = end_time;
+    o.samples_per_decade = 20;
+
+    mkdir(out.c_str(), 0755);
+    meshes::MeshSpec spec;
+    spec.shape = meshes::Shape::Ellipsoid;
+    spec.dims = semi;
+    spec.size = h;
+    meshes::LocalRefinement r;
+    r.centre = s_ell;
+    r.size = h0;
+    r.radius = 2.0 * sigma + offset;  // resolve the source and the path to the receiver
+    r.grading_length = 2.0 * (h - h0);
+    spec.refinement = r;
+    const std::string mesh = out + "/ellipsoid.msh";
+    const meshes::MeshInfo info = meshes::generate_mesh(spec, mesh);
+    std::cout << "ellipsoid mesh: " << info.n_tetrahedra << " tetrahedra, volume " << format_number(info.volume)
+              << " m^3 (exact " << format_number(spec.exact_volume()) << ")\n";
+    const fem::FemDiffusion solver(mesh, p, o);
+    const fem::FemSolution s = solver.solve(s_ell, {x_ell});
+    std::cout << "FEM: " << s.n_dofs << " DoFs, " << s.times.size() << " samples, " << s.n_jacobian_setups
+              << " factorisations, " << format_number(s.wall_seconds) << " s\n";
+
+    const Cuboid box{axes[0], axes[1], axes[2]};
+    const CuboidSignal cs(box, p, s_cuboid, x_cuboid);
+    const SignalMetrics mc = compute_metrics(cs), me = s.metrics(0);
+
+    std::ofstream csv(out + "/signals.csv");
+    csv << "# t [s], eps cuboid (eq. 2.4), eps ellipsoid (FEM); eps = energy density / (E_i/V)\n";
+    csv.precision(10);
+    for (std::size_t k = 0; k < s.times.size(); ++k)
+      csv << s.times[k] << "," << cs(s.times[k]) << "," << s.epsilon[0][k] << "\n";
+
+    char buf[2048];
+    std::snprintf(buf, sizeof buf,
+                  "# cuboid vs ellipsoid\n\n"
+                  "Body %g x %g x %g m; patch X%d; impact %g m from it along axis %d; sigma = %g m;\n"
+                  "K = %g m^2/s, f = %g Hz, Q = %g. Ellipsoid: Gmsh P2 tetrahedra, h = %g m, h0 = %g m near the\n"
+                  "source, %zu DoFs, mesh volume %.6g m^3 (exact %.6g).\n\n"
+                  "| metric | cuboid (eq. 2.4) | ellipsoid (FEM) | ratio |\n|---|---|---|---|\n"
+                  "| peak eps | %.5g | %.5g | %.4f |\n| peak time [s] | %.5g | %.5g | %.4f |\n"
+                  "| fall-off time [s] | %.5g | %.5g | %.4f |\n| integral [s] | %.5g | %.5g | %.4f |\n"
+                  "| source-receiver distance [m] | %.5g | %.5g | |\n",
+                  axes[0], axes[1], axes[2], patch, offset, j + 1, sigma, p.diffusivity, p.frequency, p.quality, h, h0,
+                  s.n_dofs, solver.volume(), spec.exact_volume(), mc.peak_value, me.peak_value,
+                  me.peak_value / mc.peak_value, mc.peak_time, me.peak_time, me.peak_time / mc.peak_time,
+                  mc.fall_off_time, me.fall_off_time, me.fall_off_time / mc.fall_off_time, mc.integral, me.integral,
+                  me.integral / mc.integral, distance(s_cuboid, x_cuboid), distance(s_ell, x_ell));
+    std::ofstream(out + "/summary.md") << buf;
+    std::cout << buf << "wrote " << out << "/\n";
+    return 0;
+  } catch (const InputError& e) {
+    std::cerr << "cuboid_vs_ellipsoid: error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "cuboid_vs_ellipsoid: error: " << e.what() << "\n";
+    return 1;
+  }
+}
