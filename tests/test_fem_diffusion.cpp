@@ -223,6 +223,36 @@ TEST(FemConvergence, Q2ErrorFallsAtThirdOrderOrBetter) {
   EXPECT_LT(fine, 0.005);
 }
 
+// The iterative linear solver (SSOR-CG to 1e-8, then the constant-mode correction) gives the
+// same signal as the exact LU path up to the time-stepping tolerance (IDA rtol 1e-6 on both:
+// 1e-4 allows for their different Newton histories), and the correction keeps the total
+// energy exact (1e-6, as for LU).
+TEST(FemLinearSolver, ConjugateGradientsMatchDirectAndConserveEnergy) {
+  const DiffusionParameters p = small_box_parameters();
+  fem::FemOptions o;
+  o.end_time = 100.0;
+  o.samples_per_decade = 10;
+  o.linear_solver = "direct";
+  const fem::FemDiffusion direct(kBox, {5, 4, 3}, p, o);
+  o.linear_solver = "cg";
+  const fem::FemDiffusion iterative(kBox, {5, 4, 3}, p, o);
+  const fem::FemSolution a = direct.solve(kSource, {kReceivers[1]});
+  const fem::FemSolution b = iterative.solve(kSource, {kReceivers[1]});
+  ASSERT_EQ(a.times.size(), b.times.size());
+  EXPECT_GT(b.n_cg_iterations, 0);
+  double worst = 0.0, energy = 0.0;
+  for (std::size_t k = 0; k < a.times.size(); ++k) {
+    worst = std::max(worst, std::abs(b.epsilon[0][k] / a.epsilon[0][k] - 1.0));
+    energy = std::max(energy, std::abs(b.total_energy[k] / std::exp(-p.damping_rate() * b.times[k]) - 1.0));
+  }
+  std::printf("CG vs LU: max relative difference %.2e, energy error %.2e, %ld CG iterations in %ld solves\n", worst,
+              energy, b.n_cg_iterations, b.n_linear_solves);
+  EXPECT_LT(worst, 1e-4);
+  EXPECT_LT(energy, 1e-6);
+  o.linear_solver = "gmres";
+  EXPECT_THROW(fem::FemDiffusion(kBox, {2, 2, 2}, p, o), InputError);
+}
+
 // Receivers: interior and surface points are found; a point on the true curved surface that
 // lies just outside the faceted mesh is moved onto it (by less than a cell); a point far
 // outside is an input error naming "receiver".

@@ -18,3 +18,5 @@ rq_add_test(test_fem_transfer SOURCES ${PROJECT_SOURCE_DIR}/tests/test_fem_trans
 add_executable(cuboid_vs_ellipsoid ${PROJECT_SOURCE_DIR}/validation/cuboid_vs_ellipsoid.cpp)
 target_link_libraries(cuboid_vs_ellipsoid PRIVATE rq_diffusion_fem rq_meshes rq_warnings)
 set_target_properties(cuboid_vs_ellipsoid PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+rq_add_benchmark(bench_fem SOURCES ${PROJECT_SOURCE_DIR}/bench/bench_fem.cpp LIBS rq_diffusion_fem rq_meshes)

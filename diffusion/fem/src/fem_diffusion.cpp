@@ -65,6 +65,9 @@ void FemOptions::validate() const {
     throw InputError("samples-per-decade", "got " + std::to_string(samples_per_decade), "2 to 1000");
   require_in_range("relative-tolerance", relative_tolerance, 1e-12, 1e-2, "");
   require_in_range("absolute-tolerance", absolute_tolerance, 1e-15, 1e-2, "");
+  if (linear_solver != "direct" && linear_solver != "cg" && linear_solver != "auto")
+    throw InputError("linear-solver", "got '" + linear_solver + "'", "direct, cg or auto");
+  require_in_range("cg-tolerance", cg_tolerance, 1e-14, 1e-3, "");
 }
 
 namespace {
@@ -352,6 +355,11 @@ void FemDiffusion::Impl::integrate(const Vec3& source, FemRunStats& stats,
 
   SparseMatrix<double> jacobian(sparsity);
   SparseDirectUMFPACK lu;
+  const bool direct = options.linear_solver == "direct" || (options.linear_solver == "auto" && n <= options.direct_limit);
+  PreconditionSSOR<SparseMatrix<double>> ssor;
+  double jacobian_alpha = 1.0;
+  Vector<double> ones(n);
+  ones = 1.0;
   ida.reinit_vector = [n](Vector<double>& v) { v.reinit(n); };
   // F(s, y, y_s) = M y_s + (t(s) + tau0) A y.
   ida.residual = [&](const double s, const Vector<double>& yy, const Vector<double>& yy_s, Vector<double>& res) {
@@ -368,14 +376,34 @@ void FemDiffusion::Impl::integrate(const Vec3& source, FemRunStats& stats,
     jacobian.copy_from(stiffness);
     jacobian *= tau0 * std::exp(s);
     jacobian.add(alpha, mass);
-    lu.factorize(jacobian);
+    jacobian_alpha = alpha;
+    if (direct)
+      lu.factorize(jacobian);
+    else
+      ssor.initialize(jacobian, 1.2);
     stats.factorization_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return 0;
   };
   ida.solve_with_jacobian = [&](const Vector<double>& rhs, Vector<double>& dst, const double) {
     ++stats.n_linear_solves;
     const auto start = std::chrono::steady_clock::now();
-    lu.vmult(dst, rhs);
+    if (direct) {
+      lu.vmult(dst, rhs);
+    } else {
+      SolverControl control(5000, options.cg_tolerance * rhs.l2_norm());
+      SolverCG<Vector<double>> cg(control);
+      dst = 0.0;
+      try {
+        cg.solve(jacobian, dst, rhs, ssor);
+      } catch (const SolverControl::NoConvergence&) {
+        return 1;  // recoverable: IDA retries with a new Jacobian or a smaller step
+      }
+      stats.n_cg_iterations += control.last_step();
+      // 1^T J = alpha m^T, so the exact solution has m.x = 1.b / alpha: restore it with a
+      // multiple of the constant vector (J 1 = alpha m, a small change of the residual).
+      const double c = ((ones * rhs) / jacobian_alpha - mass_row_sums * dst) / volume;
+      dst.add(c, ones);
+    }
     stats.solve_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return 0;
   };

@@ -32,6 +32,14 @@ struct FemOptions {
   int samples_per_decade = 40;      ///< output samples per decade of t for t >> tau0
   double relative_tolerance = 1e-6; ///< IDA local error tolerance, relative (on phi)
   double absolute_tolerance = 1e-8; ///< IDA local error tolerance, absolute (phi has mean 1)
+  /// Linear solver for IDA's Newton systems (alpha M + (t + tau0) A) x = b: "direct" (sparse LU,
+  /// exact), "cg" (SSOR-preconditioned CG to `cg_tolerance`, then the exact constant-mode
+  /// correction that restores m.x = 1.b / alpha, so int phi stays conserved to round-off), or
+  /// "auto": direct below `direct_limit` DoFs, cg above (LU fill grows too fast in 3-D: at
+  /// 12.6k P2 DoFs cg is 5x faster).
+  std::string linear_solver = "auto";
+  std::size_t direct_limit = 10000;
+  double cg_tolerance = 1e-8;       ///< relative residual of the CG solves
   void validate() const;
 };
 
@@ -39,6 +47,7 @@ struct FemOptions {
 struct FemRunStats {
   std::size_t n_dofs = 0, n_cells = 0;
   long n_residuals = 0, n_jacobian_setups = 0, n_linear_solves = 0;
+  long n_cg_iterations = 0;            ///< total, with linear_solver = "cg"
   double time_scale = 0.0;             ///< tau0 used, s
   double wall_seconds = 0.0;           ///< whole solve, s
   double factorization_seconds = 0.0;  ///< LU factorisations of the IDA Jacobian, s
