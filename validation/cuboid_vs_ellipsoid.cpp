@@ -108,7 +108,7 @@ int main(int argc, char** argv) {
     for (std::size_t k = 0; k < s.times.size(); ++k)
       csv << s.times[k] << "," << cs(s.times[k]) << "," << s.epsilon[0][k] << "\n";
 
-    char buf[2048];
+    char buf[4096];
     std::snprintf(buf, sizeof buf,
                   "# cuboid vs ellipsoid\n\n"
                   "Body %g x %g x %g m; patch X%d; impact %g m from it along axis %d; sigma = %g m;\n"
@@ -117,12 +117,18 @@ int main(int argc, char** argv) {
                   "| metric | cuboid (eq. 2.4) | ellipsoid (FEM) | ratio |\n|---|---|---|---|\n"
                   "| peak eps | %.5g | %.5g | %.4f |\n| peak time [s] | %.5g | %.5g | %.4f |\n"
                   "| fall-off time [s] | %.5g | %.5g | %.4f |\n| integral [s] | %.5g | %.5g | %.4f |\n"
-                  "| source-receiver distance [m] | %.5g | %.5g | |\n",
+                  "| peak energy density per unit seismic energy, eps_p / V [1/m^3] | %.5g | %.5g | %.4f |\n"
+                  "| body volume V [m^3] | %.5g | %.5g | %.4f |\n"
+                  "| source-receiver distance [m] | %.5g | %.5g | |\n\n"
+                  "eps is normalised by the mean E_i/V of each body, so at early times, when the energy has\n"
+                  "not yet felt the body's size, eps scales with V: compare eps_p / V for the energy density.\n",
                   axes[0], axes[1], axes[2], patch, offset, j + 1, sigma, p.diffusivity, p.frequency, p.quality, h, h0,
                   s.n_dofs, solver.volume(), spec.exact_volume(), mc.peak_value, me.peak_value,
                   me.peak_value / mc.peak_value, mc.peak_time, me.peak_time, me.peak_time / mc.peak_time,
                   mc.fall_off_time, me.fall_off_time, me.fall_off_time / mc.fall_off_time, mc.integral, me.integral,
-                  me.integral / mc.integral, distance(s_cuboid, x_cuboid), distance(s_ell, x_ell));
+                  me.integral / mc.integral, mc.peak_value / box.volume(), me.peak_value / solver.volume(),
+                  (me.peak_value / solver.volume()) / (mc.peak_value / box.volume()), box.volume(), solver.volume(),
+                  solver.volume() / box.volume(), distance(s_cuboid, x_cuboid), distance(s_ell, x_ell));
     std::ofstream(out + "/summary.md") << buf;
     std::cout << buf << "wrote " << out << "/\n";
     return 0;
