@@ -113,6 +113,7 @@ struct FemDiffusion::Impl {
   void setup_system();
   void assemble_system();
   Vector<double> project_source(const Vec3& source) const;
+  void solve_mass(Vector<double>& x, const Vector<double>& b, const char* what) const;
   PointWeights locate(const Vec3& point, const std::string& parameter) const;
   void integrate(const Vec3& source, FemRunStats& stats,
                  const std::function<void(double, double, const Vector<double>&, const Vector<double>&)>& observe) const;
@@ -186,6 +187,24 @@ void FemDiffusion::Impl::assemble_system() {
   mass.vmult(mass_row_sums, ones);
 }
 
+// Solves M x = b by SSOR-preconditioned CG to a relative residual of 1e-13 (the mass matrix is
+// well conditioned: its condition number depends on the element shapes and the size ratio,
+// not on h).
+void FemDiffusion::Impl::solve_mass(Vector<double>& x, const Vector<double>& b, const char* what) const {
+  x = 0.0;
+  if (b.l2_norm() == 0.0) return;
+  SolverControl control(10000, 1e-13 * b.l2_norm());
+  SolverCG<Vector<double>> cg(control);
+  PreconditionSSOR<SparseMatrix<double>> ssor;
+  ssor.initialize(mass, 1.2);
+  try {
+    cg.solve(mass, x, b, ssor);
+  } catch (const SolverControl::NoConvergence& e) {
+    throw RunError(std::string("mass-matrix solve did not converge while ") + what + " (residual " +
+                   format_number(e.last_residual) + " after " + std::to_string(e.last_step) + " CG steps)");
+  }
+}
+
 // The initial phi: the L2 projection of V g / int g, g the Gaussian of width sigma at the
 // source.  Because the N_i sum to 1, int phi_h = sum_i (V G_i / sum_j G_j) = V exactly (up to the
 // CG tolerance of the mass solve), whatever the quadrature error of G_i = int g N_i.
@@ -211,11 +230,7 @@ Vector<double> FemDiffusion::Impl::project_source(const Vec3& source) const {
     throw InputError("source", "the Gaussian source does not overlap the mesh", "a point on or inside the body");
   rhs *= volume / total;
   Vector<double> phi(dof_handler.n_dofs());
-  SolverControl control(1000, 1e-14 * rhs.l2_norm());
-  SolverCG<Vector<double>> cg(control);
-  PreconditionSSOR<SparseMatrix<double>> ssor;
-  ssor.initialize(mass, 1.2);
-  cg.solve(mass, phi, rhs, ssor);
+  solve_mass(phi, rhs, "projecting the source");
   return phi;
 }
 
@@ -330,11 +345,7 @@ void FemDiffusion::Impl::integrate(const Vec3& source, FemRunStats& stats,
     // Consistent initial slope: M y_s = -tau0 A y at s = 0.
     stiffness.vmult(tmp, y);
     tmp *= -tau0;
-    SolverControl control(2000, 1e-14 * std::max(tmp.l2_norm(), 1e-300));
-    SolverCG<Vector<double>> cg(control);
-    PreconditionSSOR<SparseMatrix<double>> ssor;
-    ssor.initialize(mass, 1.2);
-    cg.solve(mass, y_s, tmp, ssor);
+    solve_mass(y_s, tmp, "computing the initial slope");
   }
   record(0.0, y, y_s);
 
