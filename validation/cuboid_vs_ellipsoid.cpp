@@ -2,17 +2,22 @@
 // signal on the true triaxial ellipsoid, for the same body dimensions, source and receiver.
 //
 //   cuboid_vs_ellipsoid [--axes A,B,C] [--patch X1|X2|X3] [--offset d] [--source-width sigma]
-//                       [--size h] [--refine-size h0] [--end-time T] [--out DIR]
+//                       [--size h] [--refine-size h0] [--end-time T] [--cuboid-source offset|mapped]
+//                       [--out DIR]
 //
 // Geometry.  The cuboid [0,A]x[0,B]x[0,C] and the ellipsoid with semi-axes A/2, B/2, C/2 centred at
 // the origin share their centre (A/2, B/2, C/2 in the cuboid frame).  The patch X_i is the centre
 // of the face / the apex on the positive i axis.  The impact lies on the surface `offset` metres
 // from X_i along +x for X2 and X3 (the paper's "50 m east") and along +y for X1: on the cuboid
 // face at X_i + offset e_j; on the ellipsoid at the surface point with coordinate `offset` along e_j.
+// (--cuboid-source offset, the default: both source-receiver distances are `offset`.)  With
+// --cuboid-source mapped the cuboid source is the ellipsoid source carried over by
+// diffusion::ellipsoid_to_cuboid (radial push onto the cube).
 // Both use the same Gaussian source width sigma and the physical parameters of tab:properties.
 // Writes signals.csv (t, eps cuboid, eps ellipsoid) and summary.md into DIR.
 #include <sys/stat.h>
 
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -24,6 +29,7 @@
 #include "rubblequake/diffusion/cuboid_signal.h"
 #include "rubblequake/diffusion/fem/fem_diffusion.h"
 #include "rubblequake/diffusion/metrics.h"
+#include "rubblequake/diffusion/paper_cases.h"
 #include "rubblequake/meshes/meshes.h"
 
 using namespace rubblequake;
@@ -41,7 +47,7 @@ int main(int argc, char** argv) {
   Vec3 axes{535.0, 294.0, 209.0};
   int patch = 2;
   double offset = 50.0, sigma = 10.0, h = 40.0, h0 = 4.0, end_time = 1e5;
-  std::string out = "runs/cuboid_vs_ellipsoid";
+  std::string out = "runs/cuboid_vs_ellipsoid", cuboid_source = "offset";
   try {
     for (int i = 1; i < argc; ++i) {
       const std::string a = argv[i];
@@ -55,9 +61,12 @@ int main(int argc, char** argv) {
       else if (a == "--refine-size") h0 = std::atof(v);
       else if (a == "--end-time") end_time = std::atof(v);
       else if (a == "--out") out = v;
+      else if (a == "--cuboid-source") cuboid_source = v;
       else throw InputError(a, "unknown option", "--axes --patch --offset --source-width --size --refine-size --end-time --out");
     }
     if (patch == 0) throw InputError("--patch", "unknown patch", "X1, X2 or X3");
+    if (cuboid_source != "offset" && cuboid_source != "mapped")
+      throw InputError("--cuboid-source", "got '" + cuboid_source + "'", "offset or mapped");
     const int i = patch - 1, j = i == 0 ? 1 : 0;  // X1: along y; X2, X3: along x (east)
     const Vec3 semi{axes[0] / 2, axes[1] / 2, axes[2] / 2};
     require_in_range("--offset", offset, 0.0, 0.9 * semi[j], "m");
@@ -78,7 +87,8 @@ int main(int argc, char** argv) {
     o.end_time = end_time;
     o.samples_per_decade = 20;
 
-    mkdir(out.c_str(), 0755);
+    if (mkdir(out.c_str(), 0755) != 0 && errno != EEXIST)
+      throw InputError("--out", "cannot create directory '" + out + "'", "a writable path");
     meshes::MeshSpec spec;
     spec.shape = meshes::Shape::Ellipsoid;
     spec.dims = semi;
@@ -99,6 +109,7 @@ int main(int argc, char** argv) {
               << " factorisations, " << format_number(s.wall_seconds) << " s\n";
 
     const Cuboid box{axes[0], axes[1], axes[2]};
+    if (cuboid_source == "mapped") s_cuboid = ellipsoid_to_cuboid(s_ell, axes, box);
     const CuboidSignal cs(box, p, s_cuboid, x_cuboid);
     const SignalMetrics mc = compute_metrics(cs), me = s.metrics(0);
 
@@ -111,7 +122,7 @@ int main(int argc, char** argv) {
     char buf[4096];
     std::snprintf(buf, sizeof buf,
                   "# cuboid vs ellipsoid\n\n"
-                  "Body %g x %g x %g m; patch X%d; impact %g m from it along axis %d; sigma = %g m;\n"
+                  "Body %g x %g x %g m; patch X%d; impact %g m from it along axis %d (cuboid source: %s); sigma = %g m;\n"
                   "K = %g m^2/s, f = %g Hz, Q = %g. Ellipsoid: Gmsh P2 tetrahedra, h = %g m, h0 = %g m near the\n"
                   "source, %zu DoFs, mesh volume %.6g m^3 (exact %.6g).\n\n"
                   "| metric | cuboid (eq. 2.4) | ellipsoid (FEM) | ratio |\n|---|---|---|---|\n"
@@ -122,7 +133,7 @@ int main(int argc, char** argv) {
                   "| source-receiver distance [m] | %.5g | %.5g | |\n\n"
                   "eps is normalised by the mean E_i/V of each body, so at early times, when the energy has\n"
                   "not yet felt the body's size, eps scales with V: compare eps_p / V for the energy density.\n",
-                  axes[0], axes[1], axes[2], patch, offset, j + 1, sigma, p.diffusivity, p.frequency, p.quality, h, h0,
+                  axes[0], axes[1], axes[2], patch, offset, j + 1, cuboid_source.c_str(), sigma, p.diffusivity, p.frequency, p.quality, h, h0,
                   s.n_dofs, solver.volume(), spec.exact_volume(), mc.peak_value, me.peak_value,
                   me.peak_value / mc.peak_value, mc.peak_time, me.peak_time, me.peak_time / mc.peak_time,
                   mc.fall_off_time, me.fall_off_time, me.fall_off_time / mc.fall_off_time, mc.integral, me.integral,
