@@ -2,6 +2,7 @@
 // reproduce: exact energy bookkeeping, the closed-form cuboid signal of eq. 2.4, convergence
 // under refinement, and well-defined receivers and errors.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -22,7 +23,8 @@ namespace {
 
 std::string temp_path(const std::string& name) {
   const char* dir = std::getenv("TMPDIR");
-  return std::string(dir ? dir : "/tmp") + "/rq_test_fem_" + name;
+  // The process id keeps parallel ctest runs (each test is its own process) apart.
+  return std::string(dir ? dir : "/tmp") + "/rq_test_fem_" + std::to_string(::getpid()) + "_" + name;
 }
 
 // A small box and a large diffusivity keep every solve to seconds: the box diffusion time

@@ -1,5 +1,6 @@
 // Gmsh mesh generation and reading (rubblequake::meshes).
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
@@ -15,7 +16,8 @@ using namespace rubblequake::meshes;
 namespace {
 std::string temp_path(const std::string& name) {
   const char* dir = std::getenv("TMPDIR");
-  return std::string(dir ? dir : "/tmp") + "/rq_test_meshes_" + name;
+  // The process id keeps parallel ctest runs (each test is its own process) apart.
+  return std::string(dir ? dir : "/tmp") + "/rq_test_meshes_" + std::to_string(::getpid()) + "_" + name;
 }
 void write_file(const std::string& path, const std::string& text) {
   std::ofstream(path) << text;
