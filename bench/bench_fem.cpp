@@ -54,6 +54,6 @@ static void BM_TransferTableItokawaX2(benchmark::State& state) {
   state.counters["s_per_factorisation"] = s.factorization_seconds / static_cast<double>(s.n_jacobian_setups);
   state.counters["s_per_step_all_in"] = s.wall_seconds / static_cast<double>(s.n_linear_solves);
 }
-BENCHMARK(BM_TransferTableItokawaX2)->Arg(80)->Arg(50)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
+BENCHMARK(BM_TransferTableItokawaX2)->Arg(80)->Arg(50)->Arg(30)->Arg(20)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
 
 BENCHMARK_MAIN();
