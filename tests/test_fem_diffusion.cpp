@@ -255,6 +255,45 @@ TEST(FemLinearSolver, ConjugateGradientsMatchDirectAndConserveEnergy) {
   EXPECT_THROW(fem::FemDiffusion(kBox, {2, 2, 2}, p, o), InputError);
 }
 
+// Quadratic geometry on the ellipsoid: the mesh volume deficit of the faceted mesh (O(h^2),
+// 3.6e-2 at h = 0.2 for axes 1, 0.6, 0.45; meshes tests) must shrink by at least 10x (a
+// quadratic surface interpolant is O(h^3) off; measured 3.6e-2 -> 1.5e-4), the energy stays exactly
+// conserved, and a receiver on the true surface is found (moved by far less than a cell).
+TEST(FemGeometry, CurvedEllipsoidBoundaryRemovesMostOfTheVolumeDeficit) {
+  meshes::MeshSpec spec;
+  spec.shape = meshes::Shape::Ellipsoid;
+  spec.dims = {1.0, 0.6, 0.45};
+  spec.size = 0.2;
+  const std::string path = temp_path("curved.msh");
+  meshes::generate_mesh(spec, path);
+  DiffusionParameters p = small_box_parameters();
+  p.source_width = 0.2;
+  fem::FemOptions o;
+  o.end_time = 10.0;
+  o.samples_per_decade = 5;
+  const fem::FemDiffusion faceted(path, p, o);
+  o.curved_ellipsoid = spec.dims;
+  const fem::FemDiffusion curved(path, p, o);
+  const double exact = spec.exact_volume();
+  const double d_faceted = 1.0 - faceted.volume() / exact, d_curved = std::abs(1.0 - curved.volume() / exact);
+  std::printf("volume deficit: faceted %.3e, curved %.3e\n", d_faceted, d_curved);
+  EXPECT_GT(d_faceted, 0.0);
+  EXPECT_LT(d_curved, 0.1 * d_faceted);
+  const double c = std::cos(0.7), s = std::sin(0.7);
+  const Vec3 on_surface{c * std::cos(0.4), 0.6 * c * std::sin(0.4), 0.45 * s};
+  const fem::FemSolution sol = curved.solve({1.0, 0.0, 0.0}, {on_surface, {0.0, 0.0, 0.0}});
+  std::printf("surface receiver moved by %.2e m\n", sol.receiver_offsets[0]);
+  EXPECT_LT(sol.receiver_offsets[0], 0.01 * spec.size);
+  double energy = 0.0;
+  for (std::size_t k = 0; k < sol.times.size(); ++k)
+    energy = std::max(energy, std::abs(sol.total_energy[k] / std::exp(-p.damping_rate() * sol.times[k]) - 1.0));
+  EXPECT_LT(energy, 1e-6);
+  // Late times: uniform eps = exp(-2 pi f t/Q) (L^2/K ~ 1 s, t = 10 s).
+  EXPECT_NEAR(sol.epsilon[1].back() / std::exp(-p.damping_rate() * sol.times.back()), 1.0, 1e-4);
+  o.curved_ellipsoid = Vec3{1.0, 0.0, 1.0};
+  EXPECT_THROW(fem::FemDiffusion(path, p, o), InputError);
+}
+
 // Receivers: interior and surface points are found; a point on the true curved surface that
 // lies just outside the faceted mesh is moved onto it (by less than a cell); a point far
 // outside is an input error naming "receiver".

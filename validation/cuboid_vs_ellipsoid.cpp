@@ -3,7 +3,8 @@
 //
 //   cuboid_vs_ellipsoid [--axes A,B,C] [--patch X1|X2|X3] [--offset d] [--source-width sigma]
 //                       [--size h] [--refine-size h0] [--end-time T] [--cuboid-source offset|mapped]
-//                       [--out DIR]
+//                       [--curved yes|no] [--out DIR]
+// --curved yes (default): quadratic geometry with the boundary nodes on the true ellipsoid.
 //
 // Geometry.  The cuboid [0,A]x[0,B]x[0,C] and the ellipsoid with semi-axes A/2, B/2, C/2 centred at
 // the origin share their centre (A/2, B/2, C/2 in the cuboid frame).  The patch X_i is the centre
@@ -47,7 +48,7 @@ int main(int argc, char** argv) {
   Vec3 axes{535.0, 294.0, 209.0};
   int patch = 2;
   double offset = 50.0, sigma = 10.0, h = 40.0, h0 = 4.0, end_time = 1e5;
-  std::string out = "runs/cuboid_vs_ellipsoid", cuboid_source = "offset";
+  std::string out = "runs/cuboid_vs_ellipsoid", cuboid_source = "offset", curved = "yes";
   try {
     for (int i = 1; i < argc; ++i) {
       const std::string a = argv[i];
@@ -62,6 +63,7 @@ int main(int argc, char** argv) {
       else if (a == "--end-time") end_time = std::atof(v);
       else if (a == "--out") out = v;
       else if (a == "--cuboid-source") cuboid_source = v;
+      else if (a == "--curved") curved = v;
       else throw InputError(a, "unknown option", "--axes --patch --offset --source-width --size --refine-size --end-time --out");
     }
     if (patch == 0) throw InputError("--patch", "unknown patch", "X1, X2 or X3");
@@ -86,6 +88,8 @@ int main(int argc, char** argv) {
     fem::FemOptions o;
     o.end_time = end_time;
     o.samples_per_decade = 20;
+    if (curved != "yes" && curved != "no") throw InputError("--curved", "got '" + curved + "'", "yes or no");
+    if (curved == "yes") o.curved_ellipsoid = semi;
 
     if (mkdir(out.c_str(), 0755) != 0 && errno != EEXIST)
       throw InputError("--out", "cannot create directory '" + out + "'", "a writable path");
@@ -123,7 +127,7 @@ int main(int argc, char** argv) {
     std::snprintf(buf, sizeof buf,
                   "# cuboid vs ellipsoid\n\n"
                   "Body %g x %g x %g m; patch X%d; impact %g m from it along axis %d (cuboid source: %s); sigma = %g m;\n"
-                  "K = %g m^2/s, f = %g Hz, Q = %g. Ellipsoid: Gmsh P2 tetrahedra, h = %g m, h0 = %g m near the\n"
+                  "K = %g m^2/s, f = %g Hz, Q = %g. Ellipsoid: Gmsh P2 tetrahedra (curved boundary: %s), h = %g m, h0 = %g m near the\n"
                   "source, %zu DoFs, mesh volume %.6g m^3 (exact %.6g).\n\n"
                   "| metric | cuboid (eq. 2.4) | ellipsoid (FEM) | ratio |\n|---|---|---|---|\n"
                   "| peak eps | %.5g | %.5g | %.4f |\n| peak time [s] | %.5g | %.5g | %.4f |\n"
@@ -133,7 +137,7 @@ int main(int argc, char** argv) {
                   "| source-receiver distance [m] | %.5g | %.5g | |\n\n"
                   "eps is normalised by the mean E_i/V of each body, so at early times, when the energy has\n"
                   "not yet felt the body's size, eps scales with V: compare eps_p / V for the energy density.\n",
-                  axes[0], axes[1], axes[2], patch, offset, j + 1, cuboid_source.c_str(), sigma, p.diffusivity, p.frequency, p.quality, h, h0,
+                  axes[0], axes[1], axes[2], patch, offset, j + 1, cuboid_source.c_str(), sigma, p.diffusivity, p.frequency, p.quality, curved.c_str(), h, h0,
                   s.n_dofs, solver.volume(), spec.exact_volume(), mc.peak_value, me.peak_value,
                   me.peak_value / mc.peak_value, mc.peak_time, me.peak_time, me.peak_time / mc.peak_time,
                   mc.fall_off_time, me.fall_off_time, me.fall_off_time / mc.fall_off_time, mc.integral, me.integral,

@@ -25,7 +25,9 @@
 #include <deal.II/fe/fe_q.h>
 #include <deal.II/fe/fe_simplex_p.h>
 #include <deal.II/fe/fe_values.h>
+#include <deal.II/fe/fe_system.h>
 #include <deal.II/fe/mapping_fe.h>
+#include <deal.II/fe/mapping_fe_field.h>
 #include <deal.II/fe/mapping_q.h>
 #include <deal.II/grid/grid_generator.h>
 #include <deal.II/grid/grid_in.h>
@@ -68,6 +70,8 @@ void FemOptions::validate() const {
   if (linear_solver != "direct" && linear_solver != "cg" && linear_solver != "auto")
     throw InputError("linear-solver", "got '" + linear_solver + "'", "direct, cg or auto");
   require_in_range("cg-tolerance", cg_tolerance, 1e-14, 1e-3, "");
+  if (curved_ellipsoid)
+    for (double a : *curved_ellipsoid) require_positive("curved-ellipsoid", a, "m");
 }
 
 namespace {
@@ -92,6 +96,10 @@ struct FemDiffusion::Impl {
   FemOptions options;
   Triangulation<3> triangulation;
   std::unique_ptr<FiniteElement<3>> fe;
+  // Quadratic geometry for curved boundaries (declared before `mapping`, which refers to them).
+  std::unique_ptr<FESystem<3>> geometry_fe;
+  DoFHandler<3> geometry_dof_handler;
+  Vector<double> geometry_positions;
   std::unique_ptr<Mapping<3>> mapping;
   std::unique_ptr<Quadrature<3>> quadrature;         // exact for the mass matrix
   std::unique_ptr<Quadrature<3>> source_quadrature;  // for the Gaussian source
@@ -111,6 +119,7 @@ struct FemDiffusion::Impl {
   }
 
   void setup_system();
+  void setup_curved_geometry(const Vec3& semi_axes);
   void assemble_system();
   Vector<double> project_source(const Vec3& source) const;
   void solve_mass(Vector<double>& x, const Vector<double>& b, const char* what) const;
@@ -127,9 +136,12 @@ void FemDiffusion::Impl::setup_system() {
   if (triangulation.all_reference_cells_are_simplex()) {
     fe = std::make_unique<FE_SimplexP<3>>(k);
     mapping = std::make_unique<MappingFE<3>>(FE_SimplexP<3>(1));
+    if (options.curved_ellipsoid) setup_curved_geometry(*options.curved_ellipsoid);
     quadrature = std::make_unique<QGaussSimplex<3>>(k + 1);
     source_quadrature = std::make_unique<QGaussSimplex<3>>(4);
   } else if (triangulation.all_reference_cells_are_hyper_cube()) {
+    if (options.curved_ellipsoid)
+      throw InputError("curved-ellipsoid", "is implemented for tetrahedral meshes only", "a tetrahedral mesh");
     fe = std::make_unique<FE_Q<3>>(k);
     mapping = std::make_unique<MappingQ<3>>(1);
     quadrature = std::make_unique<QGauss<3>>(k + 1);
@@ -145,6 +157,59 @@ void FemDiffusion::Impl::setup_system() {
   sparsity.copy_from(dsp);
   mass.reinit(sparsity);
   stiffness.reinit(sparsity);
+}
+
+// Quadratic geometry: the positions of the P2 nodes of every cell, first on the straight-sided
+// tetrahedra, then, for the nodes on boundary faces that are not vertices, moved radially (in
+// the scaled coordinates x/a, y/b, z/c) onto the ellipsoid.  The second pass runs after the
+// first over all cells, so a node shared by cells gets the same (projected) position in all of
+// them and the geometry stays conforming.  Gmsh's boundary vertices are on the surface already.
+void FemDiffusion::Impl::setup_curved_geometry(const Vec3& semi_axes) {
+  geometry_fe = std::make_unique<FESystem<3>>(FE_SimplexP<3>(2), 3);
+  geometry_dof_handler.reinit(triangulation);
+  geometry_dof_handler.distribute_dofs(*geometry_fe);
+  geometry_positions.reinit(geometry_dof_handler.n_dofs());
+  const MappingFE<3> affine(FE_SimplexP<3>(1));
+  const std::vector<Point<3>>& unit = geometry_fe->get_unit_support_points();
+  const unsigned int n = geometry_fe->n_dofs_per_cell();
+  std::vector<types::global_dof_index> dofs(n);
+  for (const auto& cell : geometry_dof_handler.active_cell_iterators()) {
+    cell->get_dof_indices(dofs);
+    for (unsigned int i = 0; i < n; ++i)
+      geometry_positions[dofs[i]] =
+          affine.transform_unit_to_real_cell(cell, unit[i])[geometry_fe->system_to_component_index(i).first];
+  }
+  for (const auto& cell : geometry_dof_handler.active_cell_iterators()) {
+    cell->get_dof_indices(dofs);
+    for (const unsigned int f : cell->face_indices()) {
+      if (!cell->face(f)->at_boundary()) continue;
+      // The cell vertex opposite face f: a point is on the face iff its barycentric coordinate
+      // for that vertex is 0 (reference vertices 0, e_x, e_y, e_z).
+      unsigned int opposite = 0;
+      for (const unsigned int v : cell->vertex_indices()) {
+        bool on_face = false;
+        for (const unsigned int w : cell->face(f)->vertex_indices())
+          on_face = on_face || cell->face(f)->vertex_index(w) == cell->vertex_index(v);
+        if (!on_face) opposite = v;
+      }
+      for (unsigned int i = 0; i < n; ++i) {
+        const Point<3>& u = unit[i];
+        const double bary[4] = {1.0 - u[0] - u[1] - u[2], u[0], u[1], u[2]};
+        if (std::abs(bary[opposite]) > 1e-12) continue;
+        int ones = 0;
+        for (double b : bary) ones += std::abs(b - 1.0) < 1e-12;
+        if (ones == 1) continue;  // a vertex: keep Gmsh's position
+        const Point<3> x = affine.transform_unit_to_real_cell(cell, u);
+        const double r = std::sqrt(std::pow(x[0] / semi_axes[0], 2) + std::pow(x[1] / semi_axes[1], 2) +
+                                   std::pow(x[2] / semi_axes[2], 2));
+        if (!(r > 0.5))
+          throw InputError("curved-ellipsoid", "the mesh boundary is not near the ellipsoid with these semi-axes",
+                           "the semi-axes of the meshed ellipsoid");
+        geometry_positions[dofs[i]] = x[geometry_fe->system_to_component_index(i).first] / r;
+      }
+    }
+  }
+  mapping = std::make_unique<MappingFEField<3, 3, Vector<double>>>(geometry_dof_handler, geometry_positions);
 }
 
 // M_ij = int N_i N_j and A_ij = K int grad N_i . grad N_j, cell by cell; also V = int 1.

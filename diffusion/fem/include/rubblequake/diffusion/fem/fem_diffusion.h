@@ -16,6 +16,8 @@
 // This header does not include deal.II: the solver is behind a pointer to its implementation.
 #include <array>
 #include <memory>
+#include <optional>
+#include <string>
 #include <string>
 #include <vector>
 
@@ -39,6 +41,11 @@ struct FemOptions {
   /// 12.6k P2 DoFs cg is 5x faster).
   std::string linear_solver = "auto";
   std::size_t direct_limit = 10000;
+  /// Curved boundary for tetrahedral meshes of an ellipsoid centred at the origin with these
+  /// semi-axes (a sphere: a = b = c): the geometry becomes quadratic (MappingFEField with P2
+  /// positions), with the edge-midpoint nodes of boundary faces moved onto
+  /// x^2/a^2 + y^2/b^2 + z^2/c^2 = 1.  Unset: the faceted (affine) mesh.
+  std::optional<Vec3> curved_ellipsoid;
   double cg_tolerance = 1e-8;       ///< relative residual of the CG solves
   void validate() const;
 };
