@@ -43,6 +43,7 @@ int run_signal_fem(const std::vector<std::string>& args) {
       .value("samples-per-decade", "N", "output samples per decade of t", std::to_string(fo.samples_per_decade))
       .value("fem-degree", "p", "element degree, 1 or 2", std::to_string(fo.degree))
       .value("rtol", "r", "relative local error tolerance of the time stepping", fmt(fo.relative_tolerance))
+      .value("curved-ellipsoid", "a,b,c", "semi-axes of the meshed ellipsoid (centred at the origin): curved P2 boundary")
       .flag("json", "print one JSON object on stdout");
   // Options of the closed-form `signal` that the FEM does not use: accepted by the parser so
   // that `signal` can pass its arguments on, and rejected here with a clear message.
@@ -75,6 +76,7 @@ int run_signal_fem(const std::vector<std::string>& args) {
   opt.samples_per_decade = static_cast<int>(o.number("samples-per-decade"));
   opt.degree = static_cast<int>(o.number("fem-degree"));
   opt.relative_tolerance = o.number("rtol");
+  if (o.given("curved-ellipsoid")) opt.curved_ellipsoid = o.vec3("curved-ellipsoid");
   const Vec3 source = o.vec3("source"), receiver = o.vec3("receiver");
   MetricOptions mo;
   mo.fall_off_fraction = o.number("fall-off-fraction");
