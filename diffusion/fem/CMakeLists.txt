@@ -1,0 +1,22 @@
+# rubblequake::diffusion_fem — the finite-element solver of eq. 2.1 on any mesh (deal.II,
+# SUNDIALS IDA).  deal.II is a private dependency: the public header fem_diffusion.h includes
+# only rubblequake headers, and rubblequake::diffusion itself never links deal.II.
+# Added from meshes/CMakeLists.txt (see there).
+rq_add_library(diffusion_fem
+  SOURCES src/fem_diffusion.cpp src/fem_solution.cpp
+  PUBLIC_DEPS rq_diffusion rq_core
+  PRIVATE_DEPS rq_meshes rq_dealii)
+set_property(GLOBAL APPEND PROPERTY RQ_APP_LIBS rq_diffusion_fem)
+
+rq_add_test(test_fem_diffusion SOURCES ${PROJECT_SOURCE_DIR}/tests/test_fem_diffusion.cpp
+  LIBS rubblequake::diffusion_fem rubblequake::meshes TIMEOUT 120)
+rq_add_test(test_fem_transfer SOURCES ${PROJECT_SOURCE_DIR}/tests/test_fem_transfer.cpp
+  LIBS rubblequake::diffusion_fem TIMEOUT 120)
+
+# The cuboid-vs-ellipsoid validation program (validation/ holds the source; registered here so
+# that the FEM stage owns its build rule).
+add_executable(cuboid_vs_ellipsoid ${PROJECT_SOURCE_DIR}/validation/cuboid_vs_ellipsoid.cpp)
+target_link_libraries(cuboid_vs_ellipsoid PRIVATE rq_diffusion_fem rq_meshes rq_warnings)
+set_target_properties(cuboid_vs_ellipsoid PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+rq_add_benchmark(bench_fem SOURCES ${PROJECT_SOURCE_DIR}/bench/bench_fem.cpp LIBS rq_diffusion_fem rq_meshes)
