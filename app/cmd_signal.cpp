@@ -16,6 +16,16 @@ std::string fmt(double v) { return format_number(v); }
 
 int run_signal(const std::vector<std::string>& args) {
   using namespace diffusion;
+  // --model fem hands the whole command line to the finite-element hook, which has its own
+  // options (mesh, time stepping) and help.
+  for (size_t i = 0; i < args.size(); ++i) {
+    const bool fem = args[i] == "--model=fem" || (args[i] == "--model" && i + 1 < args.size() && args[i + 1] == "fem");
+    if (!fem) continue;
+    const auto& cmds = subcommands();
+    const auto it = cmds.find("signal:fem");
+    if (it == cmds.end()) throw InputError("--model", "fem is not built into this rubblequake", "cuboid");
+    return it->second.run(args);
+  }
   const SeismicProperties sp;
   const DiffusionParameters dp;
   const Impactor imp;
@@ -47,18 +57,11 @@ int run_signal(const std::vector<std::string>& args) {
       .value("surface-density", "rho_a", "surface density of eq. 2.5, kg/m^3", "1900")
       .value("surface-gravity", "g", "surface gravity at the receiver, m/s^2", "8.5e-5")
       .value("normalisation", "NAME", "energy normalisation: conserving | paper-implied", "conserving")
-      .value("mesh", "FILE", "volume mesh (.msh) for --model fem")
+      .value("mesh", "FILE", "volume mesh (.msh) for --model fem (see 'signal --model fem --help')")
       .flag("json", "print one JSON object on stdout");
   if (!o.parse(args, std::cout)) return 0;
 
   const std::string model = o.str("model");
-  if (model == "fem") {
-    const auto& cmds = subcommands();
-    const auto it = cmds.find("signal:fem");
-    if (it == cmds.end())
-      throw InputError("--model", "fem is not built into this rubblequake", "cuboid");
-    return it->second.run(args);
-  }
   if (model != "cuboid") throw InputError("--model", "unknown model '" + model + "'", "cuboid | fem");
   if (o.given("mesh")) throw InputError("--mesh", "only applies to --model fem", "omit it for the cuboid");
 

@@ -159,3 +159,21 @@ TEST(SignalMetrics, RejectsBadOptions) {
   EXPECT_THROW(metrics_from_samples({1, 2}, {1, 2}), InputError);
   EXPECT_THROW(metrics_from_samples({1, 3, 2}, {1, 2, 3}), InputError);
 }
+
+// A finite-element series ends on the plateau (here at 1000 s, after equilibration at ~540 s);
+// with the damping rate the tabulated metrics continue it as exp(-lambda t) and recover the
+// closed-form fall-off and integral (the samples carry ~1e-4 interpolation error).
+TEST(SignalMetrics, TabulatedMetricsExtendTheEquilibratedTail) {
+  const DiffusionParameters p;
+  const CuboidSignal s(box, p, {X2[0] + 50.0, X2[1], X2[2]}, X2);
+  const SignalMetrics m = compute_metrics(s);
+  std::vector<double> t, v;
+  for (double lt = -3; lt <= 3.0 + 1e-9; lt += 0.01) {
+    t.push_back(std::pow(10.0, lt));
+    v.push_back(s(t.back()));
+  }
+  EXPECT_TRUE(std::isinf(metrics_from_samples(t, v).fall_off_time));
+  const SignalMetrics mt = metrics_from_samples(t, v, 1e-4, p.damping_rate());
+  EXPECT_NEAR(mt.fall_off_time, m.fall_off_time, 1e-4 * m.fall_off_time);
+  EXPECT_NEAR(mt.integral, m.integral, 1e-3 * m.integral);
+}

@@ -20,3 +20,6 @@ target_link_libraries(cuboid_vs_ellipsoid PRIVATE rq_diffusion_fem rq_meshes rq_
 set_target_properties(cuboid_vs_ellipsoid PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
 rq_add_benchmark(bench_fem SOURCES ${PROJECT_SOURCE_DIR}/bench/bench_fem.cpp LIBS rq_diffusion_fem rq_meshes)
+add_executable(cuboid_vs_ellipsoid_sweep ${PROJECT_SOURCE_DIR}/validation/cuboid_vs_ellipsoid_sweep.cpp)
+target_link_libraries(cuboid_vs_ellipsoid_sweep PRIVATE rq_diffusion_fem rq_meshes rq_appsupport rq_warnings)
+set_target_properties(cuboid_vs_ellipsoid_sweep PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

@@ -200,7 +200,8 @@ SignalMetrics compute_metrics(const CuboidSignal& s, const MetricOptions& opt) {
 }
 
 SignalMetrics metrics_from_samples(const std::vector<double>& times,
-                                   const std::vector<double>& values, double fraction) {
+                                   const std::vector<double>& values, double fraction,
+                                   double tail_damping_rate) {
   if (times.size() != values.size() || times.size() < 3)
     throw InputError("samples", "need at least 3 (time, value) pairs of equal count", ">= 3 samples");
   for (size_t i = 1; i < times.size(); ++i)
@@ -249,6 +250,12 @@ SignalMetrics metrics_from_samples(const std::vector<double>& times,
     integral += 0.5 * (v + v_prev) * (t - t_prev);
     t_prev = t; v_prev = v;
     if (times[i] >= m.fall_off_time) break;
+  }
+  if (std::isinf(m.fall_off_time) && tail_damping_rate > 0.0 && values.back() > target) {
+    // eps(t) = eps_last exp(-lambda (t - t_last)) after the last sample
+    const double lam = tail_damping_rate, v_last = values.back();
+    m.fall_off_time = times.back() + std::log(v_last / target) / lam;
+    integral += (v_last - target) / lam;
   }
   m.integral = std::isinf(m.fall_off_time) ? inf : integral;
   m.evaluations = static_cast<int>(times.size());

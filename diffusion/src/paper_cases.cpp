@@ -56,7 +56,7 @@ Vec3 parse_point(const std::string& parameter, const std::string& text, const Cu
 Vec3 ellipsoid_to_cuboid(const Vec3& p, const Vec3& axes, const Cuboid& box) {
   Vec3 q{2.0 * p[0] / axes[0], 2.0 * p[1] / axes[1], 2.0 * p[2] / axes[2]};
   const double r = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]);
-  if (r > 1.0 + 1e-9)
+  if (r > 1.0 + 1e-6)  // mesh vertices lie on the surface up to rounding
     throw InputError("point", "(" + format_number(p[0]) + ", " + format_number(p[1]) + ", " + format_number(p[2]) +
                                   ") m lies outside the ellipsoid",
                      "x^2/a^2 + y^2/b^2 + z^2/c^2 <= 1 with semi-axes " + format_number(axes[0] / 2) + ", " +
@@ -64,7 +64,9 @@ Vec3 ellipsoid_to_cuboid(const Vec3& p, const Vec3& axes, const Cuboid& box) {
   const double m = std::max({std::fabs(q[0]), std::fabs(q[1]), std::fabs(q[2])});
   if (m > 0.0)
     for (double& c : q) c *= r / m;  // same direction, same relative depth, on the cube
-  return {0.5 * (1.0 + q[0]) * box.length, 0.5 * (1.0 + q[1]) * box.width, 0.5 * (1.0 + q[2]) * box.height};
+  Vec3 out;
+  for (int k = 0; k < 3; ++k) out[k] = std::clamp(0.5 * (1.0 + q[k]) * box.extent(k), 0.0, box.extent(k));
+  return out;
 }
 
 SignatureCase signature_case(const Cuboid& box, double offset) {

@@ -502,6 +502,7 @@ FemSolution FemDiffusion::solve(const Vec3& source, const std::vector<Vec3>& rec
   std::vector<PointWeights> where;
   for (const Vec3& r : receivers) where.push_back(m.locate(r, "receiver"));
   FemSolution out;
+  out.damping_rate = gamma;
   out.epsilon.assign(receivers.size(), {});
   out.epsilon_rate.assign(receivers.size(), {});
   for (const auto& w : where) out.receiver_offsets.push_back(w.offset);

@@ -69,7 +69,7 @@ double FemSolution::epsilon_at(std::size_t receiver, double t) const {
 
 SignalMetrics FemSolution::metrics(std::size_t receiver, double fall_off_fraction) const {
   if (receiver >= epsilon.size()) throw InputError("receiver", "index out of range", "< number of receivers");
-  return metrics_from_samples(times, epsilon[receiver], fall_off_fraction);
+  return metrics_from_samples(times, epsilon[receiver], fall_off_fraction, damping_rate);
 }
 
 TransferTable::SurfacePoint TransferTable::nearest(const Vec3& p) const {
@@ -113,7 +113,7 @@ std::vector<double> TransferTable::signal(const Vec3& impact_site) const {
 }
 
 SignalMetrics TransferTable::metrics(const Vec3& impact_site, double fall_off_fraction) const {
-  return metrics_from_samples(times, signal(impact_site), fall_off_fraction);
+  return metrics_from_samples(times, signal(impact_site), fall_off_fraction, damping_rate);
 }
 
 }  // namespace rubblequake::diffusion::fem

@@ -33,8 +33,15 @@ SignalMetrics compute_metrics(const CuboidSignal& signal, const MetricOptions& o
 /// Metrics of a tabulated signal (e.g. a finite-element time series), using the samples as
 /// given: peak by parabolic refinement of the largest sample in ln t, fall-off by linear
 /// interpolation of ln eps, integral by the trapezoidal rule.  times must increase.
+///
+/// Equilibrated tail: if the series ends before it falls off and tail_damping_rate (2 pi f/Q)
+/// is > 0, the body is taken to have equilibrated at the last sample, after which eps decays
+/// as exp(-lambda t) exactly (eq. 2.1 with a uniform eps); t_f and the rest of the integral
+/// then follow in closed form.  Callers should end the series on the plateau (the FEM's end
+/// time >= ~4 L^2/(pi^2 K)).  With tail_damping_rate = 0 such a series has t_f = inf.
 SignalMetrics metrics_from_samples(const std::vector<double>& times,
                                    const std::vector<double>& values,
-                                   double fall_off_fraction = 1e-4);
+                                   double fall_off_fraction = 1e-4,
+                                   double tail_damping_rate = 0.0);
 
 }  // namespace rubblequake::diffusion

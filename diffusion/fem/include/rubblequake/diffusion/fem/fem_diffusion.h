@@ -63,6 +63,7 @@ struct FemRunStats {
 
 /// One solve's output: samples of eps at every receiver and of the total energy.
 struct FemSolution : FemRunStats {
+  double damping_rate = 0.0;                 ///< 2 pi f / Q, 1/s (for the equilibrated tail)
   std::vector<double> times;                 ///< s, increasing, times[0] = 0
   std::vector<std::vector<double>> epsilon;  ///< [receiver][sample], mean-normalised eps
   /// d eps / dt at the samples, 1/s, for Hermite interpolation between samples.

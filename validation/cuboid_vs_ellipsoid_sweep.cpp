@@ -1,0 +1,251 @@
+// cuboid_vs_ellipsoid_sweep — how wrong is the paper's cuboid, where and by how much?
+//
+// For each patch centre X1, X2, X3 of the Itokawa-like ellipsoid, one finite-element solve with
+// the source at the patch gives, by reciprocity (TransferTable), the signal at the patch for an
+// impact anywhere on the surface.  Impact sites run along the surface from 25 m to the far side
+// of the body in the two planes through the patch and the other axes.  For each site the
+// closed-form cuboid signal (eq. 2.4) is computed for the two cuboids a user would try:
+//   bounding-box  L, W, H = the ellipsoid's full axes (535 x 294 x 209 m)
+//   equal-volume  the same aspect ratios scaled by (pi/6)^(1/3) (the ellipsoid's volume)
+// with the ellipsoid's points carried into each cuboid by diffusion::ellipsoid_to_cuboid (the
+// patch centres go to the face centres).  Compared: peak eps, peak time, fall-off time,
+// integral of eps, and Gamma (eq. 2.6), which scales as sqrt(eps_p / V): eps is normalised by
+// each body's own mean E_i/V, so the energy density per unit seismic energy is eps_p / V.
+// Also the area-weighted mean over all surface sites of the integral (the energy a patch
+// receives from uniformly distributed impacts; the paper's tab:enrec ordering X3 > X2 > X1).
+//
+//   cuboid_vs_ellipsoid_sweep [--size h] [--source-width sigma] [--out DIR] [--patches 123]
+//
+// Writes sweep_X<i>.csv, sweep.png (ratios cuboid/ellipsoid against distance), summary.md.
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "output.h"
+#include "rubblequake/core/errors.h"
+#include "rubblequake/diffusion/fem/fem_diffusion.h"
+#include "rubblequake/diffusion/metrics.h"
+#include "rubblequake/diffusion/paper_cases.h"
+#include "rubblequake/meshes/meshes.h"
+
+using namespace rubblequake;
+using namespace rubblequake::diffusion;
+
+namespace {
+
+struct Row {
+  int patch, axis;       // patch 1..3, the other axis (1..3) whose plane the path lies in
+  double distance;       // straight line from the patch, m
+  double arc;            // along the surface path from the patch, m
+  Vec3 site;
+  double fem_volume;     // V of the mesh, m^3
+  SignalMetrics fem, box, eqv;
+};
+
+double ratio(double a, double b) { return (std::isfinite(a) && std::isfinite(b) && b != 0.0) ? a / b : NAN; }
+
+// Surface points of the ellipsoid (semi-axes s) in the plane of axes i, j, from the apex +s_i e_i
+// over to the opposite apex, at straight-line distances >= d_min from the apex.
+std::vector<Vec3> path(const Vec3& s, int i, int j, double d_min, int n) {
+  Vec3 apex{0, 0, 0};
+  apex[i] = s[i];
+  auto at = [&](double th) {
+    Vec3 p{0, 0, 0};
+    p[i] = s[i] * std::cos(th);
+    p[j] = s[j] * std::sin(th);
+    return p;
+  };
+  double lo = 0.0, hi = M_PI;
+  for (int k = 0; k < 60; ++k) {
+    const double mid = 0.5 * (lo + hi);
+    (distance(at(mid), apex) < d_min ? lo : hi) = mid;
+  }
+  std::vector<Vec3> out;
+  for (int k = 0; k < n; ++k) out.push_back(at(hi + (M_PI - hi) * k / (n - 1)));
+  return out;
+}
+
+// Length of the ellipse arc from the apex (theta = 0) to the surface point p of path(), m.
+double arc_length(const Vec3& s, int i, int j, const Vec3& p) {
+  const double th = std::atan2(p[j] / s[j], p[i] / s[i]);
+  const int n = 2000;
+  double sum = 0.0;
+  for (int k = 0; k < n; ++k) {
+    const double t = th * (k + 0.5) / n;
+    sum += std::hypot(s[i] * std::sin(t), s[j] * std::cos(t));
+  }
+  return sum * th / n;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  double h = 25.0, sigma = 10.0;
+  std::string out = "runs/cuboid_vs_ellipsoid_sweep", patches = "123";
+  try {
+    for (int a = 1; a < argc; ++a) {
+      const std::string k = argv[a];
+      if (a + 1 >= argc) throw InputError(k, "needs a value", "--size h | --source-width s | --out DIR | --patches 123");
+      const std::string v = argv[++a];
+      if (k == "--size") h = std::stod(v);
+      else if (k == "--source-width") sigma = std::stod(v);
+      else if (k == "--out") out = v;
+      else if (k == "--patches") patches = v;
+      else throw InputError(k, "unknown option", "--size, --source-width, --out, --patches");
+    }
+    require_positive("--size", h, "m");
+    require_positive("--source-width", sigma, "m");
+    const Body body;
+    const Vec3 axes = body.axes, semi{axes[0] / 2, axes[1] / 2, axes[2] / 2};
+    const Cuboid bb = cuboid_for(body, CuboidChoice::BoundingBox), ev = cuboid_for(body, CuboidChoice::EqualVolume);
+    DiffusionParameters p;
+    p.source_width = sigma;
+    fem::FemOptions o;
+    o.end_time = 1e5;
+    o.samples_per_decade = 20;
+    o.curved_ellipsoid = semi;
+
+    app::RunDirectory dir(out);
+    std::vector<Row> rows;
+    std::ostringstream md, means;
+    md << "# Cuboid vs ellipsoid\n\nEllipsoid " << axes[0] << " x " << axes[1] << " x " << axes[2]
+       << " m (Gmsh P2 tetrahedra, curved boundary, h = " << h << " m, h0 = " << sigma / 2 << " m within "
+       << 3 * sigma << " m of the patch); Gaussian source sigma = " << sigma << " m; K = " << p.diffusivity
+       << " m^2/s, f = " << p.frequency << " Hz, Q = " << p.quality << ".\n"
+       << "Cuboids: bounding-box " << bb.length << " x " << bb.width << " x " << bb.height << " m, equal-volume "
+       << format_number(ev.length) << " x " << format_number(ev.width) << " x " << format_number(ev.height)
+       << " m.  Ratios are cuboid / ellipsoid; Gamma ratio = sqrt of the ratio of eps_p / V.\n\n";
+    means << "\n## Energy received from uniformly distributed impacts (tab:enrec)\n\n"
+          << "Area-weighted mean over the ellipsoid's surface of the integral of eps at the patch (s).\n\n"
+          << "| patch | ellipsoid (FEM) | bounding-box cuboid | equal-volume cuboid |\n|---|---|---|---|\n";
+    for (char pc : patches) {
+      const int i = pc - '1';
+      if (i < 0 || i > 2) throw InputError("--patches", std::string("'") + pc + "'", "digits 1, 2, 3");
+      Vec3 x{0, 0, 0};
+      x[i] = semi[i];
+      meshes::MeshSpec spec;
+      spec.shape = meshes::Shape::Ellipsoid;
+      spec.dims = semi;
+      spec.size = h;
+      meshes::LocalRefinement r;
+      r.centre = x;
+      r.size = sigma / 2;
+      r.radius = 3 * sigma;
+      spec.refinement = r;
+      const std::string mesh = dir.path("ellipsoid_X" + std::string(1, pc) + ".msh");
+      meshes::generate_mesh(spec, mesh);
+      std::cerr << "X" << pc << ": solving on the ellipsoid...\n";
+      const fem::FemDiffusion solver(mesh, p, o);
+      const fem::TransferTable table = solver.transfer_table(x);
+      const double v_e = solver.volume();
+      std::cerr << "X" << pc << ": " << table.stats.n_dofs << " DoFs, " << table.sites.size() << " sites, "
+                << format_number(table.stats.wall_seconds) << " s\n";
+
+      auto cuboid_metrics = [&](const Cuboid& box, const Vec3& site) {
+        const Vec3 s = ellipsoid_to_cuboid(site, axes, box);
+        return compute_metrics(CuboidSignal(box, p, s, patch_point(box, i + 1)));
+      };
+      std::ostringstream csv;
+      csv << "# patch X" << pc << "; ratios cuboid/ellipsoid; eps normalised by each body's mean\n"
+          << "arc_m,distance_m,site_x,site_y,site_z,fem_peak,fem_peak_time,fem_fall_off,fem_integral,"
+          << "bb_peak,bb_peak_time,bb_fall_off,bb_integral,ev_peak,ev_peak_time,ev_fall_off,ev_integral,"
+          << "bb_gamma_ratio,ev_gamma_ratio,bb_peak_time_ratio,ev_peak_time_ratio,bb_fall_off_ratio,"
+          << "ev_fall_off_ratio,bb_integral_ratio,ev_integral_ratio\n";
+      for (int j = 0; j < 3; ++j) {
+        if (j == i) continue;
+        for (const Vec3& site : path(semi, i, j, 25.0, 12)) {
+          Row row{i + 1, j + 1, distance(site, x), arc_length(semi, i, j, site), site, v_e, table.metrics(site),
+                  cuboid_metrics(bb, site), cuboid_metrics(ev, site)};
+          rows.push_back(row);
+          const double gb = std::sqrt(ratio(row.box.peak_value / bb.volume(), row.fem.peak_value / v_e));
+          const double ge = std::sqrt(ratio(row.eqv.peak_value / ev.volume(), row.fem.peak_value / v_e));
+          csv.precision(8);
+          csv << row.arc << "," << row.distance << "," << site[0] << "," << site[1] << "," << site[2] << "," << row.fem.peak_value << ","
+              << row.fem.peak_time << "," << row.fem.fall_off_time << "," << row.fem.integral << "," << row.box.peak_value
+              << "," << row.box.peak_time << "," << row.box.fall_off_time << "," << row.box.integral << ","
+              << row.eqv.peak_value << "," << row.eqv.peak_time << "," << row.eqv.fall_off_time << "," << row.eqv.integral
+              << "," << gb << "," << ge << "," << ratio(row.box.peak_time, row.fem.peak_time) << ","
+              << ratio(row.eqv.peak_time, row.fem.peak_time) << "," << ratio(row.box.fall_off_time, row.fem.fall_off_time)
+              << "," << ratio(row.eqv.fall_off_time, row.fem.fall_off_time) << ","
+              << ratio(row.box.integral, row.fem.integral) << "," << ratio(row.eqv.integral, row.fem.integral) << "\n";
+        }
+        csv << "\n\n";  // gnuplot: one block per path
+      }
+      app::write_file_atomically(dir.path("sweep_X" + std::string(1, pc) + ".csv"), csv.str());
+
+      // tab:enrec: area-weighted mean of the integral over all surface sites.
+      std::vector<double> area(table.sites.size(), 0.0);
+      for (const auto& t : table.triangles) {
+        const Vec3 &a = table.sites[t[0]], &b = table.sites[t[1]], &c = table.sites[t[2]];
+        const Vec3 u{b[0] - a[0], b[1] - a[1], b[2] - a[2]}, w{c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+        const double A = 0.5 * std::sqrt(std::pow(u[1] * w[2] - u[2] * w[1], 2) + std::pow(u[2] * w[0] - u[0] * w[2], 2) +
+                                         std::pow(u[0] * w[1] - u[1] * w[0], 2));
+        for (std::size_t k : t) area[k] += A / 3.0;
+      }
+      double sum_a = 0, sum_f = 0, sum_b = 0, sum_e = 0;
+      for (std::size_t k = 0; k < table.sites.size(); ++k) {
+        if (distance(table.sites[k], x) < 2 * sigma) continue;  // the source itself
+        const SignalMetrics mf = metrics_from_samples(table.times, table.values[k], 1e-4, table.damping_rate);
+        sum_a += area[k];
+        sum_f += area[k] * mf.integral;
+        sum_b += area[k] * cuboid_metrics(bb, table.sites[k]).integral;
+        sum_e += area[k] * cuboid_metrics(ev, table.sites[k]).integral;
+      }
+      char buf[256];
+      std::snprintf(buf, sizeof buf, "| X%c | %.6g | %.6g | %.6g |\n", pc, sum_f / sum_a, sum_b / sum_a, sum_e / sum_a);
+      means << buf;
+    }
+
+    // Summary table: every site, ratios cuboid / ellipsoid.
+    md << "| patch | path in plane | along surface (m) | straight (m) | peak eps bb | peak eps ev | Gamma bb | Gamma ev | peak time bb | "
+          "peak time ev | fall-off bb | integral bb |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    for (const Row& r : rows) {
+      const double gb = std::sqrt(ratio(r.box.peak_value / bb.volume(), r.fem.peak_value / r.fem_volume));
+      const double ge = std::sqrt(ratio(r.eqv.peak_value / ev.volume(), r.fem.peak_value / r.fem_volume));
+      char buf[512];
+      std::snprintf(buf, sizeof buf, "| X%d | %c%c | %.0f | %.0f | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | %.4f |\n",
+                    r.patch, "xyz"[r.patch - 1], "xyz"[r.axis - 1], r.arc, r.distance, ratio(r.box.peak_value, r.fem.peak_value),
+                    ratio(r.eqv.peak_value, r.fem.peak_value), gb, ge, ratio(r.box.peak_time, r.fem.peak_time),
+                    ratio(r.eqv.peak_time, r.fem.peak_time), ratio(r.box.fall_off_time, r.fem.fall_off_time),
+                    ratio(r.box.integral, r.fem.integral));
+      md << buf;
+    }
+    md << means.str()
+       << "\nbb = bounding-box cuboid, ev = equal-volume cuboid.  Files: sweep_X<i>.csv (every site, all metrics), "
+          "sweep.png.\n";
+    app::write_file_atomically(dir.path("summary.md"), md.str());
+
+    std::ostringstream gp;
+    gp << "set terminal pngcairo size 1500,500 enhanced font 'Sans,10'\nset output 'sweep.png'\n"
+       << "set datafile separator ','\nset multiplot layout 1," << patches.size()
+       << " title 'Cuboid / ellipsoid (FEM) against distance of the impact from the patch'\n"
+       << "set grid\nset xlabel 'distance along the surface from the patch (m)'\nset ylabel 'ratio cuboid / ellipsoid'\n"
+       << "set key bottom right\nset yrange [0:2.5]\n";
+    for (char pc : patches) {
+      const std::string f = "sweep_X" + std::string(1, pc) + ".csv";
+      gp << "set title 'X" << pc << "'\n"
+         << "plot '" << f << "' using 1:18 with linespoints pt 7 ps 0.5 lw 2 title '{/Symbol G} bounding-box', \\\n"
+         << "     '' using 1:19 with linespoints pt 6 ps 0.5 lw 2 dt 2 title '{/Symbol G} equal-volume', \\\n"
+         << "     '' using 1:20 with linespoints pt 5 ps 0.5 title 'peak time bb', \\\n"
+         << "     '' using 1:22 with linespoints pt 9 ps 0.5 title 'fall-off bb', \\\n"
+         << "     '' using 1:24 with linespoints pt 11 ps 0.5 title 'integral bb'\n";
+    }
+    gp << "unset multiplot\n";
+    app::write_file_atomically(dir.path("sweep.gp"), gp.str());
+    app::run_gnuplot(dir.path("sweep.gp"));
+    dir.commit();
+    std::cout << md.str() << "\nwrote " << out << "/\n";
+    return 0;
+  } catch (const InputError& e) {
+    std::cerr << "cuboid_vs_ellipsoid_sweep: error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "cuboid_vs_ellipsoid_sweep: error: " << e.what() << "\n";
+    return 1;
+  }
+}
