@@ -121,8 +121,11 @@ int main(int argc, char** argv) {
        << format_number(ev.length) << " x " << format_number(ev.width) << " x " << format_number(ev.height)
        << " m.  Ratios are cuboid / ellipsoid; Gamma ratio = sqrt of the ratio of eps_p / V.\n\n";
     means << "\n## Energy received from uniformly distributed impacts (tab:enrec)\n\n"
-          << "Area-weighted mean over the ellipsoid's surface of the integral of eps at the patch (s).\n\n"
-          << "| patch | ellipsoid (FEM) | bounding-box cuboid | equal-volume cuboid |\n|---|---|---|---|\n";
+          << "Area-weighted means over the ellipsoid's surface (impact sites >= 2 sigma from the patch) of the\n"
+          << "integral of eps at the patch (s) and of the peak energy density per unit seismic energy eps_p / V\n"
+          << "(1/m^3, which sets Gamma).\n\n"
+          << "| patch | integral, ellipsoid (FEM) | integral, bounding-box | integral, equal-volume | eps_p/V, ellipsoid | "
+             "eps_p/V, bounding-box | eps_p/V, equal-volume |\n|---|---|---|---|---|---|---|\n";
     for (char pc : patches) {
       const int i = pc - '1';
       if (i < 0 || i > 2) throw InputError("--patches", std::string("'") + pc + "'", "digits 1, 2, 3");
@@ -187,17 +190,22 @@ int main(int argc, char** argv) {
                                          std::pow(u[0] * w[1] - u[1] * w[0], 2));
         for (std::size_t k : t) area[k] += A / 3.0;
       }
-      double sum_a = 0, sum_f = 0, sum_b = 0, sum_e = 0;
+      double sum_a = 0, sum_f = 0, sum_b = 0, sum_e = 0, pk_f = 0, pk_b = 0, pk_e = 0;
       for (std::size_t k = 0; k < table.sites.size(); ++k) {
         if (distance(table.sites[k], x) < 2 * sigma) continue;  // the source itself
         const SignalMetrics mf = metrics_from_samples(table.times, table.values[k], 1e-4, table.damping_rate);
+        const SignalMetrics mb = cuboid_metrics(bb, table.sites[k]), me = cuboid_metrics(ev, table.sites[k]);
         sum_a += area[k];
         sum_f += area[k] * mf.integral;
-        sum_b += area[k] * cuboid_metrics(bb, table.sites[k]).integral;
-        sum_e += area[k] * cuboid_metrics(ev, table.sites[k]).integral;
+        sum_b += area[k] * mb.integral;
+        sum_e += area[k] * me.integral;
+        pk_f += area[k] * mf.peak_value / v_e;
+        pk_b += area[k] * mb.peak_value / bb.volume();
+        pk_e += area[k] * me.peak_value / ev.volume();
       }
-      char buf[256];
-      std::snprintf(buf, sizeof buf, "| X%c | %.6g | %.6g | %.6g |\n", pc, sum_f / sum_a, sum_b / sum_a, sum_e / sum_a);
+      char buf[512];
+      std::snprintf(buf, sizeof buf, "| X%c | %.6g | %.6g | %.6g | %.4g | %.4g | %.4g |\n", pc, sum_f / sum_a,
+                    sum_b / sum_a, sum_e / sum_a, pk_f / sum_a, pk_b / sum_a, pk_e / sum_a);
       means << buf;
     }
 
