@@ -9,30 +9,13 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
-#include <sys/wait.h>
-#include <unistd.h>
+#include "cli_runner.h"
 
 namespace fs = std::filesystem;
 
 namespace {
-struct Result {
-  int status;
-  std::string out, err;
-};
-
-Result run(const std::string& args) {
-  const fs::path tmp = fs::temp_directory_path() / ("rq_modes_cli_" + std::to_string(::getpid()));
-  fs::create_directories(tmp);
-  const std::string o = (tmp / "out").string(), e = (tmp / "err").string();
-  const int raw = std::system((std::string(RQ_EXE) + " modes " + args + " >" + o + " 2>" + e).c_str());
-  auto slurp = [](const std::string& f) {
-    std::ifstream in(f);
-    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  };
-  Result r{WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, slurp(o), slurp(e)};
-  fs::remove_all(tmp);
-  return r;
-}
+using rq_test::Result;
+Result run(const std::string& args) { return rq_test::run_rubblequake("modes " + args); }
 
 // The number after "key": in a flat JSON text.
 double json_number(const std::string& json, const std::string& key) {
