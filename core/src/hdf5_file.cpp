@@ -87,4 +87,89 @@ void Hdf5File::dataset(const std::string& path, const std::vector<double>& data,
   attribute(path, "description", description);
 }
 
+void Hdf5File::dataset(const std::string& path, std::size_t rows, std::size_t cols, const std::vector<double>& data,
+                       const std::string& units, const std::string& description) {
+  if (data.size() != rows * cols) throw RunError("HDF5: dataset " + path + " has the wrong size");
+  const hsize_t dims[2] = {rows, cols};
+  const hid_t space = H5Screate_simple(2, dims, nullptr);
+  hid_t lcpl = H5Pcreate(H5P_LINK_CREATE);
+  H5Pset_create_intermediate_group(lcpl, 1);
+  const hid_t d = check_id(H5Dcreate2(impl_->file, path.c_str(), H5T_NATIVE_DOUBLE, space, lcpl, H5P_DEFAULT, H5P_DEFAULT),
+                           "creating dataset " + path);
+  H5Pclose(lcpl);
+  if (!data.empty())
+    check(H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()), "writing dataset " + path);
+  H5Dclose(d);
+  H5Sclose(space);
+  attribute(path, "units", units);
+  attribute(path, "description", description);
+}
+
+struct Hdf5Reader::Impl {
+  hid_t file = -1;
+  std::string path, parameter;
+  [[noreturn]] void fail(const std::string& what) const {
+    throw InputError(parameter, "'" + path + "': " + what, "an HDF5 file written by rubblequake");
+  }
+};
+
+Hdf5Reader::Hdf5Reader(const std::string& path, std::string parameter) : impl_(std::make_unique<Impl>()) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  impl_->path = path;
+  impl_->parameter = std::move(parameter);
+  if (H5Fis_hdf5(path.c_str()) <= 0) impl_->fail("missing, unreadable or not an HDF5 file");
+  impl_->file = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (impl_->file < 0) impl_->fail("cannot be opened");
+}
+
+Hdf5Reader::~Hdf5Reader() {
+  if (impl_ && impl_->file >= 0) H5Fclose(impl_->file);
+}
+
+std::vector<double> Hdf5Reader::dataset(const std::string& path, std::vector<std::size_t>& dims) const {
+  if (H5Lexists(impl_->file, path.c_str(), H5P_DEFAULT) <= 0) impl_->fail("has no dataset " + path);
+  const hid_t d = H5Dopen2(impl_->file, path.c_str(), H5P_DEFAULT);
+  if (d < 0) impl_->fail("cannot open dataset " + path);
+  const hid_t space = H5Dget_space(d);
+  const int rank = H5Sget_simple_extent_ndims(space);
+  if (rank < 1 || rank > 2) {
+    H5Sclose(space);
+    H5Dclose(d);
+    impl_->fail("dataset " + path + " is not 1-D or 2-D");
+  }
+  hsize_t h[2] = {0, 0};
+  H5Sget_simple_extent_dims(space, h, nullptr);
+  dims.assign(h, h + rank);
+  std::size_t n = 1;
+  for (auto k : dims) n *= k;
+  std::vector<double> out(n);
+  const herr_t st = n ? H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) : 0;
+  H5Sclose(space);
+  H5Dclose(d);
+  if (st < 0) impl_->fail("cannot read dataset " + path);
+  return out;
+}
+
+double Hdf5Reader::attribute_double(const std::string& object, const std::string& name) const {
+  const hid_t a = H5Aopen_by_name(impl_->file, object.c_str(), name.c_str(), H5P_DEFAULT, H5P_DEFAULT);
+  if (a < 0) impl_->fail("has no attribute " + object + ":" + name);
+  double v = 0.0;
+  const herr_t st = H5Aread(a, H5T_NATIVE_DOUBLE, &v);
+  H5Aclose(a);
+  if (st < 0) impl_->fail("attribute " + name + " is not a number");
+  return v;
+}
+
+std::string Hdf5Reader::attribute_string(const std::string& object, const std::string& name) const {
+  const hid_t a = H5Aopen_by_name(impl_->file, object.c_str(), name.c_str(), H5P_DEFAULT, H5P_DEFAULT);
+  if (a < 0) impl_->fail("has no attribute " + object + ":" + name);
+  const hid_t t = H5Aget_type(a);
+  std::string s(H5Tget_size(t), '\0');
+  const herr_t st = H5Tget_class(t) == H5T_STRING ? H5Aread(a, t, s.data()) : -1;
+  H5Tclose(t);
+  H5Aclose(a);
+  if (st < 0) impl_->fail("attribute " + name + " is not a string");
+  return std::string(s.c_str());
+}
+
 }  // namespace rubblequake

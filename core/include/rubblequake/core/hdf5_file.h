@@ -24,7 +24,29 @@ class Hdf5File {
   /// A 1-D dataset of doubles.
   void dataset(const std::string& path, const std::vector<double>& data, const std::string& units,
                const std::string& description);
+  /// A 2-D dataset of doubles, rows x cols, row-major.
+  void dataset(const std::string& path, std::size_t rows, std::size_t cols, const std::vector<double>& data,
+               const std::string& units, const std::string& description);
   void close();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Reads what Hdf5File wrote.  A missing, unreadable or malformed file, or a missing object, is
+/// an InputError naming `parameter` (the user gave the file).
+class Hdf5Reader {
+ public:
+  Hdf5Reader(const std::string& path, std::string parameter = "file");
+  ~Hdf5Reader();
+  Hdf5Reader(const Hdf5Reader&) = delete;
+  Hdf5Reader& operator=(const Hdf5Reader&) = delete;
+
+  /// A dataset of doubles and its dimensions (1 or 2 of them).
+  std::vector<double> dataset(const std::string& path, std::vector<std::size_t>& dims) const;
+  double attribute_double(const std::string& object_path, const std::string& name) const;
+  std::string attribute_string(const std::string& object_path, const std::string& name) const;
 
  private:
   struct Impl;

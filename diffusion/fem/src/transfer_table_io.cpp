@@ -1,0 +1,90 @@
+#include "rubblequake/diffusion/fem/transfer_table_io.h"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include "rubblequake/core/errors.h"
+#include "rubblequake/core/hdf5_file.h"
+
+namespace rubblequake::diffusion::fem {
+
+void save_transfer_table(const TransferTable& t, const std::string& path) {
+  const std::size_t n = t.sites.size(), m = t.triangles.size(), k = t.times.size();
+  if (t.values.size() != n || t.rates.size() != n) throw RunError("transfer table: values/rates do not match the sites");
+  std::vector<double> sites, tris, values, rates;
+  for (const Vec3& s : t.sites) sites.insert(sites.end(), s.begin(), s.end());
+  for (const auto& tr : t.triangles)
+    for (std::size_t v : tr) tris.push_back(static_cast<double>(v));
+  for (std::size_t i = 0; i < n; ++i) {
+    if (t.values[i].size() != k || t.rates[i].size() != k) throw RunError("transfer table: a site has the wrong sample count");
+    values.insert(values.end(), t.values[i].begin(), t.values[i].end());
+    rates.insert(rates.end(), t.rates[i].begin(), t.rates[i].end());
+  }
+  const std::string tmp = path + ".tmp";
+  {
+    Hdf5File f(tmp);
+    f.attribute("/", "description", "rubblequake reciprocity transfer table: eps at the patch for an impact at each site");
+    f.attribute("/", "patch_x", t.patch[0]);
+    f.attribute("/", "patch_y", t.patch[1]);
+    f.attribute("/", "patch_z", t.patch[2]);
+    f.attribute("/", "source_width", t.source_width);
+    f.attribute("/", "diffusivity", t.diffusivity);
+    f.attribute("/", "damping_rate", t.damping_rate);
+    f.attribute("/", "n_dofs", static_cast<double>(t.stats.n_dofs));
+    f.dataset("/sites", n, 3, sites, "m", "surface sites (impact points)");
+    f.dataset("/triangles", m, 3, tris, "1", "surface triangles, indices into /sites");
+    f.dataset("/times", t.times, "s", "sample times");
+    f.dataset("/values", n, k, values, "1", "eps at the patch, mean-normalised, [site][sample]");
+    f.dataset("/rates", n, k, rates, "1/s", "d eps / dt, [site][sample]");
+    f.close();
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::filesystem::remove(tmp, ec);
+    throw RunError("cannot write transfer table '" + path + "'");
+  }
+}
+
+TransferTable load_transfer_table(const std::string& path) {
+  const Hdf5Reader r(path, "transfer table");
+  auto bad = [&](const std::string& what) {
+    throw InputError("transfer table", "'" + path + "': " + what, "a file written by save_transfer_table");
+  };
+  TransferTable t;
+  t.patch = {r.attribute_double("/", "patch_x"), r.attribute_double("/", "patch_y"), r.attribute_double("/", "patch_z")};
+  t.source_width = r.attribute_double("/", "source_width");
+  t.diffusivity = r.attribute_double("/", "diffusivity");
+  t.damping_rate = r.attribute_double("/", "damping_rate");
+  t.stats.n_dofs = static_cast<std::size_t>(r.attribute_double("/", "n_dofs"));
+  std::vector<std::size_t> ds, dt, dtime, dv, dr;
+  const auto sites = r.dataset("/sites", ds), tris = r.dataset("/triangles", dt), times = r.dataset("/times", dtime);
+  const auto values = r.dataset("/values", dv), rates = r.dataset("/rates", dr);
+  if (ds.size() != 2 || ds[1] != 3) bad("/sites is not n x 3");
+  if (dt.size() != 2 || dt[1] != 3) bad("/triangles is not m x 3");
+  const std::size_t n = ds[0], k = times.size();
+  if (dv.size() != 2 || dv[0] != n || dv[1] != k || dr != dv) bad("/values or /rates do not match /sites and /times");
+  for (std::size_t i = 1; i < k; ++i)
+    if (!(times[i] > times[i - 1])) bad("/times do not increase");
+  for (std::size_t i = 0; i < n; ++i) t.sites.push_back({sites[3 * i], sites[3 * i + 1], sites[3 * i + 2]});
+  for (std::size_t i = 0; i < dt[0]; ++i) {
+    std::array<std::size_t, 3> tr{};
+    for (int c = 0; c < 3; ++c) {
+      const double v = tris[3 * i + c];
+      if (!(v >= 0 && v < static_cast<double>(n)) || v != std::floor(v)) bad("a triangle names a site that does not exist");
+      tr[c] = static_cast<std::size_t>(v);
+    }
+    t.triangles.push_back(tr);
+  }
+  t.times = times;
+  t.values.assign(n, {});
+  t.rates.assign(n, {});
+  for (std::size_t i = 0; i < n; ++i) {
+    t.values[i].assign(values.begin() + static_cast<long>(i * k), values.begin() + static_cast<long>((i + 1) * k));
+    t.rates[i].assign(rates.begin() + static_cast<long>(i * k), rates.begin() + static_cast<long>((i + 1) * k));
+  }
+  return t;
+}
+
+}  // namespace rubblequake::diffusion::fem
