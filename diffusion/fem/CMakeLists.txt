@@ -25,3 +25,8 @@ rq_add_benchmark(bench_fem SOURCES ${PROJECT_SOURCE_DIR}/bench/bench_fem.cpp LIB
 add_executable(cuboid_vs_ellipsoid_sweep ${PROJECT_SOURCE_DIR}/validation/cuboid_vs_ellipsoid_sweep.cpp)
 target_link_libraries(cuboid_vs_ellipsoid_sweep PRIVATE rq_diffusion_fem rq_meshes rq_appsupport rq_warnings)
 set_target_properties(cuboid_vs_ellipsoid_sweep PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+rq_add_test(test_transfer_cli SOURCES ${PROJECT_SOURCE_DIR}/tests/test_transfer_cli.cpp LIBS rq_diffusion_fem TIMEOUT 120)
+if(TARGET test_transfer_cli)
+  target_compile_definitions(test_transfer_cli PRIVATE RQ_EXE="$<TARGET_FILE:rubblequake>")
+  add_dependencies(test_transfer_cli rubblequake)
+endif()
