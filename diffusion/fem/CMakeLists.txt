@@ -23,3 +23,20 @@ rq_add_benchmark(bench_fem SOURCES ${PROJECT_SOURCE_DIR}/bench/bench_fem.cpp LIB
 add_executable(cuboid_vs_ellipsoid_sweep ${PROJECT_SOURCE_DIR}/validation/cuboid_vs_ellipsoid_sweep.cpp)
 target_link_libraries(cuboid_vs_ellipsoid_sweep PRIVATE rq_diffusion_fem rq_meshes rq_appsupport rq_warnings)
 set_target_properties(cuboid_vs_ellipsoid_sweep PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+# The distributed solver under mpirun (2 ranks) and, as the same program's 1-rank reference, without
+# mpirun (MPI singleton: the "distributed" solver is then the serial one).  MPI's C API is all the
+# test calls itself; the environment lets Open MPI run as root (containers) and on machines with
+# fewer than 2 slots.
+find_package(MPI REQUIRED COMPONENTS C)
+if(RQ_BUILD_TESTS)
+  add_executable(test_fem_mpi ${PROJECT_SOURCE_DIR}/tests/test_fem_mpi.cpp)
+  target_link_libraries(test_fem_mpi PRIVATE rq_diffusion_fem rq_meshes GTest::gtest MPI::MPI_C rq_warnings)
+  set(_rq_mpi_env "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1;OMP_NUM_THREADS=1")
+  add_test(NAME test_fem_mpi_np2
+           COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 ${MPIEXEC_PREFLAGS} $<TARGET_FILE:test_fem_mpi>
+                   ${MPIEXEC_POSTFLAGS})
+  set_tests_properties(test_fem_mpi_np2 PROPERTIES TIMEOUT 120 PROCESSORS 2 ENVIRONMENT "${_rq_mpi_env}")
+  add_test(NAME test_fem_mpi_np1 COMMAND $<TARGET_FILE:test_fem_mpi>)
+  set_tests_properties(test_fem_mpi_np1 PROPERTIES TIMEOUT 120 ENVIRONMENT "${_rq_mpi_env}")
+endif()

@@ -20,6 +20,13 @@
 #include "rubblequake/diffusion/fem/fem_diffusion.h"
 
 #include <deal.II/base/quadrature_lib.h>
+#include <deal.II/distributed/shared_tria.h>
+#include <deal.II/lac/affine_constraints.h>
+#include <deal.II/lac/trilinos_precondition.h>
+#include <deal.II/lac/trilinos_sparse_matrix.h>
+#include <deal.II/lac/trilinos_sparsity_pattern.h>
+#include <deal.II/lac/trilinos_vector.h>
+#include <deal.II/base/mpi.h>
 #include <deal.II/dofs/dof_handler.h>
 #include <deal.II/dofs/dof_tools.h>
 #include <deal.II/fe/fe_q.h>
@@ -80,6 +87,7 @@ struct PointWeights {
   std::vector<types::global_dof_index> dofs;
   std::vector<double> weights;
   double offset = 0.0;  // distance the point was moved to reach the mesh, m
+  unsigned int owner = 0;  // subdomain (MPI rank) of the cell holding the point
   double apply(const Vector<double>& v) const {
     double s = 0.0;
     for (std::size_t i = 0; i < dofs.size(); ++i) s += weights[i] * v[dofs[i]];
@@ -91,7 +99,17 @@ Point<3> to_point(const Vec3& p) { return Point<3>(p[0], p[1], p[2]); }
 
 }  // namespace
 
+struct DistImpl;
+
+// The distributed solver is used when MPI has been initialised (by the program: MPI_Init or
+// dealii::Utilities::MPI::MPI_InitFinalize in main) with more than one rank in MPI_COMM_WORLD,
+// unless options.distributed is false.  One rank, or no MPI_Init: the serial solver below.
+bool use_distributed(const FemOptions& o) {
+  return o.distributed && Utilities::MPI::job_supports_mpi() && Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD) > 1;
+}
+
 struct FemDiffusion::Impl {
+  std::shared_ptr<DistImpl> dist;  // set: every call goes to the distributed solver
   DiffusionParameters params;
   FemOptions options;
   Triangulation<3> triangulation;
@@ -128,28 +146,36 @@ struct FemDiffusion::Impl {
                  const std::function<void(double, double, const Vector<double>&, const Vector<double>&)>& observe) const;
 };
 
+template <class Solver>
+void build_curved_geometry(Solver& self, const Vec3& semi_axes);
+
 // Chooses the element family by the mesh's cells: Lagrange P_k on tetrahedra (FE_SimplexP,
 // with an affine MappingFE, exact for the straight-sided tetrahedra that Gmsh writes) or Q_k
 // on hexahedra.  Then distributes DoFs and builds the common sparsity pattern of M and A.
-void FemDiffusion::Impl::setup_system() {
-  const unsigned int k = options.degree;
-  if (triangulation.all_reference_cells_are_simplex()) {
-    fe = std::make_unique<FE_SimplexP<3>>(k);
-    mapping = std::make_unique<MappingFE<3>>(FE_SimplexP<3>(1));
-    if (options.curved_ellipsoid) setup_curved_geometry(*options.curved_ellipsoid);
-    quadrature = std::make_unique<QGaussSimplex<3>>(k + 1);
-    source_quadrature = std::make_unique<QGaussSimplex<3>>(4);
-  } else if (triangulation.all_reference_cells_are_hyper_cube()) {
-    if (options.curved_ellipsoid)
+template <class Solver>
+void choose_elements(Solver& self) {
+  const unsigned int k = self.options.degree;
+  if (self.triangulation.all_reference_cells_are_simplex()) {
+    self.fe = std::make_unique<FE_SimplexP<3>>(k);
+    self.mapping = std::make_unique<MappingFE<3>>(FE_SimplexP<3>(1));
+    if (self.options.curved_ellipsoid) build_curved_geometry(self, *self.options.curved_ellipsoid);
+    self.quadrature = std::make_unique<QGaussSimplex<3>>(k + 1);
+    self.source_quadrature = std::make_unique<QGaussSimplex<3>>(4);
+  } else if (self.triangulation.all_reference_cells_are_hyper_cube()) {
+    if (self.options.curved_ellipsoid)
       throw InputError("curved-ellipsoid", "is implemented for tetrahedral meshes only", "a tetrahedral mesh");
-    fe = std::make_unique<FE_Q<3>>(k);
-    mapping = std::make_unique<MappingQ<3>>(1);
-    quadrature = std::make_unique<QGauss<3>>(k + 1);
-    source_quadrature = std::make_unique<QGauss<3>>(k + 3);
+    self.fe = std::make_unique<FE_Q<3>>(k);
+    self.mapping = std::make_unique<MappingQ<3>>(1);
+    self.quadrature = std::make_unique<QGauss<3>>(k + 1);
+    self.source_quadrature = std::make_unique<QGauss<3>>(k + 3);
   } else {
     throw InputError("mesh", "mixed tetrahedral/hexahedral meshes are not supported",
                      "a mesh of only tetrahedra or only hexahedra");
   }
+}
+
+void FemDiffusion::Impl::setup_system() {
+  choose_elements(*this);
   dof_handler.reinit(triangulation);
   dof_handler.distribute_dofs(*fe);
   DynamicSparsityPattern dsp(dof_handler.n_dofs());
@@ -164,22 +190,23 @@ void FemDiffusion::Impl::setup_system() {
 // the scaled coordinates x/a, y/b, z/c) onto the ellipsoid.  The second pass runs after the
 // first over all cells, so a node shared by cells gets the same (projected) position in all of
 // them and the geometry stays conforming.  Gmsh's boundary vertices are on the surface already.
-void FemDiffusion::Impl::setup_curved_geometry(const Vec3& semi_axes) {
-  geometry_fe = std::make_unique<FESystem<3>>(FE_SimplexP<3>(2), 3);
-  geometry_dof_handler.reinit(triangulation);
-  geometry_dof_handler.distribute_dofs(*geometry_fe);
-  geometry_positions.reinit(geometry_dof_handler.n_dofs());
+template <class Solver>
+void build_curved_geometry(Solver& self, const Vec3& semi_axes) {
+  self.geometry_fe = std::make_unique<FESystem<3>>(FE_SimplexP<3>(2), 3);
+  self.geometry_dof_handler.reinit(self.triangulation);
+  self.geometry_dof_handler.distribute_dofs(*self.geometry_fe);
+  self.geometry_positions.reinit(self.geometry_dof_handler.n_dofs());
   const MappingFE<3> affine(FE_SimplexP<3>(1));
-  const std::vector<Point<3>>& unit = geometry_fe->get_unit_support_points();
-  const unsigned int n = geometry_fe->n_dofs_per_cell();
+  const std::vector<Point<3>>& unit = self.geometry_fe->get_unit_support_points();
+  const unsigned int n = self.geometry_fe->n_dofs_per_cell();
   std::vector<types::global_dof_index> dofs(n);
-  for (const auto& cell : geometry_dof_handler.active_cell_iterators()) {
+  for (const auto& cell : self.geometry_dof_handler.active_cell_iterators()) {
     cell->get_dof_indices(dofs);
     for (unsigned int i = 0; i < n; ++i)
-      geometry_positions[dofs[i]] =
-          affine.transform_unit_to_real_cell(cell, unit[i])[geometry_fe->system_to_component_index(i).first];
+      self.geometry_positions[dofs[i]] =
+          affine.transform_unit_to_real_cell(cell, unit[i])[self.geometry_fe->system_to_component_index(i).first];
   }
-  for (const auto& cell : geometry_dof_handler.active_cell_iterators()) {
+  for (const auto& cell : self.geometry_dof_handler.active_cell_iterators()) {
     cell->get_dof_indices(dofs);
     for (const unsigned int f : cell->face_indices()) {
       if (!cell->face(f)->at_boundary()) continue;
@@ -205,12 +232,14 @@ void FemDiffusion::Impl::setup_curved_geometry(const Vec3& semi_axes) {
         if (!(r > 0.5))
           throw InputError("curved-ellipsoid", "the mesh boundary is not near the ellipsoid with these semi-axes",
                            "the semi-axes of the meshed ellipsoid");
-        geometry_positions[dofs[i]] = x[geometry_fe->system_to_component_index(i).first] / r;
+        self.geometry_positions[dofs[i]] = x[self.geometry_fe->system_to_component_index(i).first] / r;
       }
     }
   }
-  mapping = std::make_unique<MappingFEField<3, 3, Vector<double>>>(geometry_dof_handler, geometry_positions);
+  self.mapping = std::make_unique<MappingFEField<3, 3, Vector<double>>>(self.geometry_dof_handler, self.geometry_positions);
 }
+
+void FemDiffusion::Impl::setup_curved_geometry(const Vec3& semi_axes) { build_curved_geometry(*this, semi_axes); }
 
 // M_ij = int N_i N_j and A_ij = K int grad N_i . grad N_j, cell by cell; also V = int 1.
 void FemDiffusion::Impl::assemble_system() {
@@ -304,9 +333,10 @@ Vector<double> FemDiffusion::Impl::project_source(const Vec3& source) const {
 // VectorTools::point_value).  A point outside the faceted mesh (e.g. a receiver on the true
 // curved surface) is moved towards the mesh centroid until it is found; the distance moved is
 // reported, and more than one cell diameter is an input error.
-PointWeights FemDiffusion::Impl::locate(const Vec3& point, const std::string& parameter) const {
+template <class Solver>
+PointWeights locate_point(const Solver& self, const Vec3& point, const std::string& parameter) {
   const Point<3> p = to_point(point);
-  const double h_max = GridTools::maximal_cell_diameter(triangulation);
+  const double h_max = GridTools::maximal_cell_diameter(self.triangulation);
   std::pair<DoFHandler<3>::active_cell_iterator, Point<3>> found;
   bool ok = false;
   Point<3> q = p;
@@ -314,10 +344,10 @@ PointWeights FemDiffusion::Impl::locate(const Vec3& point, const std::string& pa
     // Moves 0, then 1e-9 h_max growing by x2 up to ~ h_max towards the centroid.
     const double step = attempt == 0 ? 0.0 : 1e-9 * h_max * std::pow(2.0, attempt - 1);
     if (step > 2.0 * h_max) break;
-    const Tensor<1, 3> dir = centroid - p;
+    const Tensor<1, 3> dir = self.centroid - p;
     q = p + (dir.norm() > 0 ? step / dir.norm() : 0.0) * dir;
     try {
-      found = GridTools::find_active_cell_around_point(*mapping, dof_handler, q);
+      found = GridTools::find_active_cell_around_point(*self.mapping, self.dof_handler, q);
       ok = found.first.state() == IteratorState::valid;
     } catch (...) {
       ok = false;
@@ -330,26 +360,387 @@ PointWeights FemDiffusion::Impl::locate(const Vec3& point, const std::string& pa
                      "a point inside the body or on its surface");
   PointWeights w;
   w.offset = p.distance(q);
+  w.owner = found.first->subdomain_id();
   const Quadrature<3> at_point(std::vector<Point<3>>{found.second});
-  FEValues<3> fe_values(*mapping, *fe, at_point, update_values);
+  FEValues<3> fe_values(*self.mapping, *self.fe, at_point, update_values);
   fe_values.reinit(found.first);
-  w.dofs.resize(fe->n_dofs_per_cell());
+  w.dofs.resize(self.fe->n_dofs_per_cell());
   found.first->get_dof_indices(w.dofs);
-  for (unsigned int i = 0; i < fe->n_dofs_per_cell(); ++i) w.weights.push_back(fe_values.shape_value(i, 0));
+  for (unsigned int i = 0; i < self.fe->n_dofs_per_cell(); ++i) w.weights.push_back(fe_values.shape_value(i, 0));
   return w;
 }
+
+PointWeights FemDiffusion::Impl::locate(const Vec3& point, const std::string& parameter) const {
+  return locate_point(*this, point, parameter);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The distributed solver (used when MPI is initialised and MPI_COMM_WORLD has more than one rank;
+// see FemOptions::distributed).  Same discretisation as the serial one; what changes:
+//  * parallel::shared::Triangulation: every rank holds the whole (Gmsh or structured) mesh, the
+//    cells are partitioned (METIS) and the DoFs numbered so that each rank owns a contiguous
+//    range; the curved-geometry positions are computed on every rank for every cell (cheap);
+//  * M, A, the Jacobian and the vectors are Trilinos objects over the locally owned DoFs, and are
+//    assembled on the locally owned cells only;
+//  * IDA works on TrilinosWrappers::MPI::Vector (deal.II 9.4 instantiates it; its N_Vector
+//    reductions are MPI reductions);
+//  * every Newton system is solved by CG preconditioned with Trilinos ML AMG (rebuilt at every
+//    IDA Jacobian set-up), followed by the same exact constant-mode correction as the serial cg
+//    path, so int phi is conserved to round-off whatever the CG tolerance;
+//  * receivers are evaluated by the rank that owns the cell holding them and the tables' site
+//    values by the rank that owns the site's DoF; one MPI sum per output time gives every rank
+//    the whole FemSolution / TransferTable.
+struct DistImpl {
+  MPI_Comm comm;
+  DiffusionParameters params;
+  FemOptions options;
+  parallel::shared::Triangulation<3> triangulation;
+  std::unique_ptr<FiniteElement<3>> fe;
+  std::unique_ptr<FESystem<3>> geometry_fe;
+  DoFHandler<3> geometry_dof_handler;
+  Vector<double> geometry_positions;
+  std::unique_ptr<Mapping<3>> mapping;
+  std::unique_ptr<Quadrature<3>> quadrature;
+  std::unique_ptr<Quadrature<3>> source_quadrature;
+  DoFHandler<3> dof_handler;
+  IndexSet owned, relevant;
+  TrilinosWrappers::SparsityPattern sparsity;
+  TrilinosWrappers::SparseMatrix mass, stiffness;
+  TrilinosWrappers::MPI::Vector mass_row_sums, ones;
+  double volume = 0.0;
+  Point<3> centroid;
+
+  DistImpl(const DiffusionParameters& p, const FemOptions& o)
+      : comm(MPI_COMM_WORLD), params(p), options(o), triangulation(MPI_COMM_WORLD) {}
+
+  void setup_system() {
+    choose_elements(*this);
+    dof_handler.reinit(triangulation);
+    dof_handler.distribute_dofs(*fe);
+    owned = dof_handler.locally_owned_dofs();
+    DoFTools::extract_locally_relevant_dofs(dof_handler, relevant);
+    sparsity.reinit(owned, owned, relevant, comm);
+    DoFTools::make_sparsity_pattern(dof_handler, sparsity, AffineConstraints<double>(), false,
+                                    Utilities::MPI::this_mpi_process(comm));
+    sparsity.compress();
+    mass.reinit(sparsity);
+    stiffness.reinit(sparsity);
+  }
+
+  void assemble_system() {
+    FEValues<3> fe_values(*mapping, *fe, *quadrature,
+                          update_values | update_gradients | update_JxW_values | update_quadrature_points);
+    const unsigned int n = fe->n_dofs_per_cell();
+    FullMatrix<double> cell_mass(n, n), cell_stiffness(n, n);
+    std::vector<types::global_dof_index> dofs(n);
+    double local_volume = 0.0;
+    Tensor<1, 3> first_moment;
+    for (const auto& cell : dof_handler.active_cell_iterators()) {
+      if (!cell->is_locally_owned()) continue;
+      fe_values.reinit(cell);
+      cell_mass = 0.0;
+      cell_stiffness = 0.0;
+      for (unsigned int q = 0; q < fe_values.n_quadrature_points; ++q) {
+        const double jxw = fe_values.JxW(q);
+        local_volume += jxw;
+        first_moment += jxw * fe_values.quadrature_point(q);
+        for (unsigned int i = 0; i < n; ++i) {
+          const double vi = fe_values.shape_value(i, q);
+          const Tensor<1, 3> gi = fe_values.shape_grad(i, q);
+          for (unsigned int j = 0; j < n; ++j) {
+            cell_mass(i, j) += vi * fe_values.shape_value(j, q) * jxw;
+            cell_stiffness(i, j) += params.diffusivity * (gi * fe_values.shape_grad(j, q)) * jxw;
+          }
+        }
+      }
+      cell->get_dof_indices(dofs);
+      mass.add(dofs, cell_mass);
+      stiffness.add(dofs, cell_stiffness);
+    }
+    mass.compress(VectorOperation::add);
+    stiffness.compress(VectorOperation::add);
+    volume = Utilities::MPI::sum(local_volume, comm);
+    for (unsigned int d = 0; d < 3; ++d) centroid[d] = Utilities::MPI::sum(first_moment[d], comm) / volume;
+    ones.reinit(owned, comm);
+    ones = 1.0;
+    mass_row_sums.reinit(owned, comm);
+    mass.vmult(mass_row_sums, ones);
+  }
+
+  // M x = b by Jacobi-preconditioned CG to 1e-13 (M is well conditioned, see the serial one).
+  void solve_mass(TrilinosWrappers::MPI::Vector& x, const TrilinosWrappers::MPI::Vector& b, const char* what) const {
+    x = 0.0;
+    if (b.l2_norm() == 0.0) return;
+    SolverControl control(10000, 1e-13 * b.l2_norm());
+    SolverCG<TrilinosWrappers::MPI::Vector> cg(control);
+    TrilinosWrappers::PreconditionJacobi jacobi;
+    jacobi.initialize(mass);
+    try {
+      cg.solve(mass, x, b, jacobi);
+    } catch (const SolverControl::NoConvergence& e) {
+      throw RunError(std::string("mass-matrix solve did not converge while ") + what + " (residual " +
+                     format_number(e.last_residual) + " after " + std::to_string(e.last_step) + " CG steps)");
+    }
+  }
+
+  TrilinosWrappers::MPI::Vector project_source(const Vec3& source) const {
+    const Point<3> x0 = to_point(source);
+    const double two_sigma2 = 2.0 * params.source_width * params.source_width;
+    FEValues<3> fe_values(*mapping, *fe, *source_quadrature, update_values | update_JxW_values | update_quadrature_points);
+    const unsigned int n = fe->n_dofs_per_cell();
+    std::vector<types::global_dof_index> dofs(n);
+    Vector<double> cell_rhs(n);
+    TrilinosWrappers::MPI::Vector rhs;
+    rhs.reinit(owned, relevant, comm, true);  // writable ghosts: contributions to others' DoFs
+    for (const auto& cell : dof_handler.active_cell_iterators()) {
+      if (!cell->is_locally_owned()) continue;
+      fe_values.reinit(cell);
+      cell->get_dof_indices(dofs);
+      cell_rhs = 0.0;
+      for (unsigned int q = 0; q < fe_values.n_quadrature_points; ++q) {
+        const double g = std::exp(-fe_values.quadrature_point(q).distance_square(x0) / two_sigma2) * fe_values.JxW(q);
+        if (g == 0.0) continue;
+        for (unsigned int i = 0; i < n; ++i) cell_rhs[i] += g * fe_values.shape_value(i, q);
+      }
+      rhs.add(dofs, cell_rhs);
+    }
+    rhs.compress(VectorOperation::add);
+    TrilinosWrappers::MPI::Vector b(owned, comm);
+    b = rhs;
+    const double total = b * ones;
+    if (!(total > 0.0))
+      throw InputError("source", "the Gaussian source does not overlap the mesh", "a point on or inside the body");
+    b *= volume / total;
+    TrilinosWrappers::MPI::Vector phi(owned, comm);
+    solve_mass(phi, b, "projecting the source");
+    return phi;
+  }
+
+  // As FemDiffusion::Impl::integrate; observe(t, phi, dphi/ds) gets ghosted vectors (every DoF
+  // of a locally owned cell readable) and is called on every rank at the same times.
+  void integrate(const Vec3& source, FemRunStats& stats,
+                 const std::function<void(double, const TrilinosWrappers::MPI::Vector&,
+                                          const TrilinosWrappers::MPI::Vector&)>& observe) const {
+    const auto wall_start = std::chrono::steady_clock::now();
+    const double tau0 = options.time_scale;
+    stats.n_dofs = dof_handler.n_dofs();
+    stats.n_cells = triangulation.n_active_cells();
+    stats.time_scale = tau0;
+    const double s_end = std::log1p(options.end_time / tau0);
+    const long n_out = std::max(2L, std::lround(std::ceil(s_end / (std::log(10.0) / options.samples_per_decade))));
+    const double ds = s_end / static_cast<double>(n_out);
+    double last_t = -1.0;
+    TrilinosWrappers::MPI::Vector ghost_y(owned, relevant, comm), ghost_ys(owned, relevant, comm);
+    auto record = [&](double s, const TrilinosWrappers::MPI::Vector& y, const TrilinosWrappers::MPI::Vector& y_s) {
+      const double t = tau0 * std::expm1(s);
+      if (!(t > last_t)) return;
+      last_t = t;
+      ghost_y = y;
+      ghost_ys = y_s;
+      observe(t, ghost_y, ghost_ys);
+    };
+    TrilinosWrappers::MPI::Vector y = project_source(source);
+    TrilinosWrappers::MPI::Vector y_s(owned, comm), tmp(owned, comm);
+    stiffness.vmult(tmp, y);
+    tmp *= -tau0;
+    solve_mass(y_s, tmp, "computing the initial slope");
+    record(0.0, y, y_s);
+
+    using IDA = SUNDIALS::IDA<TrilinosWrappers::MPI::Vector>;
+    IDA::AdditionalData data;
+    data.initial_time = 0.0;
+    data.final_time = s_end;
+    data.output_period = ds;
+    data.initial_step_size = 1e-3 * ds;
+    data.minimum_step_size = 1e-14;
+    data.maximum_order = 5;
+    data.maximum_non_linear_iterations = 10;
+    data.relative_tolerance = options.relative_tolerance;
+    data.absolute_tolerance = options.absolute_tolerance;
+    data.ic_type = IDA::AdditionalData::none;
+    data.reset_type = IDA::AdditionalData::none;
+    IDA ida(data, comm);
+
+    TrilinosWrappers::SparseMatrix jacobian;
+    jacobian.reinit(sparsity);
+    TrilinosWrappers::PreconditionAMG amg;
+    double jacobian_alpha = 1.0;
+    ida.reinit_vector = [&](TrilinosWrappers::MPI::Vector& v) { v.reinit(owned, comm); };
+    ida.residual = [&](const double s, const TrilinosWrappers::MPI::Vector& yy,
+                       const TrilinosWrappers::MPI::Vector& yy_s, TrilinosWrappers::MPI::Vector& res) {
+      ++stats.n_residuals;
+      mass.vmult(res, yy_s);
+      stiffness.vmult(tmp, yy);
+      res.add(tau0 * std::exp(s), tmp);
+      return 0;
+    };
+    ida.setup_jacobian = [&](const double s, const TrilinosWrappers::MPI::Vector&,
+                             const TrilinosWrappers::MPI::Vector&, const double alpha) {
+      ++stats.n_jacobian_setups;
+      const auto start = std::chrono::steady_clock::now();
+      jacobian.copy_from(stiffness);
+      jacobian *= tau0 * std::exp(s);
+      jacobian.add(alpha, mass);
+      jacobian_alpha = alpha;
+      TrilinosWrappers::PreconditionAMG::AdditionalData amg_data;
+      amg_data.elliptic = true;
+      amg_data.higher_order_elements = options.degree > 1;
+      amg_data.smoother_sweeps = 2;
+      amg_data.aggregation_threshold = 0.02;
+      amg.initialize(jacobian, amg_data);
+      stats.factorization_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      return 0;
+    };
+    ida.solve_with_jacobian = [&](const TrilinosWrappers::MPI::Vector& rhs, TrilinosWrappers::MPI::Vector& dst,
+                                  const double) {
+      ++stats.n_linear_solves;
+      const auto start = std::chrono::steady_clock::now();
+      SolverControl control(5000, options.cg_tolerance * rhs.l2_norm());
+      SolverCG<TrilinosWrappers::MPI::Vector> cg(control);
+      dst = 0.0;
+      try {
+        cg.solve(jacobian, dst, rhs, amg);
+      } catch (const SolverControl::NoConvergence&) {
+        return 1;  // recoverable (on every rank alike: the CG's reductions are global)
+      }
+      stats.n_cg_iterations += control.last_step();
+      const double c = ((ones * rhs) / jacobian_alpha - mass_row_sums * dst) / volume;
+      dst.add(c, ones);
+      stats.solve_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      return 0;
+    };
+    ida.output_step = [&](const double s, const TrilinosWrappers::MPI::Vector& yy,
+                          const TrilinosWrappers::MPI::Vector& yy_s, const unsigned int) { record(s, yy, yy_s); };
+    try {
+      ida.solve_dae(y, y_s);
+    } catch (const std::exception& e) {
+      throw RunError(std::string("SUNDIALS IDA failed in the finite-element diffusion solve: ") +
+                     std::string(e.what()).substr(0, 200));
+    }
+    // The slowest rank's wall time (all ranks wait for it).
+    stats.wall_seconds = Utilities::MPI::max(
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count(), comm);
+  }
+
+  FemSolution solve(const Vec3& source, const std::vector<Vec3>& receivers) const {
+    const double tau0 = options.time_scale;
+    const double gamma = params.damping_rate();
+    const unsigned int me = Utilities::MPI::this_mpi_process(comm);
+    std::vector<PointWeights> where;
+    for (const Vec3& r : receivers) where.push_back(locate_point(*this, r, "receiver"));
+    FemSolution out;
+    out.damping_rate = gamma;
+    out.epsilon.assign(receivers.size(), {});
+    out.epsilon_rate.assign(receivers.size(), {});
+    for (const auto& w : where) out.receiver_offsets.push_back(w.offset);
+    std::vector<double> local(2 * where.size());
+    integrate(source, out, [&](double t, const TrilinosWrappers::MPI::Vector& y, const TrilinosWrappers::MPI::Vector& y_s) {
+      const double damping = std::exp(-gamma * t);
+      out.times.push_back(t);
+      // ghosted vectors cannot take part in a dot product: sum the owned parts by hand.
+      double energy = 0.0;
+      for (const auto i : owned) energy += mass_row_sums[i] * y[i];
+      out.total_energy.push_back(damping * Utilities::MPI::sum(energy, comm) / volume);
+      for (std::size_t r = 0; r < where.size(); ++r) {
+        double phi = 0.0, phi_s = 0.0;
+        if (where[r].owner == me)
+          for (std::size_t i = 0; i < where[r].dofs.size(); ++i) {
+            phi += where[r].weights[i] * y[where[r].dofs[i]];
+            phi_s += where[r].weights[i] * y_s[where[r].dofs[i]];
+          }
+        local[2 * r] = phi;
+        local[2 * r + 1] = phi_s;
+      }
+      std::vector<double> all(local.size());
+      MPI_Allreduce(local.data(), all.data(), static_cast<int>(local.size()), MPI_DOUBLE, MPI_SUM, comm);
+      for (std::size_t r = 0; r < where.size(); ++r) {
+        const double phi = all[2 * r], phi_s = all[2 * r + 1];
+        out.epsilon[r].push_back(damping * phi);
+        out.epsilon_rate[r].push_back(damping * (phi_s / (t + tau0) - gamma * phi));
+      }
+    });
+    return out;
+  }
+
+  TransferTable transfer_table(const Vec3& patch) const {
+    const double tau0 = options.time_scale;
+    const double gamma = params.damping_rate();
+    TransferTable table;
+    table.patch = patch;
+    table.source_width = params.source_width;
+    table.diffusivity = params.diffusivity;
+    table.damping_rate = gamma;
+    // Every rank holds every cell (shared triangulation) and walks them in the same order, so
+    // all ranks build the same site list.
+    std::map<types::global_dof_index, std::size_t> site_of_dof;
+    std::vector<types::global_dof_index> site_dofs;
+    for (const auto& cell : dof_handler.active_cell_iterators())
+      for (const unsigned int f : cell->face_indices()) {
+        if (!cell->face(f)->at_boundary()) continue;
+        const auto face = cell->face(f);
+        std::vector<std::size_t> corner;
+        for (const unsigned int v : face->vertex_indices()) {
+          const types::global_dof_index dof = face->vertex_dof_index(v, 0);
+          auto it = site_of_dof.find(dof);
+          if (it == site_of_dof.end()) {
+            it = site_of_dof.emplace(dof, site_dofs.size()).first;
+            site_dofs.push_back(dof);
+            const Point<3> x = face->vertex(v);
+            table.sites.push_back({x[0], x[1], x[2]});
+          }
+          corner.push_back(it->second);
+        }
+        if (corner.size() == 3) {
+          table.triangles.push_back({corner[0], corner[1], corner[2]});
+        } else if (corner.size() == 4) {
+          table.triangles.push_back({corner[0], corner[1], corner[3]});
+          table.triangles.push_back({corner[0], corner[3], corner[2]});
+        }
+      }
+    table.values.assign(site_dofs.size(), {});
+    table.rates.assign(site_dofs.size(), {});
+    std::vector<double> local(2 * site_dofs.size());
+    integrate(patch, table.stats, [&](double t, const TrilinosWrappers::MPI::Vector& y, const TrilinosWrappers::MPI::Vector& y_s) {
+      const double damping = std::exp(-gamma * t);
+      table.times.push_back(t);
+      for (std::size_t i = 0; i < site_dofs.size(); ++i) {
+        const bool mine = owned.is_element(site_dofs[i]);
+        local[2 * i] = mine ? y[site_dofs[i]] : 0.0;
+        local[2 * i + 1] = mine ? y_s[site_dofs[i]] : 0.0;
+      }
+      std::vector<double> all(local.size());
+      MPI_Allreduce(local.data(), all.data(), static_cast<int>(local.size()), MPI_DOUBLE, MPI_SUM, comm);
+      for (std::size_t i = 0; i < site_dofs.size(); ++i) {
+        const double phi = all[2 * i], phi_s = all[2 * i + 1];
+        table.values[i].push_back(damping * phi);
+        table.rates[i].push_back(damping * (phi_s / (t + tau0) - gamma * phi));
+      }
+    });
+    return table;
+  }
+};
 
 FemDiffusion::FemDiffusion(const std::string& mesh_file, const DiffusionParameters& params, const FemOptions& options)
     : impl_(std::make_unique<Impl>(params, options)) {
   meshes::read_mesh_info(mesh_file, "mesh");  // one-line InputError for unusable files
   std::ifstream in(mesh_file);
   GridIn<3> grid_in;
-  grid_in.attach_triangulation(impl_->triangulation);
+  if (use_distributed(impl_->options)) {
+    impl_->dist = std::make_shared<DistImpl>(impl_->params, impl_->options);
+    grid_in.attach_triangulation(impl_->dist->triangulation);
+  } else {
+    grid_in.attach_triangulation(impl_->triangulation);
+  }
   try {
     grid_in.read_msh(in);
   } catch (const std::exception&) {
     throw InputError("mesh", "deal.II cannot read '" + mesh_file + "' as a 3-D Gmsh mesh",
                      "a Gmsh MSH 2.2 or 4.1 ASCII volume mesh");
+  }
+  if (impl_->dist) {
+    impl_->dist->setup_system();
+    impl_->dist->assemble_system();
+    return;
   }
   impl_->setup_system();
   impl_->assemble_system();
@@ -361,10 +752,17 @@ FemDiffusion::FemDiffusion(const Cuboid& box, const std::array<int, 3>& cells, c
   box.validate();
   for (int c : cells)
     if (c < 1 || c > 1000) throw InputError("cells", "got " + std::to_string(c), "1 to 1000 per axis");
-  GridGenerator::subdivided_hyper_rectangle(impl_->triangulation,
-                                            {static_cast<unsigned>(cells[0]), static_cast<unsigned>(cells[1]),
-                                             static_cast<unsigned>(cells[2])},
-                                            Point<3>(0, 0, 0), Point<3>(box.length, box.width, box.height));
+  const std::vector<unsigned int> n_cells{static_cast<unsigned>(cells[0]), static_cast<unsigned>(cells[1]),
+                                          static_cast<unsigned>(cells[2])};
+  const Point<3> corner(box.length, box.width, box.height);
+  if (use_distributed(impl_->options)) {
+    impl_->dist = std::make_shared<DistImpl>(impl_->params, impl_->options);
+    GridGenerator::subdivided_hyper_rectangle(impl_->dist->triangulation, n_cells, Point<3>(0, 0, 0), corner);
+    impl_->dist->setup_system();
+    impl_->dist->assemble_system();
+    return;
+  }
+  GridGenerator::subdivided_hyper_rectangle(impl_->triangulation, n_cells, Point<3>(0, 0, 0), corner);
   impl_->setup_system();
   impl_->assemble_system();
 }
@@ -373,11 +771,22 @@ FemDiffusion::~FemDiffusion() = default;
 FemDiffusion::FemDiffusion(FemDiffusion&&) noexcept = default;
 FemDiffusion& FemDiffusion::operator=(FemDiffusion&&) noexcept = default;
 
-double FemDiffusion::volume() const { return impl_->volume; }
-std::size_t FemDiffusion::n_dofs() const { return impl_->dof_handler.n_dofs(); }
-std::size_t FemDiffusion::n_cells() const { return impl_->triangulation.n_active_cells(); }
-double FemDiffusion::min_cell_diameter() const { return GridTools::minimal_cell_diameter(impl_->triangulation); }
-double FemDiffusion::max_cell_diameter() const { return GridTools::maximal_cell_diameter(impl_->triangulation); }
+double FemDiffusion::volume() const { return impl_->dist ? impl_->dist->volume : impl_->volume; }
+std::size_t FemDiffusion::n_dofs() const {
+  return impl_->dist ? impl_->dist->dof_handler.n_dofs() : impl_->dof_handler.n_dofs();
+}
+std::size_t FemDiffusion::n_cells() const {
+  return impl_->dist ? impl_->dist->triangulation.n_active_cells() : impl_->triangulation.n_active_cells();
+}
+// Collective under MPI (the shared triangulation reduces over the ranks).
+double FemDiffusion::min_cell_diameter() const {
+  return impl_->dist ? GridTools::minimal_cell_diameter(impl_->dist->triangulation)
+                     : GridTools::minimal_cell_diameter(impl_->triangulation);
+}
+double FemDiffusion::max_cell_diameter() const {
+  return impl_->dist ? GridTools::maximal_cell_diameter(impl_->dist->triangulation)
+                     : GridTools::maximal_cell_diameter(impl_->triangulation);
+}
 
 // Integrates phi from the projected source to end_time and calls `observe(t, s, phi, dphi/ds)`
 // at t = 0 and at every output time.  Fills the run statistics of `stats`.
@@ -496,6 +905,7 @@ void FemDiffusion::Impl::integrate(const Vec3& source, FemRunStats& stats,
 }
 
 FemSolution FemDiffusion::solve(const Vec3& source, const std::vector<Vec3>& receivers) const {
+  if (impl_->dist) return impl_->dist->solve(source, receivers);
   const Impl& m = *impl_;
   const double tau0 = m.options.time_scale;
   const double gamma = m.params.damping_rate();
@@ -523,6 +933,7 @@ FemSolution FemDiffusion::solve(const Vec3& source, const std::vector<Vec3>& rec
 // The surface sites are the mesh vertices on the boundary (their values are DoF values of the
 // Lagrange elements); the triangles are the boundary faces (quadrilaterals split in two).
 TransferTable FemDiffusion::transfer_table(const Vec3& patch) const {
+  if (impl_->dist) return impl_->dist->transfer_table(patch);
   const Impl& m = *impl_;
   const double tau0 = m.options.time_scale;
   const double gamma = m.params.damping_rate();

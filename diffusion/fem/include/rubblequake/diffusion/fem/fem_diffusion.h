@@ -47,6 +47,12 @@ struct FemOptions {
   /// x^2/a^2 + y^2/b^2 + z^2/c^2 = 1.  Unset: the faceted (affine) mesh.
   std::optional<Vec3> curved_ellipsoid;
   double cg_tolerance = 1e-8;       ///< relative residual of the CG solves
+  /// Under MPI (MPI initialised by the program, more than one rank in MPI_COMM_WORLD): solve on
+  /// a distributed mesh (shared triangulation, Trilinos matrices and vectors, CG + AMG for every
+  /// Newton system, linear_solver and direct_limit ignored); every rank must make the same calls
+  /// and gets the whole result.  false: every rank runs the serial solver on its own.
+  /// Without MPI_Init or with one rank the serial solver runs whatever this is.
+  bool distributed = true;
   void validate() const;
 };
 
@@ -110,8 +116,8 @@ struct TransferTable {
 };
 
 /// The solver on one mesh: set up once (mesh, DoFs, mass and stiffness matrices), then solve for
-/// any number of sources.  Serial; the parts that an MPI version distributes are marked in the
-/// implementation.
+/// any number of sources.  Serial, or distributed over MPI_COMM_WORLD (FemOptions::distributed;
+/// docs/fem-diffusion.md, "Running under MPI").
 class FemDiffusion {
  public:
   /// Reads a Gmsh .msh file (checked by meshes::read_mesh_info; InputError if unusable).
