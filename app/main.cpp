@@ -1,4 +1,8 @@
 // rubblequake — the command line.  `rubblequake <subcommand> [options]`; see --help.
+#include <mpi.h>
+
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <exception>
 #include <iostream>
@@ -32,7 +36,7 @@ void usage(std::ostream& out) {
 }
 }  // namespace
 
-int main(int argc, char** argv) {
+static int run(int argc, char** argv) {
   using namespace rubblequake;
   std::vector<std::string> args(argv + 1, argv + argc);
   try {
@@ -75,4 +79,49 @@ int main(int argc, char** argv) {
     std::cerr << "rubblequake: error: " << what << "\n";
     return 1;
   }
+}
+
+// MPI: initialised only when a launcher started the program (mpirun / mpiexec set these), so
+// that a plain `rubblequake ...` never depends on an MPI runtime and runs exactly as before.
+// Under mpirun every rank parses the same command line (bad input fails alike on every rank,
+// before any communication: exit 2, one line); ranks other than 0 write nothing.  With more than
+// one rank only `signal --model fem` is run (the distributed solver); the other subcommands would
+// each run redundantly and write the same files.  A run error (exit 1) aborts the whole job,
+// since the other ranks may be waiting in a collective operation.
+namespace {
+bool started_by_mpi_launcher() {
+  return std::getenv("OMPI_COMM_WORLD_SIZE") || std::getenv("PMI_SIZE") || std::getenv("PMIX_RANK");
+}
+bool is_signal_fem(int argc, char** argv) {
+  if (argc < 2 || std::strcmp(argv[1], "signal") != 0) return false;
+  for (int i = 2; i < argc; ++i)
+    if (std::strcmp(argv[i], "--model=fem") == 0 || (std::strcmp(argv[i], "--model") == 0 && i + 1 < argc &&
+                                                      std::strcmp(argv[i + 1], "fem") == 0))
+      return true;
+  return false;
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (!started_by_mpi_launcher()) return run(argc, argv);
+  MPI_Init(&argc, &argv);
+  int rank = 0, size = 1;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  MPI_Comm_size(MPI_COMM_WORLD, &size);
+  if (rank != 0) {
+    if (!std::freopen("/dev/null", "w", stdout) || !std::freopen("/dev/null", "w", stderr)) MPI_Abort(MPI_COMM_WORLD, 1);
+  }
+  int status = 0;
+  if (size > 1 && !is_signal_fem(argc, argv)) {
+    std::cerr << "rubblequake: error: mpirun with " << size
+              << " ranks: only 'signal --model fem' runs distributed (run the others without mpirun)\n";
+    status = 2;
+  } else {
+    status = run(argc, argv);
+  }
+  std::cout.flush();
+  std::fflush(stdout);
+  if (status == 1 && size > 1) MPI_Abort(MPI_COMM_WORLD, 1);
+  MPI_Finalize();
+  return status;
 }

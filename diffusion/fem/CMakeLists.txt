@@ -40,3 +40,7 @@ if(RQ_BUILD_TESTS)
   add_test(NAME test_fem_mpi_np1 COMMAND $<TARGET_FILE:test_fem_mpi>)
   set_tests_properties(test_fem_mpi_np1 PROPERTIES TIMEOUT 120 ENVIRONMENT "${_rq_mpi_env}")
 endif()
+
+# 1 -> N rank scaling of the transfer table (bench/bench_fem_mpi.cpp; run by hand under mpirun).
+add_executable(bench_fem_mpi ${PROJECT_SOURCE_DIR}/bench/bench_fem_mpi.cpp)
+target_link_libraries(bench_fem_mpi PRIVATE rq_diffusion_fem rq_meshes MPI::MPI_C rq_warnings)

@@ -105,7 +105,8 @@ struct DistImpl;
 // dealii::Utilities::MPI::MPI_InitFinalize in main) with more than one rank in MPI_COMM_WORLD,
 // unless options.distributed is false.  One rank, or no MPI_Init: the serial solver below.
 bool use_distributed(const FemOptions& o) {
-  return o.distributed && Utilities::MPI::job_supports_mpi() && Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD) > 1;
+  return o.distributed && Utilities::MPI::job_supports_mpi() &&
+         (Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD) > 1 || o.distributed_on_one_rank);
 }
 
 struct FemDiffusion::Impl {

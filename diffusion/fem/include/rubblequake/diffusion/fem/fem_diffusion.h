@@ -53,6 +53,9 @@ struct FemOptions {
   /// and gets the whole result.  false: every rank runs the serial solver on its own.
   /// Without MPI_Init or with one rank the serial solver runs whatever this is.
   bool distributed = true;
+  /// With MPI initialised and one rank: use the distributed solver (AMG-CG) anyway, e.g. as the
+  /// 1-rank point of a scaling measurement (bench_fem_mpi).  Default: the serial solver.
+  bool distributed_on_one_rank = false;
   void validate() const;
 };
 
