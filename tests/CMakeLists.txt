@@ -14,3 +14,11 @@ add_test(NAME Install.ConsumerLinksDiffusionWithoutDealII
 set_tests_properties(Install.ConsumerLinksDiffusionWithoutDealII PROPERTIES TIMEOUT 120)
 rq_add_test(test_hdf5_file SOURCES test_hdf5_file.cpp LIBS rq_hdf5io ${HDF5_C_LIBRARIES} MPI::MPI_C)
 target_include_directories(test_hdf5_file SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
+
+# The command line under mpirun -np 2 (signal --model fem distributed; errors; refusal of others).
+add_test(NAME CliMpi.SignalFemUnderMpirunMatchesSerialAndErrorsStayOneLine
+         COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:rubblequake> -DMPIEXEC=${MPIEXEC_EXECUTABLE}
+                 -DNP_FLAG=${MPIEXEC_NUMPROC_FLAG} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_mpi
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_mpi.cmake)
+set_tests_properties(CliMpi.SignalFemUnderMpirunMatchesSerialAndErrorsStayOneLine PROPERTIES TIMEOUT 120 PROCESSORS 2
+  ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1;OMP_NUM_THREADS=1")
