@@ -13,10 +13,10 @@
 //   integrated by SUNDIALS IDA (variable-order variable-step BDF with local error control) with
 //   outputs every Delta s, i.e. equally spaced in ln t once t >> tau0.
 //
-// MPI: setup_system/assemble_system/solve keep the step-26 structure.  A distributed version
-// replaces Triangulation by parallel::fullydistributed::Triangulation, Vector/SparseMatrix by
-// PETSc or Trilinos MPI types, the LU factorisation by CG + AMG (which conserves int phi only
-// to the solver tolerance), and the receiver weights by a reduction over the owning rank.
+// MPI: DistImpl below is the distributed version of the same solver (shared triangulation,
+// Trilinos matrices and vectors, IDA on MPI vectors, AMG-CG with the exact constant-mode
+// correction, receivers reduced over the owning ranks); FemDiffusion uses it when MPI is
+// initialised with more than one rank (use_distributed).  docs/fem-diffusion.md section 8b.
 #include "rubblequake/diffusion/fem/fem_diffusion.h"
 
 #include <deal.II/base/quadrature_lib.h>
