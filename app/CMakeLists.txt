@@ -1,7 +1,7 @@
 # The command line.  rq_appsupport holds what the executable and the validation programs
 # share (option parsing, JSON, parameter files via deal.II's ParameterHandler, run
 # directories, figures).  Every app/cmd_*.cpp is a self-registering subcommand.
-add_library(rq_appsupport STATIC cli.cpp output.cpp parameters.cpp signature_job.cpp)
+add_library(rq_appsupport STATIC cli.cpp output.cpp parameters.cpp signature_job.cpp signal_options.cpp)
 target_include_directories(rq_appsupport PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rq_appsupport PUBLIC rq_diffusion PRIVATE rq_modal_fem rq_hdf5io rq_dealii rq_warnings)
 

@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "cli.h"
+#include "signal_options.h"
 #include "rubblequake/core/errors.h"
 #include "rubblequake/diffusion/metrics.h"
 #include "rubblequake/diffusion/paper_cases.h"
@@ -26,9 +27,7 @@ int run_signal(const std::vector<std::string>& args) {
     if (it == cmds.end()) throw InputError("--model", "fem is not built into this rubblequake", "cuboid");
     return it->second.run(args);
   }
-  const SeismicProperties sp;
   const DiffusionParameters dp;
-  const Impactor imp;
   Options o("signal",
             "signal [--model cuboid|fem] [--dims L,W,H] [--source P] [--receiver P] [--diffusivity K]\n"
             "                   [--frequency f] [--quality Q] [--source-width sigma] [--times t1,t2,...]\n"
@@ -44,21 +43,13 @@ int run_signal(const std::vector<std::string>& args) {
       .value("dims", "L,W,H", "cuboid dimensions, m", "535,294,209")
       .value("source", "P", "impact point (x,y,z in m, or X1|X2|X3)", "X2 + 50 m along x")
       .value("receiver", "P", "receiver point (x,y,z in m, or X1|X2|X3)", "X2")
-      .value("diffusivity", "K", "seismic diffusivity K_s, m^2/s (0.002 km^2/s = 2000 m^2/s)", fmt(dp.diffusivity))
-      .value("frequency", "f", "seismic frequency f, Hz", fmt(dp.frequency))
-      .value("quality", "Q", "quality factor Q (> 0, or inf for no damping)", fmt(dp.quality))
-      .value("source-width", "sigma", "standard deviation of the Gaussian source, m (0 = delta)", fmt(dp.source_width))
       .value("times", "t1,t2,...", "times at which eps is reported, s (>= 0)", "25 points, 1e-3 .. 1e5 s")
       .value("fall-off-fraction", "F", "fall-off at F times the peak (eq. 3.16)", "1e-4")
-      .value("impactor-diameter", "D", "impactor diameter, m (enables energy, gamma, amplitude)")
-      .value("impactor-density", "rho", "impactor density, kg/m^3", fmt(imp.density))
-      .value("impact-velocity", "v", "impact speed, m/s", fmt(sp.impact_velocity))
-      .value("efficiency", "eta", "seismic efficiency (eq. 2.10)", fmt(sp.efficiency))
-      .value("surface-density", "rho_a", "surface density of eq. 2.5, kg/m^3", "1900")
-      .value("surface-gravity", "g", "surface gravity at the receiver, m/s^2", "8.5e-5")
       .value("normalisation", "NAME", "energy normalisation: conserving | paper-implied", "conserving")
       .value("mesh", "FILE", "volume mesh (.msh) for --model fem (see 'signal --model fem --help')")
       .flag("json", "print one JSON object on stdout");
+  declare_diffusion_options(o, "standard deviation of the Gaussian source, m (0 = delta)", fmt(dp.source_width));
+  declare_impactor_options(o);
   if (!o.parse(args, std::cout)) return 0;
 
   const std::string model = o.str("model");
@@ -75,15 +66,7 @@ int run_signal(const std::vector<std::string>& args) {
   box.require_inside("--receiver", receiver);
   box.require_inside("--source", source);
 
-  DiffusionParameters p;
-  p.diffusivity = o.number("diffusivity");
-  p.frequency = o.number("frequency");
-  p.quality = o.number("quality");
-  p.source_width = o.number("source-width");
-  require_positive("--diffusivity", p.diffusivity, "m^2/s");
-  require_positive("--frequency", p.frequency, "Hz");
-  if (!(p.quality > 0)) throw InputError("--quality", "got " + fmt(p.quality), "> 0, or inf");
-  require_non_negative("--source-width", p.source_width, "m");
+  const DiffusionParameters p = read_diffusion_options(o, false);
   if (p.source_width == 0.0 && distance(source, receiver) == 0.0)
     throw InputError("--receiver", "equals the source with --source-width 0 (infinite energy density)",
                      "a receiver distinct from the source, or --source-width > 0 m");
@@ -113,35 +96,13 @@ int run_signal(const std::vector<std::string>& args) {
       .num("fall_off_time", m.fall_off_time).num("integral", m.integral)
       .num("distance", s.distance()).num("source_width", p.source_width);
 
-  bool with_impactor = o.given("impactor-diameter");
+  const EnergyNormalisation norm = parse_normalisation(o.str("normalisation"));
+  std::optional<ImpactorShaking> imp = read_impactor_options(o, box.volume(), p.frequency);
   Shaking sh;
-  if (with_impactor) {
-    Impactor imp2;
-    imp2.diameter = o.number("impactor-diameter");
-    imp2.density = o.number("impactor-density");
-    imp2.velocity = o.number("impact-velocity");
-    require_positive("--impactor-diameter", imp2.diameter, "m");
-    require_positive("--impactor-density", imp2.density, "kg/m^3");
-    require_positive("--impact-velocity", imp2.velocity, "m/s");
-    SeismicProperties props;
-    props.efficiency = o.number("efficiency");
-    require_in_range("--efficiency", props.efficiency, 1e-300, 1.0, "");
-    ShakingModel model_;
-    model_.volume = box.volume();
-    model_.surface_density = o.number("surface-density");
-    model_.surface_gravity = o.number("surface-gravity");
-    model_.frequency = p.frequency;
-    require_positive("--surface-density", model_.surface_density, "kg/m^3");
-    require_positive("--surface-gravity", model_.surface_gravity, "m/s^2");
-    const EnergyNormalisation norm = parse_normalisation(o.str("normalisation"));
+  if (imp) {
     if (norm == EnergyNormalisation::PaperImplied)
-      model_.normalisation_factor = paper_implied_factor(box, p, props, imp2, model_);
-    sh = shaking_from_peak(m.peak_value, imp2.seismic_energy(props.efficiency), model_);
-    j.num("impactor_diameter", imp2.diameter).str("normalisation", to_string(norm))
-        .num("normalisation_factor", model_.normalisation_factor)
-        .num("seismic_energy", sh.seismic_energy).num("peak_energy_density", sh.energy_density)
-        .num("peak_specific_energy", sh.specific_energy).num("a_max", sh.acceleration)
-        .num("gamma", sh.gamma).num("amplitude", sh.amplitude);
+      imp->model.normalisation_factor = paper_implied_factor(box, p, imp->props, imp->impactor, imp->model);
+    sh = add_shaking(j, *imp, m.peak_value, norm);
   }
 
   if (o.is_set("json")) {
@@ -159,11 +120,7 @@ int run_signal(const std::vector<std::string>& args) {
             << "fall-off       t_f = " << fmt(m.fall_off_time) << " s (eps = " << fmt(mo.fall_off_fraction)
             << " eps_p)\n"
             << "integral       int_0^t_f eps dt = " << fmt(m.integral) << " s\n";
-  if (with_impactor)
-    std::cout << "seismic energy E_i = " << fmt(sh.seismic_energy) << " J\n"
-              << "peak specific energy " << fmt(sh.specific_energy) << " J/kg (" << o.str("normalisation") << ")\n"
-              << "Gamma = " << fmt(sh.gamma) << ", a_max = " << fmt(sh.acceleration) << " m/s^2, A = "
-              << fmt(sh.amplitude) << " m\n";
+  if (imp) print_shaking(std::cout, sh, o.str("normalisation"));
   return 0;
 }
 

@@ -7,6 +7,7 @@
 #include <iostream>
 
 #include "cli.h"
+#include "signal_options.h"
 #include "rubblequake/core/errors.h"
 #include "rubblequake/diffusion/fem/fem_diffusion.h"
 #include "rubblequake/meshes/meshes.h"
@@ -15,7 +16,6 @@ namespace rubblequake::app {
 
 int run_signal_fem(const std::vector<std::string>& args) {
   using namespace diffusion;
-  const DiffusionParameters dp;
   const fem::FemOptions fo;
   auto fmt = [](double v) { return format_number(v); };
   Options o("signal --model fem",
@@ -32,10 +32,6 @@ int run_signal_fem(const std::vector<std::string>& args) {
       .value("mesh", "FILE", "volume mesh (.msh), e.g. from `rubblequake mesh`")
       .value("source", "x,y,z", "centre of the Gaussian source (impact point), m")
       .value("receiver", "x,y,z", "receiver point (inside or on the surface), m")
-      .value("diffusivity", "K", "seismic diffusivity K_s, m^2/s (0.002 km^2/s = 2000 m^2/s)", fmt(dp.diffusivity))
-      .value("frequency", "f", "seismic frequency f, Hz", fmt(dp.frequency))
-      .value("quality", "Q", "quality factor Q (> 0, or inf for no damping)", fmt(dp.quality))
-      .value("source-width", "sigma", "standard deviation of the Gaussian source, m (> 0)")
       .value("times", "t1,t2,...", "times at which eps is reported, s (0 .. end time)", "the solver's samples")
       .value("fall-off-fraction", "F", "fall-off at F times the peak (eq. 3.16)", "1e-4")
       .value("end-time", "T", "last time solved, s", fmt(fo.end_time))
@@ -44,15 +40,16 @@ int run_signal_fem(const std::vector<std::string>& args) {
       .value("fem-degree", "p", "element degree, 1 or 2", std::to_string(fo.degree))
       .value("rtol", "r", "relative local error tolerance of the time stepping", fmt(fo.relative_tolerance))
       .value("curved-ellipsoid", "a,b,c", "semi-axes of the meshed ellipsoid (centred at the origin): curved P2 boundary")
+      .value("vtu", "PREFIX", "write eps on the mesh for ParaView: PREFIX_<k>.vtu and PREFIX.pvd")
+      .value("vtu-times", "t1,t2,...", "times of the VTU snapshots, s", "0.01,0.1,1,10,100,1000")
       .flag("json", "print one JSON object on stdout");
+  declare_diffusion_options(o, "standard deviation of the Gaussian source, m (> 0)", "");
+  declare_impactor_options(o);
   // Options of the closed-form `signal` that the FEM does not use: accepted by the parser so
   // that `signal` can pass its arguments on, and rejected here with a clear message.
-  for (const char* name : {"dims", "impactor-diameter", "impactor-density", "impact-velocity", "efficiency",
-                           "surface-density", "surface-gravity", "normalisation"})
-    o.value(name, "V", "(--model cuboid only)");
+  for (const char* name : {"dims", "normalisation"}) o.value(name, "V", "(--model cuboid only)");
   if (!o.parse(args, std::cout)) return 0;
-  for (const char* name : {"dims", "impactor-diameter", "impactor-density", "impact-velocity", "efficiency",
-                           "surface-density", "surface-gravity", "normalisation"})
+  for (const char* name : {"dims", "normalisation"})
     if (o.given(name))
       throw InputError(std::string("--") + name, "is not supported with --model fem (yet)", "omit it, or --model cuboid");
   if (o.str("model") != "fem") throw InputError("--model", "got '" + o.str("model") + "'", "fem");
@@ -61,15 +58,7 @@ int run_signal_fem(const std::vector<std::string>& args) {
       throw InputError(std::string("--") + name, "is required with --model fem",
                        std::string(name) == "source-width" ? "sigma > 0 in m (e.g. the crater radius)" : "see --help");
 
-  DiffusionParameters p;
-  p.diffusivity = o.number("diffusivity");
-  p.frequency = o.number("frequency");
-  p.quality = o.number("quality");
-  p.source_width = o.number("source-width");
-  require_positive("--diffusivity", p.diffusivity, "m^2/s");
-  require_positive("--frequency", p.frequency, "Hz");
-  if (!(p.quality > 0)) throw InputError("--quality", "got " + fmt(p.quality), "> 0, or inf");
-  require_positive("--source-width", p.source_width, "m");
+  const DiffusionParameters p = read_diffusion_options(o, true);
   fem::FemOptions opt;
   opt.end_time = o.number("end-time");
   opt.time_scale = o.number("time-scale");
@@ -77,6 +66,11 @@ int run_signal_fem(const std::vector<std::string>& args) {
   opt.degree = static_cast<int>(o.number("fem-degree"));
   opt.relative_tolerance = o.number("rtol");
   if (o.given("curved-ellipsoid")) opt.curved_ellipsoid = o.vec3("curved-ellipsoid");
+  if (o.given("vtu")) {
+    opt.vtu_prefix = o.str("vtu");
+    for (double t : o.list("vtu-times"))
+      if (t <= opt.end_time) opt.vtu_times.push_back(t);
+  }
   const Vec3 source = o.vec3("source"), receiver = o.vec3("receiver");
   MetricOptions mo;
   mo.fall_off_fraction = o.number("fall-off-fraction");
@@ -113,8 +107,12 @@ int run_signal_fem(const std::vector<std::string>& args) {
   for (std::size_t k = 0; k < s.times.size(); ++k)
     energy_error = std::max(energy_error, std::abs(s.total_energy[k] / std::exp(-p.damping_rate() * s.times[k]) - 1.0));
 
+  // Shaking from the peak (eqs. 2.5, 2.6, 2.10), with the mesh's volume as V (conserving).
+  std::optional<ImpactorShaking> imp = read_impactor_options(o, solver.volume(), p.frequency);
+  Json j;
+  Shaking sh;
+  if (imp) sh = add_shaking(j, *imp, m.peak_value, EnergyNormalisation::Conserving);
   if (o.is_set("json")) {
-    Json j;
     j.str("model", "fem").str("mesh", o.str("mesh")).array("times", times).array("values", values)
         .num("peak_time", m.peak_time).num("peak_value", m.peak_value)
         .num("fall_off_time", m.fall_off_time).num("integral", m.integral)
@@ -141,6 +139,8 @@ int run_signal_fem(const std::vector<std::string>& args) {
             << "integral       int_0^t_f eps dt = " << fmt(m.integral) << " s\n"
             << "energy         max |int eps dV / (V exp(-2 pi f t/Q)) - 1| = " << fmt(energy_error) << "\n"
             << "solve          " << fmt(s.wall_seconds) << " s\n";
+  if (imp) print_shaking(std::cout, sh, "conserving");
+  if (!opt.vtu_prefix.empty()) std::cout << "wrote " << opt.vtu_prefix << ".pvd and its .vtu files\n";
   return 0;
 }
 

@@ -46,3 +46,25 @@ TEST(TransferTableCli, TableMatchesDirectSolveBySymmetry) {
   std::filesystem::remove(mesh);
   std::filesystem::remove(table_file);
 }
+
+// `signal --model fem` gives the same shaking keys as the closed form and writes VTU snapshots.
+// On a cuboid mesh (P2, h = 4 m, sigma = 2 m, receiver 6 m = 3 sigma away) the FEM peak is within
+// 1 % of eq. 2.4 (FemVsClosedForm), so Gamma ~ sqrt(eps_p) agrees within 1 %.
+TEST(SignalFemCli, ShakingKeysAndVtuSnapshots) {
+  const std::string base = (std::filesystem::temp_directory_path() / ("rq_fem_vtu_" + std::to_string(::getpid()))).string();
+  ASSERT_EQ(rq_test::run_rubblequake("mesh --shape cuboid --dims 40,30,20 --size 4 --out " + base + ".msh").status, 0);
+  const std::string common = " --source 20,30,10 --receiver 20,30,4 --source-width 2 --diffusivity 50 --impactor-diameter 0.1 --json";
+  const auto f = rq_test::run_rubblequake("signal --model fem --mesh " + base + ".msh --end-time 200 --vtu " + base +
+                                          " --vtu-times 0.01,1,100" + common);
+  ASSERT_EQ(f.status, 0) << f.err;
+  const auto c = rq_test::run_rubblequake("signal --dims 40,30,20" + common);
+  ASSERT_EQ(c.status, 0) << c.err;
+  for (const char* key : {"gamma", "amplitude", "peak_specific_energy"})
+    EXPECT_NEAR(json_number(f.out, key) / json_number(c.out, key), 1.0, 0.01) << key;
+  for (int k = 0; k < 3; ++k) EXPECT_TRUE(std::filesystem::exists(base + "_" + std::to_string(k) + ".vtu")) << k;
+  EXPECT_TRUE(std::filesystem::exists(base + ".pvd"));
+  const auto bad = rq_test::run_rubblequake("signal --model fem --mesh " + base + ".msh --vtu " + base + " --vtu-times 5,1" + common);
+  EXPECT_EQ(bad.status, 2) << bad.err;
+  for (const auto& e : std::filesystem::directory_iterator(std::filesystem::temp_directory_path()))
+    if (e.path().string().rfind(base, 0) == 0) std::filesystem::remove(e.path());
+}

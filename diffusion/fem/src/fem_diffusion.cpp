@@ -48,10 +48,12 @@
 #include <deal.II/lac/sparse_matrix.h>
 #include <deal.II/lac/sparsity_pattern.h>
 #include <deal.II/lac/vector.h>
+#include <deal.II/numerics/data_out.h>
 #include <deal.II/sundials/ida.h>
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <cmath>
 #include <fstream>
 #include <functional>
@@ -79,6 +81,13 @@ void FemOptions::validate() const {
   require_in_range("cg-tolerance", cg_tolerance, 1e-14, 1e-3, "");
   if (curved_ellipsoid)
     for (double a : *curved_ellipsoid) require_positive("curved-ellipsoid", a, "m");
+  for (std::size_t k = 0; k < vtu_times.size(); ++k) {
+    require_in_range("vtu-times", vtu_times[k], 0.0, end_time, "s (0 .. end-time)");
+    if (k > 0 && !(vtu_times[k] > vtu_times[k - 1]))
+      throw InputError("vtu-times", "must increase", "increasing times in s");
+  }
+  if (!vtu_prefix.empty() && vtu_times.empty())
+    throw InputError("vtu-times", "none given for the VTU output", "one or more times in s");
 }
 
 namespace {
@@ -905,9 +914,38 @@ void FemDiffusion::Impl::integrate(const Vec3& source, FemRunStats& stats,
   stats.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
 }
 
+namespace {
+// Writes eps = damping * phi on the mesh as a VTU file (via a temporary name).
+void write_vtu(const DoFHandler<3>& dofs, const Mapping<3>& mapping, const Vector<double>& phi, double damping,
+               double t, const std::string& file) {
+  Vector<double> eps(phi);
+  eps *= damping;
+  DataOut<3> out;
+  DataOutBase::VtkFlags flags;
+  flags.time = t;
+  out.set_flags(flags);
+  out.attach_dof_handler(dofs);
+  out.add_data_vector(eps, "eps");
+  out.build_patches(mapping);
+  const std::string tmp = file + ".tmp";
+  {
+    std::ofstream f(tmp);
+    if (!f) throw InputError("vtu", "cannot write '" + file + "'", "a writable path");
+    out.write_vtu(f);
+  }
+  if (std::rename(tmp.c_str(), file.c_str()) != 0) throw RunError("cannot rename '" + tmp + "' to '" + file + "'");
+}
+}  // namespace
+
 FemSolution FemDiffusion::solve(const Vec3& source, const std::vector<Vec3>& receivers) const {
-  if (impl_->dist) return impl_->dist->solve(source, receivers);
+  if (impl_->dist) {
+    if (!impl_->options.vtu_prefix.empty())
+      throw InputError("vtu", "VTU output is available from the serial solver only", "a run without mpirun");
+    return impl_->dist->solve(source, receivers);
+  }
   const Impl& m = *impl_;
+  std::size_t next_vtu = 0;
+  std::vector<std::pair<double, std::string>> vtu_written;
   const double tau0 = m.options.time_scale;
   const double gamma = m.params.damping_rate();
   std::vector<PointWeights> where;
@@ -927,7 +965,22 @@ FemSolution FemDiffusion::solve(const Vec3& source, const std::vector<Vec3>& rec
       // d eps/dt = e^{-gamma t} (phi_s / (t + tau0) - gamma phi).
       out.epsilon_rate[r].push_back(damping * (phi_s / (t + tau0) - gamma * phi));
     }
+    const auto& vt = m.options.vtu_times;
+    if (!m.options.vtu_prefix.empty() && next_vtu < vt.size() && t >= vt[next_vtu]) {
+      const std::string file = m.options.vtu_prefix + "_" + std::to_string(vtu_written.size()) + ".vtu";
+      write_vtu(m.dof_handler, *m.mapping, y, damping, t, file);
+      vtu_written.emplace_back(t, file.substr(file.find_last_of('/') + 1));
+      while (next_vtu < vt.size() && t >= vt[next_vtu]) ++next_vtu;
+    }
   });
+  if (!vtu_written.empty()) {
+    const std::string pvd = m.options.vtu_prefix + ".pvd", tmp = pvd + ".tmp";
+    {
+      std::ofstream f(tmp);
+      DataOutBase::write_pvd_record(f, vtu_written);
+    }
+    std::rename(tmp.c_str(), pvd.c_str());
+  }
   return out;
 }
 

@@ -56,6 +56,12 @@ struct FemOptions {
   /// With MPI initialised and one rank: use the distributed solver (AMG-CG) anyway, e.g. as the
   /// 1-rank point of a scaling measurement (bench_fem_mpi).  Default: the serial solver.
   bool distributed_on_one_rank = false;
+  /// ParaView output of the field eps (serial solver): if vtu_prefix is set, solve() writes
+  /// <vtu_prefix>_<k>.vtu at the first solver sample at or after each of vtu_times (s,
+  /// increasing) and <vtu_prefix>.pvd listing them with their times.  Each file is written to a
+  /// temporary name and renamed when complete.
+  std::string vtu_prefix;
+  std::vector<double> vtu_times;
   void validate() const;
 };
 

@@ -1,0 +1,80 @@
+#include "signal_options.h"
+
+#include <ostream>
+
+#include "rubblequake/core/errors.h"
+
+namespace rubblequake::app {
+
+void declare_diffusion_options(Options& o, const std::string& width_help, const std::string& width_default) {
+  const diffusion::DiffusionParameters dp;
+  o.value("diffusivity", "K", "seismic diffusivity K_s, m^2/s (0.002 km^2/s = 2000 m^2/s)", format_number(dp.diffusivity))
+      .value("frequency", "f", "seismic frequency f, Hz", format_number(dp.frequency))
+      .value("quality", "Q", "quality factor Q (> 0, or inf for no damping)", format_number(dp.quality))
+      .value("source-width", "sigma", width_help, width_default);
+}
+
+diffusion::DiffusionParameters read_diffusion_options(const Options& o, bool width_positive) {
+  diffusion::DiffusionParameters p;
+  p.diffusivity = o.number("diffusivity");
+  p.frequency = o.number("frequency");
+  p.quality = o.number("quality");
+  p.source_width = o.number("source-width");
+  require_positive("--diffusivity", p.diffusivity, "m^2/s");
+  require_positive("--frequency", p.frequency, "Hz");
+  if (!(p.quality > 0)) throw InputError("--quality", "got " + format_number(p.quality), "> 0, or inf");
+  if (width_positive) require_positive("--source-width", p.source_width, "m");
+  else require_non_negative("--source-width", p.source_width, "m");
+  return p;
+}
+
+void declare_impactor_options(Options& o) {
+  const Impactor imp;
+  const SeismicProperties sp;
+  o.value("impactor-diameter", "D", "impactor diameter, m (enables energy, gamma, amplitude)")
+      .value("impactor-density", "rho", "impactor density, kg/m^3", format_number(imp.density))
+      .value("impact-velocity", "v", "impact speed, m/s", format_number(sp.impact_velocity))
+      .value("efficiency", "eta", "seismic efficiency (eq. 2.10)", format_number(sp.efficiency))
+      .value("surface-density", "rho_a", "surface density of eq. 2.5, kg/m^3", "1900")
+      .value("surface-gravity", "g", "surface gravity at the receiver, m/s^2", "8.5e-5");
+}
+
+std::optional<ImpactorShaking> read_impactor_options(const Options& o, double volume, double frequency) {
+  if (!o.given("impactor-diameter")) return std::nullopt;
+  ImpactorShaking s;
+  s.impactor.diameter = o.number("impactor-diameter");
+  s.impactor.density = o.number("impactor-density");
+  s.impactor.velocity = o.number("impact-velocity");
+  require_positive("--impactor-diameter", s.impactor.diameter, "m");
+  require_positive("--impactor-density", s.impactor.density, "kg/m^3");
+  require_positive("--impact-velocity", s.impactor.velocity, "m/s");
+  s.props.efficiency = o.number("efficiency");
+  require_in_range("--efficiency", s.props.efficiency, 1e-300, 1.0, "");
+  s.model.volume = volume;
+  s.model.surface_density = o.number("surface-density");
+  s.model.surface_gravity = o.number("surface-gravity");
+  s.model.frequency = frequency;
+  require_positive("--surface-density", s.model.surface_density, "kg/m^3");
+  require_positive("--surface-gravity", s.model.surface_gravity, "m/s^2");
+  return s;
+}
+
+diffusion::Shaking add_shaking(Json& j, const ImpactorShaking& s, double peak_value, diffusion::EnergyNormalisation norm) {
+  const diffusion::Shaking sh =
+      diffusion::shaking_from_peak(peak_value, s.impactor.seismic_energy(s.props.efficiency), s.model);
+  j.num("impactor_diameter", s.impactor.diameter).str("normalisation", diffusion::to_string(norm))
+      .num("normalisation_factor", s.model.normalisation_factor)
+      .num("seismic_energy", sh.seismic_energy).num("peak_energy_density", sh.energy_density)
+      .num("peak_specific_energy", sh.specific_energy).num("a_max", sh.acceleration)
+      .num("gamma", sh.gamma).num("amplitude", sh.amplitude);
+  return sh;
+}
+
+void print_shaking(std::ostream& out, const diffusion::Shaking& sh, const std::string& normalisation) {
+  out << "seismic energy E_i = " << format_number(sh.seismic_energy) << " J\n"
+      << "peak specific energy " << format_number(sh.specific_energy) << " J/kg (" << normalisation << ")\n"
+      << "Gamma = " << format_number(sh.gamma) << ", a_max = " << format_number(sh.acceleration) << " m/s^2, A = "
+      << format_number(sh.amplitude) << " m\n";
+}
+
+}  // namespace rubblequake::app

@@ -1,0 +1,38 @@
+#pragma once
+// Options shared by `signal` (closed-form cuboid) and `signal --model fem`: the diffusion
+// parameters of eq. 2.1 and the impactor / shaking options of eqs. 2.5, 2.6, 2.10, each declared
+// and validated once.
+#include <optional>
+#include <string>
+
+#include "cli.h"
+#include "rubblequake/core/properties.h"
+#include "rubblequake/diffusion/cuboid_signal.h"
+#include "rubblequake/diffusion/shaking.h"
+
+namespace rubblequake::app {
+
+/// --diffusivity, --frequency, --quality (and --source-width with the given help and default).
+void declare_diffusion_options(Options& o, const std::string& width_help, const std::string& width_default);
+/// Reads and checks them; sigma must be > 0 if width_positive, else >= 0.
+diffusion::DiffusionParameters read_diffusion_options(const Options& o, bool width_positive);
+
+/// --impactor-diameter, --impactor-density, --impact-velocity, --efficiency, --surface-density,
+/// --surface-gravity.
+void declare_impactor_options(Options& o);
+
+struct ImpactorShaking {
+  Impactor impactor;
+  SeismicProperties props;
+  diffusion::ShakingModel model;
+};
+/// The impactor and shaking model if --impactor-diameter is given (volume and frequency set by
+/// the caller: each body's own V, the signal's f).
+std::optional<ImpactorShaking> read_impactor_options(const Options& o, double volume, double frequency);
+/// Adds impactor_diameter, seismic_energy, peak_energy_density, peak_specific_energy, a_max,
+/// gamma, amplitude (and the normalisation) to the JSON object; returns the shaking.
+diffusion::Shaking add_shaking(Json& j, const ImpactorShaking& s, double peak_value, diffusion::EnergyNormalisation norm);
+/// The human-readable lines for the same.
+void print_shaking(std::ostream& out, const diffusion::Shaking& sh, const std::string& normalisation);
+
+}  // namespace rubblequake::app
