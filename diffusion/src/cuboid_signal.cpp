@@ -1,5 +1,6 @@
 #include "rubblequake/diffusion/cuboid_signal.h"
 
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -92,6 +93,20 @@ void CuboidSignal::log_value_and_rate_at_tau(double tau, double log_tau, double&
   const int n_img = a.images + b.images + c.images;
   log_eps = -damping_ * (tau - t_sigma_) + a.log_scale + b.log_scale + c.log_scale +
             std::log(a.factor * b.factor * c.factor) - 0.5 * n_img * log_tau;
+  rate = -damping_ + a.rate + b.rate + c.rate;
+}
+
+void CuboidSignal::value_and_rate_at_tau(double tau, double log_tau, double& eps, double& rate) const {
+  if (method_ != KernelMethod::Automatic) {
+    double l;
+    log_value_and_rate(tau - t_sigma_, l, rate);
+    eps = std::exp(l);
+    return;
+  }
+  const auto a = kx_.factored(tau), b = ky_.factored(tau), c = kz_.factored(tau);
+  const int n_img = a.images + b.images + c.images;
+  eps = std::exp(-damping_ * (tau - t_sigma_) + a.log_scale + b.log_scale + c.log_scale - 0.5 * n_img * log_tau) *
+        (a.factor * b.factor * c.factor);
   rate = -damping_ + a.rate + b.rate + c.rate;
 }
 

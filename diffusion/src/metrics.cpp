@@ -50,7 +50,7 @@ double brent_root(G&& g, double a, double b, double fa, double fb, double tol) {
 }
 
 struct Node {
-  double u, t, f, rate, w;  // u = ln(t + t_sigma), f = ln eps, w = quadrature weight in u
+  double u, t, v, rate, w;  // u = ln(t + t_sigma), v = eps, w = quadrature weight in u
 };
 
 }  // namespace
@@ -64,9 +64,10 @@ SignalMetrics compute_metrics(const CuboidSignal& s, const MetricOptions& opt) {
   SignalMetrics m;
   const double ts = s.source_time();
   const double lambda = s.damping_rate();
-  auto eval = [&](double u, double& f, double& rate) {
+  // eps (one exponential per evaluation) and d ln eps/dt at u = ln tau.
+  auto eval = [&](double u, double& v, double& rate) {
     ++m.evaluations;
-    s.log_value_and_rate_at_tau(std::exp(u), u, f, rate);
+    s.value_and_rate_at_tau(std::exp(u), u, v, rate);
   };
 
   // Scan range in tau = t + t_sigma.  Before 0.04 of the free-space arrival time r^2/(6K) the
@@ -91,7 +92,7 @@ SignalMetrics compute_metrics(const CuboidSignal& s, const MetricOptions& opt) {
   for (int k = 0; k < 10; ++k) node_scale[k] = std::exp(0.5 * h * (k < 5 ? -gl_x[4 - k] : gl_x[k - 5]));
   {  // left boundary
     Node n{u0, tau0 - ts, 0, 0, 0};
-    eval(u0, n.f, n.rate);
+    eval(u0, n.v, n.rate);
     nodes.push_back(n);
   }
   for (int p = 0; p < panels; ++p) {
@@ -102,28 +103,28 @@ SignalMetrics compute_metrics(const CuboidSignal& s, const MetricOptions& opt) {
       const double tau = tau_c * node_scale[k];
       Node n{c + 0.5 * h * x, tau - ts, 0, 0, 0.5 * h * w};
       ++m.evaluations;
-      s.log_value_and_rate_at_tau(tau, n.u, n.f, n.rate);
+      s.value_and_rate_at_tau(tau, n.u, n.v, n.rate);
       nodes.push_back(n);
     }
   }
   {  // right boundary
     Node n{u1, tau1 - ts, 0, 0, 0};
-    eval(u1, n.f, n.rate);
+    eval(u1, n.v, n.rate);
     nodes.push_back(n);
   }
 
   // ---- peak ----
   size_t best = 0;
   for (size_t i = 1; i < nodes.size(); ++i)
-    if (nodes[i].f > nodes[best].f) best = i;
-  auto rate_at = [&](double u) { double f, rt; eval(u, f, rt); return rt; };
+    if (nodes[i].v > nodes[best].v) best = i;
+  auto rate_at = [&](double u) { double v, rt; eval(u, v, rt); return rt; };
   double u_peak = nodes[best].u;
   const size_t last = nodes.size() - 1;
   if (best == last && lambda == 0.0 && nodes[last].rate >= 0.0) {
     // No damping and still rising at equilibration: the supremum (eps -> 1) is approached
     // only as t -> infinity, and the signal never falls off.
     m.peak_time = inf;
-    m.peak_value = std::exp(nodes[last].f);
+    m.peak_value = nodes[last].v;
     m.fall_off_time = inf;
     m.integral = inf;
     return m;
@@ -138,21 +139,21 @@ SignalMetrics compute_metrics(const CuboidSignal& s, const MetricOptions& opt) {
       u_peak = brent_root(rate_at, nodes[lo].u, nodes[hi].u, nodes[lo].rate, nodes[hi].rate, 1e-10);
     }
   }
-  double f_peak, rate_peak;
-  eval(u_peak, f_peak, rate_peak);
-  if (f_peak < nodes[best].f) { u_peak = nodes[best].u; f_peak = nodes[best].f; }
+  double v_peak, rate_peak;
+  eval(u_peak, v_peak, rate_peak);
+  if (v_peak < nodes[best].v) { u_peak = nodes[best].u; v_peak = nodes[best].v; }
   m.peak_time = u_peak == u0 && starts_at_zero ? 0.0 : std::exp(u_peak) - ts;
-  m.peak_value = std::exp(f_peak);
+  m.peak_value = v_peak;
 
   // ---- fall-off (eq. 3.16) ----
-  const double target = f_peak + std::log(opt.fall_off_fraction);
-  auto excess = [&](double u) { double f, rt; eval(u, f, rt); return f - target; };
+  const double target = v_peak * opt.fall_off_fraction;
+  auto excess = [&](double u) { double v, rt; eval(u, v, rt); return v - target; };
   double u_fall = inf;
   {
-    double ua = u_peak, ga = f_peak - target;
+    double ua = u_peak, ga = v_peak - target;
     for (const Node& n : nodes) {
       if (n.u <= u_peak) continue;
-      const double g = n.f - target;
+      const double g = n.v - target;
       if (g <= 0.0) { u_fall = brent_root(excess, ua, n.u, ga, g, 1e-11); break; }
       ua = n.u; ga = g;
     }
@@ -163,8 +164,8 @@ SignalMetrics compute_metrics(const CuboidSignal& s, const MetricOptions& opt) {
       m.integral = inf;
       return m;
     }
-    // Equilibrated: ln eps = -lambda t exactly.
-    m.fall_off_time = -target / lambda;
+    // Equilibrated: eps = exp(-lambda t) exactly.
+    m.fall_off_time = -std::log(target) / lambda;
   } else {
     m.fall_off_time = std::exp(u_fall) - ts;
   }
@@ -177,17 +178,17 @@ SignalMetrics compute_metrics(const CuboidSignal& s, const MetricOptions& opt) {
     if (std::exp(ub) - ts <= t_fall) {
       for (int k = 1; k <= 10; ++k) {  // nodes[0] is the left boundary
         const Node& n = nodes[static_cast<size_t>(10 * p + k)];
-        integral += n.w * std::exp(n.f) * (n.t + ts);
+        integral += n.w * n.v * (n.t + ts);
       }
     } else {
       const double uf = std::log(t_fall + ts);
       const double c = 0.5 * (ua + uf), hh = 0.5 * (uf - ua);
       for (int k = 0; k < 5; ++k)
         for (double sgn : {-1.0, 1.0}) {
-          double f, rt;
+          double v, rt;
           const double u = c + sgn * hh * gl_x[k];
-          eval(u, f, rt);
-          integral += hh * gl_w[k] * std::exp(f + u);
+          eval(u, v, rt);
+          integral += hh * gl_w[k] * v * std::exp(u);
         }
       break;
     }

@@ -1,5 +1,6 @@
 #include "rubblequake/diffusion/neumann_kernel.h"
 
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -45,8 +46,8 @@ NeumannKernel1D::NeumannKernel1D(double length, double diffusivity, double x, do
   mode_rate_ = pi * pi * diffusivity / (length * length);
 }
 
-// Hot path, mode form (s >= switch_s): q = exp(-pi^2 K t / L^2) <= 0.139, so terms are summed
-// until q^{n^2} drops below 1e-17 (at most 5 terms), with q^{n^2} by recurrence.
+// Hot path, mode form (s >= switch_s): q = exp(-pi^2 K t / L^2) <= 0.61, so terms are summed
+// until q^{n^2} drops below 1e-17 (at most 9 terms), with q^{n^2} by recurrence.
 NeumannKernel1D::Factored NeumannKernel1D::fast_modes(double t) const {
   const double q = std::exp(-mode_rate_ * t), q2 = q * q;
   double qn2 = q, step = q * q2, sum = 1.0, dsum = 0.0;
@@ -60,7 +61,7 @@ NeumannKernel1D::Factored NeumannKernel1D::fast_modes(double t) const {
   return {0.0, sum, mode_rate_ * dsum / sum, false};
 }
 
-// Hot path, image form (s < switch_s, so |m| <= 3 suffices).
+// Hot path, image form (s < switch_s, so |m| <= 3 suffices; usually 1-3 terms pass the cut).
 NeumannKernel1D::Factored NeumannKernel1D::fast_images(double t) const {
   const double u = 1.0 / (4.0 * diffusivity_ * t);
   const double d0 = image_d2_[0];

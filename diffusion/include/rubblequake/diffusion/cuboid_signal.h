@@ -64,6 +64,8 @@ class CuboidSignal {
   /// The same at tau = t + sigma^2/2K given with ln tau (saves a logarithm on the metrics'
   /// scan, whose nodes are spaced in ln tau).
   void log_value_and_rate_at_tau(double tau, double log_tau, double& log_eps, double& rate) const;
+  /// eps itself (not its logarithm) and d ln eps / dt at tau: one exponential, no logarithm.
+  void value_and_rate_at_tau(double tau, double log_tau, double& eps, double& rate) const;
 
   /// eq. 2.4 with each 1-D mode sum cut after n_terms terms (the reference implementation).
   double truncated_mode_sum(double t, int n_terms) const;

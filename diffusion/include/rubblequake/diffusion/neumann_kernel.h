@@ -9,12 +9,13 @@
 //                                                     + exp(-(x + x0 + 2mL)^2 / 4Kt) ]
 //
 // With s = K t / L^2 the mode sum needs ~2/sqrt(s) terms and the image sum ~1 + 6 sqrt(s):
-// the automatic choice uses the modes for s >= 0.2 and the images below, so that every
-// evaluation takes at most five terms and is accurate to ~1e-15 relative.
+// the automatic choice uses the modes for s >= 0.05 (at most 9 terms, whose exponentials come
+// from one by recurrence) and the images below (at most ~3 exponentials), accurate to ~1e-14
+// relative (the mode sum's cancellation where k is smallest at s = 0.05 costs a digit).
 namespace rubblequake::diffusion {
 
 enum class KernelMethod {
-  Automatic,  ///< images for s < 0.2, modes for s >= 0.2 (the fast, accurate choice)
+  Automatic,  ///< images for s < 0.05, modes for s >= 0.05 (the fast, accurate choice)
   Modes,      ///< the mode sum of eq. 2.4, truncated adaptively to 1e-17 absolute
   Images,     ///< the image sum, truncated adaptively to 1e-17 relative
   FixedModes  ///< eq. 2.4 as written: a fixed number of modes, each cosine and exponential
@@ -48,7 +49,7 @@ class NeumannKernel1D {
   double equilibration_time() const;
 
   /// Switch point of the automatic choice, in s = K t / L^2.
-  static constexpr double switch_s = 0.2;
+  static constexpr double switch_s = 0.05;
 
   /// The kernel in factored form, k = exp(log_scale - 0.5 [images] ln t) * factor, so that
   /// a product of kernels needs a single logarithm.  Used by CuboidSignal on its hot path.
