@@ -2,6 +2,8 @@
 // reproduce: exact energy bookkeeping, the closed-form cuboid signal of eq. 2.4, convergence
 // under refinement, and well-defined receivers and errors.
 #include <gtest/gtest.h>
+
+#include "fem_small_box.h"
 #include <unistd.h>
 
 #include <algorithm>
@@ -30,15 +32,8 @@ std::string temp_path(const std::string& name) {
 // A small box and a large diffusivity keep every solve to seconds: the box diffusion time
 // L^2 / K is 1 s, the source width sigma = 0.1 m is 1/10 of the box, and damping
 // 2 pi f / Q = 0.126 / s takes the plateau down by 1e-4 (the fall-off of eq. 3.16) by ~75 s.
-DiffusionParameters small_box_parameters() {
-  DiffusionParameters p;
-  p.diffusivity = 1.0;
-  p.frequency = 1.0;
-  p.quality = 50.0;
-  p.source_width = 0.1;
-  return p;
-}
-const Cuboid kBox{1.0, 0.8, 0.6};
+DiffusionParameters small_box_parameters() { return rq_test::small_box_parameters(); }
+const Cuboid kBox = rq_test::kSmallBox;
 const Vec3 kSource{0.5, 0.4, 0.0};  // centre of the bottom face, 4 sigma from the nearest edge
 
 // Gmsh tetrahedra, P2, refined to h0 = 0.04 = 0.4 sigma within 0.12 m of the source and

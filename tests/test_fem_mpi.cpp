@@ -3,6 +3,8 @@
 // "distributed" run is the serial solver itself.  Each check compares the distributed solve
 // with the serial solver (options.distributed = false), which every rank also runs on its own.
 #include <gtest/gtest.h>
+
+#include "fem_small_box.h"
 #include <mpi.h>
 
 #include <algorithm>
@@ -26,15 +28,8 @@ int rank() {
 
 // Same small box as test_fem_diffusion (L^2/K = 1 s), f/Q = 1/50 so that the damping is visible
 // (exp(-2 pi t / 50) = 0.69 at t = 3 s).
-DiffusionParameters parameters() {
-  DiffusionParameters p;
-  p.diffusivity = 1.0;
-  p.frequency = 1.0;
-  p.quality = 50.0;
-  p.source_width = 0.1;
-  return p;
-}
-const Cuboid kBox{1.0, 0.8, 0.6};
+DiffusionParameters parameters() { return rq_test::small_box_parameters(); }
+const Cuboid kBox = rq_test::kSmallBox;
 
 // Tight time integration on both sides, so that the two runs (serial LU, distributed AMG-CG with
 // different IDA step sequences) differ by far less than the 1e-5 asked for: IDA's local error

@@ -2,6 +2,8 @@
 // (rubblequake::diffusion::fem::TransferTable).
 #include <gtest/gtest.h>
 
+#include "fem_small_box.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -16,15 +18,8 @@ using namespace rubblequake::diffusion;
 namespace {
 
 // Same small box as test_fem_diffusion: L^2/K = 1 s, sigma = 0.1 m.
-DiffusionParameters parameters() {
-  DiffusionParameters p;
-  p.diffusivity = 1.0;
-  p.frequency = 1.0;
-  p.quality = 50.0;
-  p.source_width = 0.1;
-  return p;
-}
-const Cuboid kBox{1.0, 0.8, 0.6};
+DiffusionParameters parameters() { return rq_test::small_box_parameters(); }
+const Cuboid kBox = rq_test::kSmallBox;
 const Vec3 kPatch{0.5, 0.4, 0.0};      // X: centre of the bottom face
 // 2 sigma from X on the same face and 3 sigma from the face x = L (a mesh vertex).  Closer to an
 // edge the restricted-and-renormalised Gaussian of the FEM and the image-folded one of the

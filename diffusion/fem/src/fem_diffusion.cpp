@@ -92,6 +92,29 @@ void FemOptions::validate() const {
 
 namespace {
 
+// The cell mass matrix int phi_i phi_j and stiffness matrix int K grad phi_i . grad phi_j of the
+// cell fe_values was reinitialised on; adds the cell's volume and first moment (for the mesh
+// volume and centroid).  Shared by the serial and the distributed assembly.
+void cell_matrices(const FEValues<3>& fe_values, double diffusivity, FullMatrix<double>& cell_mass,
+                   FullMatrix<double>& cell_stiffness, double& volume, Tensor<1, 3>& first_moment) {
+  const unsigned int n = fe_values.dofs_per_cell;
+  cell_mass = 0.0;
+  cell_stiffness = 0.0;
+  for (unsigned int q = 0; q < fe_values.n_quadrature_points; ++q) {
+    const double jxw = fe_values.JxW(q);
+    volume += jxw;
+    first_moment += jxw * fe_values.quadrature_point(q);
+    for (unsigned int i = 0; i < n; ++i) {
+      const double vi = fe_values.shape_value(i, q);
+      const Tensor<1, 3> gi = fe_values.shape_grad(i, q);
+      for (unsigned int j = 0; j < n; ++j) {
+        cell_mass(i, j) += vi * fe_values.shape_value(j, q) * jxw;
+        cell_stiffness(i, j) += diffusivity * (gi * fe_values.shape_grad(j, q)) * jxw;
+      }
+    }
+  }
+}
+
 struct PointWeights {
   std::vector<types::global_dof_index> dofs;
   std::vector<double> weights;
@@ -262,21 +285,7 @@ void FemDiffusion::Impl::assemble_system() {
   Tensor<1, 3> first_moment;
   for (const auto& cell : dof_handler.active_cell_iterators()) {
     fe_values.reinit(cell);
-    cell_mass = 0.0;
-    cell_stiffness = 0.0;
-    for (unsigned int q = 0; q < fe_values.n_quadrature_points; ++q) {
-      const double jxw = fe_values.JxW(q);
-      volume += jxw;
-      first_moment += jxw * fe_values.quadrature_point(q);
-      for (unsigned int i = 0; i < n; ++i) {
-        const double vi = fe_values.shape_value(i, q);
-        const Tensor<1, 3> gi = fe_values.shape_grad(i, q);
-        for (unsigned int j = 0; j < n; ++j) {
-          cell_mass(i, j) += vi * fe_values.shape_value(j, q) * jxw;
-          cell_stiffness(i, j) += params.diffusivity * (gi * fe_values.shape_grad(j, q)) * jxw;
-        }
-      }
-    }
+    cell_matrices(fe_values, params.diffusivity, cell_mass, cell_stiffness, volume, first_moment);
     cell->get_dof_indices(dofs);
     for (unsigned int i = 0; i < n; ++i)
       for (unsigned int j = 0; j < n; ++j) {
@@ -448,21 +457,7 @@ struct DistImpl {
     for (const auto& cell : dof_handler.active_cell_iterators()) {
       if (!cell->is_locally_owned()) continue;
       fe_values.reinit(cell);
-      cell_mass = 0.0;
-      cell_stiffness = 0.0;
-      for (unsigned int q = 0; q < fe_values.n_quadrature_points; ++q) {
-        const double jxw = fe_values.JxW(q);
-        local_volume += jxw;
-        first_moment += jxw * fe_values.quadrature_point(q);
-        for (unsigned int i = 0; i < n; ++i) {
-          const double vi = fe_values.shape_value(i, q);
-          const Tensor<1, 3> gi = fe_values.shape_grad(i, q);
-          for (unsigned int j = 0; j < n; ++j) {
-            cell_mass(i, j) += vi * fe_values.shape_value(j, q) * jxw;
-            cell_stiffness(i, j) += params.diffusivity * (gi * fe_values.shape_grad(j, q)) * jxw;
-          }
-        }
-      }
+      cell_matrices(fe_values, params.diffusivity, cell_mass, cell_stiffness, local_volume, first_moment);
       cell->get_dof_indices(dofs);
       mass.add(dofs, cell_mass);
       stiffness.add(dofs, cell_stiffness);
