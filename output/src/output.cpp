@@ -96,6 +96,27 @@ void write_csv(const std::string& file, const std::vector<std::string>& comments
   write_file_atomically(file, out.str());
 }
 
+namespace {
+// The files a gnuplot script names in "set output '...'" (relative to the script's directory).
+std::vector<fs::path> gnuplot_outputs(const std::string& script_file) {
+  std::vector<fs::path> out;
+  std::ifstream in(script_file);
+  const fs::path dir = fs::path(script_file).parent_path();
+  std::string line;
+  while (std::getline(in, line)) {
+    const auto k = line.find("set output");
+    if (k == std::string::npos) continue;
+    const auto q0 = line.find_first_of("'\"", k);
+    if (q0 == std::string::npos) continue;
+    const auto q1 = line.find(line[q0], q0 + 1);
+    if (q1 == std::string::npos) continue;
+    const fs::path f = line.substr(q0 + 1, q1 - q0 - 1);
+    out.push_back(f.is_absolute() ? f : dir / f);
+  }
+  return out;
+}
+}  // namespace
+
 bool run_gnuplot(const std::string& script_file) {
   if (std::system("command -v gnuplot >/dev/null 2>&1") != 0) {
     std::cerr << "rubblequake: warning: gnuplot not found; the figure script is kept as " << script_file
@@ -107,8 +128,20 @@ bool run_gnuplot(const std::string& script_file) {
   const std::string name = fs::path(script_file).filename().string();
   const std::string cmd = "cd '" + (dir.empty() ? std::string(".") : dir.string()) + "' && gnuplot '" + name + "' >'" +
                           name + ".log' 2>&1";
-  if (std::system(cmd.c_str()) != 0) {
-    std::cerr << "rubblequake: warning: gnuplot failed on " << script_file << " (see " << script_file << ".log)\n";
+  const bool ran = std::system(cmd.c_str()) == 0;
+  // A failed gnuplot leaves the PNG it opened empty or partly written: no figure is better than
+  // a broken one.  An empty PNG after a successful run is removed as well.
+  bool empty = false;
+  for (const auto& f : gnuplot_outputs(script_file)) {
+    std::error_code ec;
+    const bool exists = fs::exists(f, ec);
+    const bool zero = exists && fs::file_size(f, ec) == 0;
+    if (exists && (!ran || zero)) fs::remove(f, ec);
+    empty = empty || zero || (ran && !exists);
+  }
+  if (!ran || empty) {
+    std::cerr << "rubblequake: warning: gnuplot failed on " << script_file << " (see " << script_file
+              << ".log); no figure written\n";
     return false;
   }
   return true;

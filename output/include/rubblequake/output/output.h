@@ -44,7 +44,8 @@ void write_csv(const std::string& file, const std::vector<std::string>& comments
                const std::vector<std::vector<double>>& columns);
 
 /// Runs gnuplot on `script` (whose set output names the PNG).  Returns false (and prints a
-/// warning naming the script) if gnuplot is not available or fails.
+/// warning naming the script) if gnuplot is not available or fails.  A failed gnuplot leaves no
+/// PNG: the files named by the script's "set output" are removed (and so is an empty one).
 bool run_gnuplot(const std::string& script_file);
 
 }  // namespace rubblequake::output
