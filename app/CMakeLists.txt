@@ -4,7 +4,7 @@
 # app/cmd_*.cpp is a self-registering subcommand.
 add_library(rq_appsupport STATIC cli.cpp parameters.cpp signature_job.cpp signal_options.cpp)
 target_include_directories(rq_appsupport PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(rq_appsupport PUBLIC rq_diffusion rq_history rq_gravity rq_output PRIVATE rq_core_prm rq_diffusion_prm rq_history_prm rq_gravity_prm rq_modal_fem rq_hdf5io rq_dealii rq_warnings)
+target_link_libraries(rq_appsupport PUBLIC rq_diffusion rq_history rq_gravity rq_modal rq_output PRIVATE rq_core_prm rq_diffusion_prm rq_history_prm rq_gravity_prm rq_modal_fem rq_hdf5io rq_dealii rq_warnings)
 
 # The stages' parameter-file declarers (stage_parameters.h): every app/prm_<stage>.cpp registers
 # one.  An object library, so that the registrations are linked into whatever uses it (a static

@@ -135,13 +135,10 @@ int run_mesh(const std::vector<std::string>& args) {
                        std::string("--") + needed);
   if (!o.given(needed)) throw InputError(std::string("--") + needed, "is required for --shape " + to_string(spec.shape), "positive lengths in m");
   if (spec.shape == Shape::Sphere) {
-    const double r = o.number("radius");
-    spec.dims = {r, r, r};
+    const double d = 2.0 * o.number("radius");  // MeshSpec::axes are full lengths: the diameter
+    spec.axes = {d, d, d};
   } else {
-    const Vec3 v = o.vec3(needed);
-    spec.dims = v;
-    if (spec.shape == Shape::Ellipsoid)
-      for (double& d : spec.dims) d *= 0.5;  // full axes -> semi-axes
+    spec.axes = o.vec3(needed);  // --dims L,W,H and --axes A,B,C are full lengths, as MeshSpec::axes
   }
   spec.size = o.number("size");
   spec.refinement = refinement_from(o);

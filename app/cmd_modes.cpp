@@ -135,7 +135,7 @@ int modes_impl(const std::vector<std::string>& args) {
 
   FemModalOptions fo;
   fo.shape = shape == "sphere" ? BodyShape::Sphere : BodyShape::Ellipsoid;
-  fo.semi_axes = {full[0] / 2, full[1] / 2, full[2] / 2};
+  fo.axes = {full[0], full[1], full[2]};  // full lengths (a sphere: its diameter)
   fo.p_wave_speed = vp;
   fo.poisson = nu;
   fo.density = rho;

@@ -65,7 +65,7 @@ int run_signal_fem(const std::vector<std::string>& args) {
   opt.samples_per_decade = static_cast<int>(o.integer("samples-per-decade", 1, 1000));
   opt.degree = static_cast<int>(o.integer("fem-degree", 1, 2));
   opt.relative_tolerance = o.number("rtol");
-  opt.curved_ellipsoid = read_curved_options(o);
+  opt.curved_axes = read_curved_options(o, std::cerr);
   if (o.given("vtu")) {
     opt.vtu_prefix = o.str("vtu");
     // Snapshot times past the end time: an error when given, reported when from the default.

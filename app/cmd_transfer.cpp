@@ -54,7 +54,7 @@ int run_transfer(const std::vector<std::string>& args) {
   opt.end_time = o.number("end-time");
   opt.samples_per_decade = 20;
   require_positive("--end-time", opt.end_time, "s");
-  opt.curved_ellipsoid = read_curved_options(o);
+  opt.curved_axes = read_curved_options(o, std::cerr);
   const Vec3 patch = o.vec3("patch");
   auto with_dashes = [](const InputError& e) {
     const std::string name = e.parameter();

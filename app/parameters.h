@@ -22,6 +22,7 @@
 #include "rubblequake/diffusion/shaking.h"
 #include "rubblequake/gravity/gravity.h"
 #include "rubblequake/history/history.h"
+#include "rubblequake/modal/material.h"
 
 namespace dealii {
 class ParameterHandler;
@@ -46,7 +47,7 @@ struct RunParameters {
   /// Where the seismic frequency f comes from (eq. 2.14): "paper" (Seismic frequency as given),
   /// "lamb-equal-volume" or "fem-breathing" (modal stage, from v_p, Poisson ratio and the body).
   std::string frequency_choice = "paper";
-  double poisson = 0.25;
+  double poisson = modal::default_poisson_ratio;  ///< "Poisson ratio", nu (modal/material.h)
   /// After resolve_frequency: the choice that produced seismic.frequency ("" if given directly).
   std::string frequency_resolved_from;
   std::string output_directory = "runs/default";

@@ -80,17 +80,23 @@ void declare_curved_options(Options& o) {
   o.value("curved-axes", "A,B,C",
           "FULL lengths of the principal axes of the meshed ellipsoid (centred at the origin), as every --axes: "
           "curved P2 boundary")
-      .value("curved-ellipsoid", "a,b,c", "the same by its SEMI-axes (a = A/2; older form, kept)");
+      .value("curved-ellipsoid", "a,b,c", "the same by its SEMI-axes (a = A/2; deprecated, use --curved-axes)");
 }
 
-std::optional<Vec3> read_curved_options(const Options& o) {
+std::optional<Vec3> read_curved_options(const Options& o, std::ostream& warnings) {
   if (o.given("curved-axes") && o.given("curved-ellipsoid"))
     throw InputError("--curved-axes", "given together with --curved-ellipsoid", "one of them (full or semi-axes)");
-  if (o.given("curved-ellipsoid")) return o.vec3("curved-ellipsoid");
+  if (o.given("curved-ellipsoid")) {
+    const Vec3 semi = o.vec3("curved-ellipsoid");
+    for (double a : semi) require_positive("--curved-ellipsoid", a, "m (semi-axes)");
+    warnings << "rubblequake: warning: --curved-ellipsoid takes semi-axes and is deprecated; use --curved-axes with "
+                "full lengths\n";
+    return Vec3{2 * semi[0], 2 * semi[1], 2 * semi[2]};  // FemOptions::curved_axes are full lengths
+  }
   if (!o.given("curved-axes")) return std::nullopt;
   const Vec3 full = o.vec3("curved-axes");
   for (double a : full) require_positive("--curved-axes", a, "m (full lengths)");
-  return Vec3{full[0] / 2, full[1] / 2, full[2] / 2};
+  return full;
 }
 
 }  // namespace rubblequake::app

@@ -3,6 +3,7 @@
 // parameters of eq. 2.1 and the impactor / shaking options of eqs. 2.5, 2.6, 2.10, each declared
 // and validated once.
 #include <optional>
+#include <ostream>
 #include <string>
 
 #include "cli.h"
@@ -12,12 +13,13 @@
 
 namespace rubblequake::app {
 
-/// --curved-axes A,B,C (FULL lengths, the convention of every --axes) and its older form
-/// --curved-ellipsoid a,b,c (SEMI-axes, kept for existing scripts): declares both.
+/// --curved-axes A,B,C (FULL lengths, the convention of every --axes) and its deprecated older
+/// form --curved-ellipsoid a,b,c (SEMI-axes, kept for existing scripts): declares both.
 void declare_curved_options(Options& o);
-/// The semi-axes of FemOptions::curved_ellipsoid from either option (none if neither);
-/// InputError if both are given.
-std::optional<Vec3> read_curved_options(const Options& o);
+/// The full axis lengths of FemOptions::curved_axes from either option (none if neither):
+/// --curved-axes as given, --curved-ellipsoid doubled, after one line on `warnings` that it is
+/// deprecated.  InputError if both are given or a length is not positive.
+std::optional<Vec3> read_curved_options(const Options& o, std::ostream& warnings);
 
 /// --diffusivity, --frequency, --quality (and --source-width with the given help and default).
 void declare_diffusion_options(Options& o, const std::string& width_help, const std::string& width_default);

@@ -22,7 +22,7 @@ static void BM_TransferTableItokawaX2(benchmark::State& state) {
   const double sigma = 20.0;
   meshes::MeshSpec spec;
   spec.shape = meshes::Shape::Ellipsoid;
-  spec.dims = {267.5, 147.0, 104.5};
+  spec.axes = {535.0, 294.0, 209.0};  // full lengths (Body::axes)
   spec.size = h;
   meshes::LocalRefinement r;
   r.centre = {0.0, 147.0, 0.0};

@@ -14,7 +14,7 @@ using namespace rubblequake::modal;
 
 static void BM_FemSphereBreathing(benchmark::State& state) {
   FemModalOptions o;
-  o.semi_axes = {162.0, 162.0, 162.0};
+  o.axes = {324.0, 324.0, 324.0};  // full lengths: R = 162 m
   o.refinements = static_cast<unsigned>(state.range(0));
   o.fe_degree = static_cast<unsigned>(state.range(1));
   const double lamb = lamb_breathing_frequency(o.p_wave_speed, 162.0, o.poisson);

@@ -43,7 +43,7 @@ const std::string& cuboid_mesh() {
   static const std::string path = [] {
     meshes::MeshSpec spec;
     spec.shape = meshes::Shape::Cuboid;
-    spec.dims = {kBox.length, kBox.width, kBox.height};
+    spec.axes = {kBox.length, kBox.width, kBox.height};
     spec.size = 0.2;
     meshes::LocalRefinement r;
     r.centre = kSource;
@@ -89,7 +89,7 @@ const fem::FemSolution& cuboid_solution() {
 TEST(FemEnergy, TotalEnergyDecaysExactlyAsDamping) {
   meshes::MeshSpec spec;
   spec.shape = meshes::Shape::Ellipsoid;
-  spec.dims = {1.0, 0.6, 0.45};
+  spec.axes = {2.0, 1.2, 0.9};  // full lengths: semi-axes 1, 0.6, 0.45
   spec.size = 0.3;
   meshes::LocalRefinement r;
   r.centre = {1.0, 0.0, 0.0};
@@ -258,7 +258,7 @@ TEST(FemLinearSolver, ConjugateGradientsMatchDirectAndConserveEnergy) {
 TEST(FemGeometry, CurvedEllipsoidBoundaryRemovesMostOfTheVolumeDeficit) {
   meshes::MeshSpec spec;
   spec.shape = meshes::Shape::Ellipsoid;
-  spec.dims = {1.0, 0.6, 0.45};
+  spec.axes = {2.0, 1.2, 0.9};  // full lengths: semi-axes 1, 0.6, 0.45
   spec.size = 0.2;
   const std::string path = temp_path("curved.msh");
   meshes::generate_mesh(spec, path);
@@ -268,7 +268,7 @@ TEST(FemGeometry, CurvedEllipsoidBoundaryRemovesMostOfTheVolumeDeficit) {
   o.end_time = 10.0;
   o.samples_per_decade = 5;
   const fem::FemDiffusion faceted(path, p, o);
-  o.curved_ellipsoid = spec.dims;
+  o.curved_axes = spec.axes;  // full lengths, as MeshSpec::axes
   const fem::FemDiffusion curved(path, p, o);
   const double exact = spec.exact_volume();
   const double d_faceted = 1.0 - faceted.volume() / exact, d_curved = std::abs(1.0 - curved.volume() / exact);
@@ -286,17 +286,18 @@ TEST(FemGeometry, CurvedEllipsoidBoundaryRemovesMostOfTheVolumeDeficit) {
   EXPECT_LT(energy, 1e-6);
   // Late times: uniform eps = exp(-2 pi f t/Q) (L^2/K ~ 1 s, t = 10 s).
   EXPECT_NEAR(sol.epsilon[1].back() / std::exp(-p.damping_rate() * sol.times.back()), 1.0, 1e-4);
-  o.curved_ellipsoid = Vec3{1.0, 0.0, 1.0};
+  o.curved_axes = Vec3{2.0, 0.0, 2.0};
   EXPECT_THROW(fem::FemDiffusion(path, p, o), InputError);
-  // Semi-axes that are not the mesh's: half (accepted before: every boundary node has r ~ 2 >
-  // 0.5), 1.9x, and 1 % too long are rejected; the guard holds Gmsh's vertices to 1e-3.
-  for (const Vec3& wrong : {Vec3{0.5, 0.3, 0.225}, Vec3{1.9, 1.14, 0.855}, Vec3{1.01, 0.606, 0.4545}}) {
-    o.curved_ellipsoid = wrong;
+  // Axes that are not the mesh's: half (the semi-axes given as full lengths; accepted before:
+  // every boundary node has r ~ 2 > 0.5), 1.9x, and 1 % too long are rejected; the guard holds
+  // Gmsh's vertices to 1e-3.
+  for (const Vec3& wrong : {Vec3{1.0, 0.6, 0.45}, Vec3{3.8, 2.28, 1.71}, Vec3{2.02, 1.212, 0.909}}) {
+    o.curved_axes = wrong;
     try {
       fem::FemDiffusion bent(path, p, o);
-      FAIL() << "semi-axes " << wrong[0] << ", " << wrong[1] << ", " << wrong[2] << " accepted";
+      FAIL() << "axes " << wrong[0] << ", " << wrong[1] << ", " << wrong[2] << " accepted";
     } catch (const InputError& e) {
-      EXPECT_EQ(e.parameter(), "curved-ellipsoid");
+      EXPECT_EQ(e.parameter(), "curved-axes");
     }
   }
 }
@@ -331,7 +332,7 @@ TEST(FemOutput, FailedPvdRenameIsRunError) {
 TEST(FemReceivers, SurfacePointsAreFoundAndOutsidePointsRejected) {
   meshes::MeshSpec spec;
   spec.shape = meshes::Shape::Sphere;
-  spec.dims = {1.0, 1.0, 1.0};
+  spec.axes = {2.0, 2.0, 2.0};  // diameter 2: the unit sphere
   spec.size = 0.4;
   const std::string path = temp_path("sphere.msh");
   meshes::generate_mesh(spec, path);
@@ -421,7 +422,7 @@ TEST(FemConvergence, DISABLED_RefinementTable) {
   for (double h : {0.3, 0.2, 0.15, 0.1}) {
     meshes::MeshSpec spec;
     spec.shape = meshes::Shape::Cuboid;
-    spec.dims = {kBox.length, kBox.width, kBox.height};
+    spec.axes = {kBox.length, kBox.width, kBox.height};
     spec.size = h;
     meshes::LocalRefinement r;
     r.centre = kSource;

@@ -109,7 +109,7 @@ TEST(FemMpi, BoxSignalMatchesTheSerialSolverAndConservesEnergy) {
 TEST(FemMpi, EllipsoidTransferTableMatchesTheSerialOne) {
   meshes::MeshSpec spec;
   spec.shape = meshes::Shape::Ellipsoid;
-  spec.dims = {1.0, 0.6, 0.45};
+  spec.axes = {2.0, 1.2, 0.9};  // full lengths: semi-axes 1, 0.6, 0.45
   spec.size = 0.2;
   const char* tmp = std::getenv("TMPDIR");
   const std::string path = std::string(tmp ? tmp : "/tmp") + "/rq_test_fem_mpi_ellipsoid.msh";
@@ -119,7 +119,7 @@ TEST(FemMpi, EllipsoidTransferTableMatchesTheSerialOne) {
   p.source_width = 0.2;
   fem::FemOptions o = options();
   o.end_time = 2.0;
-  o.curved_ellipsoid = spec.dims;
+  o.curved_axes = spec.axes;
   fem::FemOptions so = o;
   so.distributed = false;
   so.linear_solver = "direct";

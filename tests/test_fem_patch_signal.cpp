@@ -36,7 +36,7 @@ const std::string& cuboid_mesh() {
   static const std::string path = [] {
     meshes::MeshSpec spec;
     spec.shape = meshes::Shape::Cuboid;
-    spec.dims = {kBox.length, kBox.width, kBox.height};
+    spec.axes = {kBox.length, kBox.width, kBox.height};
     spec.size = 0.2;
     meshes::LocalRefinement r;
     r.centre = kSiteBox;

@@ -28,7 +28,7 @@ bool one_line(const std::string& s) { return s.find('\n') == std::string::npos &
 TEST(MeshGeneration, CuboidIsExactAndSpansTheBox) {
   MeshSpec spec;
   spec.shape = Shape::Cuboid;
-  spec.dims = {2.0, 1.5, 1.0};
+  spec.axes = {2.0, 1.5, 1.0};
   spec.size = 0.25;
   const MeshInfo info = generate_mesh(spec, temp_path("cuboid.msh"));
   EXPECT_EQ(info.dimension, 3);
@@ -39,7 +39,7 @@ TEST(MeshGeneration, CuboidIsExactAndSpansTheBox) {
   EXPECT_NEAR(info.volume / spec.exact_volume(), 1.0, 1e-12);
   for (int k = 0; k < 3; ++k) {
     EXPECT_NEAR(info.bbox_min[k], 0.0, 1e-12);
-    EXPECT_NEAR(info.bbox_max[k], spec.dims[k], 1e-12);
+    EXPECT_NEAR(info.bbox_max[k], spec.axes[k], 1e-12);
   }
 }
 
@@ -49,7 +49,8 @@ TEST(MeshGeneration, CuboidIsExactAndSpansTheBox) {
 TEST(MeshGeneration, EllipsoidVolumeConvergesAtSecondOrder) {
   MeshSpec spec;
   spec.shape = Shape::Ellipsoid;
-  spec.dims = {1.0, 0.6, 0.45};
+  spec.axes = {2.0, 1.2, 0.9};  // full lengths: semi-axes a, b, c = 1, 0.6, 0.45
+  const double a = 1.0, b = 0.6, c = 0.45;
   const double exact = spec.exact_volume();
   EXPECT_NEAR(exact, 3.14159265358979 / 6.0 * 2.0 * 1.2 * 0.9, 1e-12);  // pi/6 ABC, full axes
   double deficit[2];
@@ -65,12 +66,13 @@ TEST(MeshGeneration, EllipsoidVolumeConvergesAtSecondOrder) {
     // The sagitta bound with the largest curvature kappa_max = a / c^2 of the ellipsoid gives
     // deficit <= (h kappa_max)^2 / 8 x (2/3) x (area/volume) x (1/kappa_max); we use the
     // simpler, looser (h / c)^2 / 2, which holds for any inscribed mesh with edges <= h.
-    EXPECT_LT(deficit[i], 0.5 * std::pow(h[i] / spec.dims[2], 2)) << "h = " << h[i];
+    EXPECT_LT(deficit[i], 0.5 * std::pow(h[i] / c, 2)) << "h = " << h[i];
     // Nodes lie on or inside the ellipsoid; the extreme node along each axis is within a
     // sagitta-sized distance h^2 / c of the apex.
+    const double semi[3] = {a, b, c};
     for (int k = 0; k < 3; ++k) {
-      EXPECT_LE(info.bbox_max[k], spec.dims[k] * (1.0 + 1e-9));
-      EXPECT_GT(info.bbox_max[k], spec.dims[k] - h[i] * h[i] / spec.dims[2]);
+      EXPECT_LE(info.bbox_max[k], semi[k] * (1.0 + 1e-9));
+      EXPECT_GT(info.bbox_max[k], semi[k] - h[i] * h[i] / c);
     }
   }
   // Second order: the ratio is 4 for a perfectly self-similar mesh; unstructured surface
@@ -85,7 +87,7 @@ TEST(MeshGeneration, EllipsoidVolumeConvergesAtSecondOrder) {
 TEST(MeshGeneration, SphereVolumeWithinSecondOrderGeometricError) {
   MeshSpec spec;
   spec.shape = Shape::Sphere;
-  spec.dims = {1.0, 1.0, 1.0};
+  spec.axes = {2.0, 2.0, 2.0};  // diameter 2: R = 1
   spec.size = 0.15;
   const MeshInfo info = generate_mesh(spec, temp_path("sphere.msh"));
   const double deficit = 1.0 - info.volume / spec.exact_volume();
@@ -100,7 +102,7 @@ TEST(MeshGeneration, SphereVolumeWithinSecondOrderGeometricError) {
 TEST(MeshGeneration, LocalRefinementShrinksElementsNearThePoint) {
   MeshSpec spec;
   spec.shape = Shape::Cuboid;
-  spec.dims = {1.0, 1.0, 0.5};
+  spec.axes = {1.0, 1.0, 0.5};
   spec.size = 0.2;
   const MeshInfo coarse = generate_mesh(spec, temp_path("coarse.msh"));
   LocalRefinement r;
@@ -119,7 +121,7 @@ TEST(MeshGeneration, LocalRefinementShrinksElementsNearThePoint) {
 TEST(MeshReading, RoundTripReportsTheSameMesh) {
   MeshSpec spec;
   spec.shape = Shape::Sphere;
-  spec.dims = {2.0, 2.0, 2.0};
+  spec.axes = {4.0, 4.0, 4.0};  // diameter 4: R = 2
   spec.size = 0.6;
   const std::string path = temp_path("roundtrip.msh");
   const MeshInfo written = generate_mesh(spec, path);
@@ -183,7 +185,7 @@ TEST(MeshSpecification, RejectsBadInput) {
   EXPECT_EQ(parse_shape("ellipsoid"), Shape::Ellipsoid);
   MeshSpec spec;
   spec.shape = Shape::Sphere;
-  spec.dims = {1.0, 0.0, 0.0};  // only R is read for a sphere
+  spec.axes = {2.0, 0.0, 0.0};  // only the diameter D = 2 R in [0] is read for a sphere
   spec.size = -1.0;
   EXPECT_THROW(spec.validate(), InputError);
   spec.size = 0.1;
@@ -194,7 +196,7 @@ TEST(MeshSpecification, RejectsBadInput) {
   spec.refinement = LocalRefinement{{0, 0, 1}, 0.5, 0, 0};  // h0 > h
   EXPECT_THROW(spec.validate(), InputError);
   spec.shape = Shape::Cuboid;
-  spec.dims = {1.0, -1.0, 1.0};
+  spec.axes = {1.0, -1.0, 1.0};
   spec.refinement.reset();
   EXPECT_THROW(spec.validate(), InputError);
   EXPECT_THROW(generate_mesh(MeshSpec{Shape::Cuboid, {1, 1, 1}, 0.5, std::nullopt}, temp_path("x.vtk")), InputError);

@@ -22,7 +22,7 @@ namespace {
 FemModalOptions coarse_sphere() {
   FemModalOptions o;
   o.shape = BodyShape::Sphere;
-  o.semi_axes = {162.0, 162.0, 162.0};
+  o.axes = {324.0, 324.0, 324.0};  // full lengths: R = 162 m
   o.p_wave_speed = 8.0;
   o.poisson = 0.25;
   o.density = 1900.0;
@@ -140,7 +140,7 @@ TEST(FemSphere, FrequencyScalesAsVpOverRAndIgnoresDensity) {
   FemModalOptions o = coarse_sphere();
   o.refinements = 0;  // the scaling is exact on any mesh
   const double f1 = solve_fem_modes(o).breathing_frequency();
-  o.semi_axes = {324.0, 324.0, 324.0};
+  o.axes = {648.0, 648.0, 648.0};  // R = 324 m
   o.p_wave_speed = 24.0;
   o.density = 3200.0;
   const double f2 = solve_fem_modes(o).breathing_frequency();
@@ -161,7 +161,7 @@ TEST(FemEllipsoid, BreathingModeShiftsAtSecondOrderLowestModeAtFirstOrder) {
   for (double e : {0.05, 0.1}) {
     FemModalOptions o = coarse_sphere();
     o.shape = BodyShape::Ellipsoid;
-    o.semi_axes = {162.0 * (1 + e), 162.0, 162.0 / (1 + e)};
+    o.axes = {324.0 * (1 + e), 324.0, 324.0 / (1 + e)};  // full lengths 2 R (1 + e, 1, 1/(1 + e))
     const FemModalResult r = solve_fem_modes(o);
     EXPECT_EQ(r.n_rigid, 6);
     EXPECT_NEAR(r.breathing_frequency(), sphere.breathing_frequency(), 5e-3 * sphere.breathing_frequency()) << e;
@@ -184,7 +184,7 @@ namespace {
 FemModalOptions coarse_itokawa() {
   FemModalOptions o = coarse_sphere();
   o.shape = BodyShape::Ellipsoid;
-  o.semi_axes = {267.5, 147.0, 104.5};
+  o.axes = {535.0, 294.0, 209.0};
   o.refinements = 0;
   o.n_lowest = 4;
   return o;
@@ -267,11 +267,11 @@ TEST(FemInput, RejectsBadParametersWithNamedErrors) {
   o.p_wave_speed = 0.0;
   expect_param(o, "vp");
   o = coarse_sphere();
-  o.semi_axes = {-1.0, -1.0, -1.0};
+  o.axes = {-2.0, -2.0, -2.0};
   expect_param(o, "radius");
   o = coarse_sphere();
   o.shape = BodyShape::Ellipsoid;
-  o.semi_axes = {100.0, 0.0, 50.0};
+  o.axes = {200.0, 0.0, 100.0};
   expect_param(o, "axes");
   o = coarse_sphere();
   o.refinements = 9;

@@ -59,7 +59,7 @@ TEST(SurfaceMesh, FemSignalOnTheShapeModelMatchesTheBuiltInEllipsoid) {
   auto builtin = [&](double size, const std::string& name) {
     meshes::MeshSpec spec;
     spec.shape = meshes::Shape::Ellipsoid;
-    spec.dims = kSemi;
+    spec.axes = {2 * kSemi[0], 2 * kSemi[1], 2 * kSemi[2]};  // full lengths
     spec.size = size;
     const std::string path = temp_path(name);
     meshes::generate_mesh(spec, path);

@@ -89,13 +89,13 @@ int main(int argc, char** argv) {
     o.end_time = end_time;
     o.samples_per_decade = 20;
     if (curved != "yes" && curved != "no") throw InputError("--curved", "got '" + curved + "'", "yes or no");
-    if (curved == "yes") o.curved_ellipsoid = semi;
+    if (curved == "yes") o.curved_axes = axes;  // full lengths
 
     if (mkdir(out.c_str(), 0755) != 0 && errno != EEXIST)
       throw InputError("--out", "cannot create directory '" + out + "'", "a writable path");
     meshes::MeshSpec spec;
     spec.shape = meshes::Shape::Ellipsoid;
-    spec.dims = semi;
+    spec.axes = axes;
     spec.size = h;
     meshes::LocalRefinement r;
     r.centre = s_ell;

@@ -108,7 +108,7 @@ int main(int argc, char** argv) {
     fem::FemOptions o;
     o.end_time = 1e5;
     o.samples_per_decade = 20;
-    o.curved_ellipsoid = semi;
+    o.curved_axes = axes;  // full lengths, as Body::axes
 
     output::RunDirectory dir(out);
     std::vector<Row> rows;
@@ -133,7 +133,7 @@ int main(int argc, char** argv) {
       x[i] = semi[i];
       meshes::MeshSpec spec;
       spec.shape = meshes::Shape::Ellipsoid;
-      spec.dims = semi;
+      spec.axes = axes;
       spec.size = h;
       meshes::LocalRefinement r;
       r.centre = x;

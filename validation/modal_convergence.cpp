@@ -28,7 +28,7 @@ void sphere_table(const std::vector<std::pair<unsigned, unsigned>>& configs) {
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (auto [ref, deg] : configs) {
     FemModalOptions o;
-    o.semi_axes = {R, R, R};
+    o.axes = {2 * R, 2 * R, 2 * R};  // full lengths: the diameter
     o.refinements = ref;
     o.fe_degree = deg;
     const FemModalResult r = solve_fem_modes(o);
@@ -51,7 +51,7 @@ void ellipsoid_table(const std::vector<std::pair<unsigned, unsigned>>& configs) 
     auto [ref, deg] = configs[k];
     FemModalOptions o;
     o.shape = BodyShape::Ellipsoid;
-    o.semi_axes = {a / 2, b / 2, c / 2};
+    o.axes = {a, b, c};
     o.refinements = ref;
     o.fe_degree = deg;
     o.n_lowest = 20;

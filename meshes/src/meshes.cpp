@@ -32,30 +32,40 @@ std::string to_string(Shape shape) {
   return "?";
 }
 
+namespace {
+// The one place where the full lengths of MeshSpec::axes become what Gmsh is given: the
+// semi-axes a = A/2, b = B/2, c = C/2 of an ellipsoid, the radius D/2 of a sphere (halving is
+// exact in floating point).
+Vec3 semi_axes(const MeshSpec& spec) {
+  if (spec.shape == Shape::Sphere) return {0.5 * spec.axes[0], 0.5 * spec.axes[0], 0.5 * spec.axes[0]};
+  return {0.5 * spec.axes[0], 0.5 * spec.axes[1], 0.5 * spec.axes[2]};
+}
+}  // namespace
+
 double MeshSpec::exact_volume() const {
   const double four_thirds_pi = 4.0 / 3.0 * constants::pi;
+  const Vec3 s = semi_axes(*this);
   switch (shape) {
-    case Shape::Cuboid: return dims[0] * dims[1] * dims[2];
-    case Shape::Ellipsoid: return four_thirds_pi * dims[0] * dims[1] * dims[2];
-    case Shape::Sphere: return four_thirds_pi * dims[0] * dims[0] * dims[0];
+    case Shape::Cuboid: return axes[0] * axes[1] * axes[2];
+    case Shape::Ellipsoid: return four_thirds_pi * s[0] * s[1] * s[2];  // = pi/6 A B C
+    case Shape::Sphere: return four_thirds_pi * s[0] * s[0] * s[0];     // = pi/6 D^3
   }
   return 0.0;
 }
 
 namespace {
-const char* dims_parameter(Shape shape) {
-  return shape == Shape::Cuboid ? "dims" : shape == Shape::Ellipsoid ? "axes" : "radius";
-}
 double smallest_extent(const MeshSpec& spec) {
-  if (spec.shape == Shape::Sphere) return 2.0 * spec.dims[0];
-  const double m = std::min({spec.dims[0], spec.dims[1], spec.dims[2]});
-  return spec.shape == Shape::Cuboid ? m : 2.0 * m;
+  if (spec.shape == Shape::Sphere) return spec.axes[0];
+  return std::min({spec.axes[0], spec.axes[1], spec.axes[2]});
 }
 }  // namespace
 
 void MeshSpec::validate() const {
-  const int n = shape == Shape::Sphere ? 1 : 3;
-  for (int i = 0; i < n; ++i) require_positive(dims_parameter(shape), dims[i], "m");
+  // Named as the `mesh` options: --dims L,W,H, --axes A,B,C (full lengths), --radius R = D/2.
+  if (shape == Shape::Sphere)
+    require_positive("radius", semi_axes(*this)[0], "m");
+  else
+    for (int i = 0; i < 3; ++i) require_positive(shape == Shape::Cuboid ? "dims" : "axes", axes[i], "m");
   require_positive("size", size, "m");
   // A mesh with fewer than ~2 elements across its thinnest direction cannot represent the
   // body; a size below 1e-4 of the thinnest extent would need > 1e12 elements.
@@ -205,15 +215,18 @@ MeshInfo generate_mesh(const MeshSpec& spec, const std::string& out_path) {
     [[maybe_unused]] int volume = 0;
     switch (spec.shape) {
       case Shape::Cuboid:
-        volume = gmsh::model::occ::addBox(0.0, 0.0, 0.0, spec.dims[0], spec.dims[1], spec.dims[2]);
+        volume = gmsh::model::occ::addBox(0.0, 0.0, 0.0, spec.axes[0], spec.axes[1], spec.axes[2]);
         break;
-      case Shape::Ellipsoid:
-        // A unit sphere stretched by (a, b, c) is the ellipsoid x^2/a^2 + y^2/b^2 + z^2/c^2 = 1.
+      case Shape::Ellipsoid: {
+        // A unit sphere stretched by the semi-axes (a, b, c) = (A, B, C)/2 is the ellipsoid
+        // x^2/a^2 + y^2/b^2 + z^2/c^2 = 1.
+        const Vec3 s = semi_axes(spec);
         volume = gmsh::model::occ::addSphere(0.0, 0.0, 0.0, 1.0);
-        gmsh::model::occ::dilate({{3, volume}}, 0.0, 0.0, 0.0, spec.dims[0], spec.dims[1], spec.dims[2]);
+        gmsh::model::occ::dilate({{3, volume}}, 0.0, 0.0, 0.0, s[0], s[1], s[2]);
         break;
+      }
       case Shape::Sphere:
-        volume = gmsh::model::occ::addSphere(0.0, 0.0, 0.0, spec.dims[0]);
+        volume = gmsh::model::occ::addSphere(0.0, 0.0, 0.0, semi_axes(spec)[0]);
         break;
     }
     gmsh::model::occ::synchronize();
@@ -288,7 +301,7 @@ MeshInfo generate_surface_mesh(const gravity::TriangleSurface& surface, double s
     }
   MeshSpec spec;
   spec.shape = Shape::Cuboid;
-  spec.dims = {hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]};
+  spec.axes = {hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]};
   spec.size = size;
   spec.refinement = refinement;
   spec.validate();

@@ -123,6 +123,12 @@ class RigidMotion : public Function<dim> {
   int k_;
 };
 
+// The one place where the full lengths of FemModalOptions::axes become the semi-axes
+// a = A/2, b = B/2, c = C/2 that scale the unit ball (halving is exact in floating point).
+std::array<double, 3> semi_axes(const FemModalOptions& o) {
+  return {0.5 * o.axes[0], 0.5 * o.axes[1], 0.5 * o.axes[2]};
+}
+
 // The largest cell diameter of the unrefined mesh: deal.II's 7-cell ball of radius 1, scaled
 // by the longest semi-axis (make_grid).
 double coarse_cell_diameter(const FemModalOptions& o) {
@@ -131,7 +137,8 @@ double coarse_cell_diameter(const FemModalOptions& o) {
     GridGenerator::hyper_ball(t, Point<3>(), 1.0);
     return GridTools::maximal_cell_diameter(t);
   }();
-  return unit * std::max({o.semi_axes[0], o.semi_axes[1], o.semi_axes[2]});
+  const auto s = semi_axes(o);
+  return unit * std::max({s[0], s[1], s[2]});
 }
 
 // Global refinements that bring the largest cell to at most max_cell_size (no cap).
@@ -143,10 +150,13 @@ unsigned refinements_for_size(const FemModalOptions& o) {
 }
 
 void validate(const FemModalOptions& o) {
-  for (double s : o.semi_axes) require_positive(o.shape == BodyShape::Sphere ? "radius" : "axes", s, "m");
-  if (o.shape == BodyShape::Sphere &&
-      !(o.semi_axes[0] == o.semi_axes[1] && o.semi_axes[1] == o.semi_axes[2]))
-    throw InputError("radius", "a sphere needs three equal semi-axes", "one radius > 0 m");
+  // Named as the `modes` options: --axes A,B,C (full lengths), a sphere's --radius R = D/2.
+  if (o.shape == BodyShape::Sphere)
+    for (double r : semi_axes(o)) require_positive("radius", r, "m");
+  else
+    for (double a : o.axes) require_positive("axes", a, "m (full lengths)");
+  if (o.shape == BodyShape::Sphere && !(o.axes[0] == o.axes[1] && o.axes[1] == o.axes[2]))
+    throw InputError("radius", "a sphere needs three equal axes (its diameter)", "one radius > 0 m");
   require_positive("vp", o.p_wave_speed, "m/s");
   if (!(o.poisson > -1.0 && o.poisson < 0.5))
     throw InputError("poisson", "got " + format_number(o.poisson), "-1 < nu < 0.5");
@@ -194,9 +204,9 @@ class ElasticModalSolver {
         mapping_(o.fe_degree),
         dof_handler_(triangulation_),
         lame_(lame_from_p_wave_speed(o.p_wave_speed, o.poisson, o.density)) {
-    const auto& s = o.semi_axes;
+    const auto& A = o.axes;
     reference_omega2_ = std::pow(constants::two_pi * lamb_breathing_frequency(o.p_wave_speed,
-                                                                               equal_volume_radius(2 * s[0], 2 * s[1], 2 * s[2]),
+                                                                               equal_volume_radius(A[0], A[1], A[2]),
                                                                                o.poisson),
                                  2);
   }
@@ -248,7 +258,7 @@ class ElasticModalSolver {
   // TransfiniteInterpolationManifold on the stretched caps, fails to invert the cap charts.)
   void make_grid() {
     GridGenerator::hyper_ball(triangulation_, Point<dim>(), 1.0);
-    const auto s = options_.semi_axes;
+    const auto s = semi_axes(options_);
     unsigned n_ref = options_.refinements;
     if (options_.max_cell_size > 0.0) {
       n_ref = refinements_for_size(options_);  // <= 5: validate() refuses more
@@ -470,8 +480,8 @@ class ElasticModalSolver {
       const double vp = options_.p_wave_speed;
       const double vs = vp * std::sqrt(shear_to_p_speed_ratio_squared(options_.poisson));
       const double w = 1.25 * std::sqrt(w2);
-      const double V = 4.0 / 3.0 * constants::pi * options_.semi_axes[0] * options_.semi_axes[1] *
-                       options_.semi_axes[2];
+      const auto s = semi_axes(options_);
+      const double V = 4.0 / 3.0 * constants::pi * s[0] * s[1] * s[2];
       const double weyl = V * w * w * w / (6.0 * constants::pi * constants::pi) * (1.0 / (vp * vp * vp) + 2.0 / (vs * vs * vs));
       n_bottom = std::max(n_bottom, static_cast<unsigned>(1.3 * weyl) + 6);
     }

@@ -17,7 +17,7 @@ double seismic_frequency(FrequencyChoice choice, const SeismicFrequencyInputs& i
       FemModalOptions o;
       const bool sphere = a[0] == a[1] && a[1] == a[2];
       o.shape = sphere ? BodyShape::Sphere : BodyShape::Ellipsoid;
-      o.semi_axes = {a[0] / 2, a[1] / 2, a[2] / 2};
+      o.axes = a;  // full lengths, as SeismicFrequencyInputs::full_axes
       o.p_wave_speed = in.p_wave_speed;
       o.poisson = in.poisson;
       o.density = in.density;

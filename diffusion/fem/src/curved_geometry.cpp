@@ -32,7 +32,10 @@ double scaled_radius(const Point<3>& x, const Vec3& semi_axes) {
 }
 }  // namespace
 
-void CurvedGeometry::build(const Triangulation<3>& triangulation, const Vec3& semi_axes) {
+void CurvedGeometry::build(const Triangulation<3>& triangulation, const Vec3& axes) {
+  // The one place where the full lengths of FemOptions::curved_axes become semi-axes (halving
+  // is exact in floating point).
+  const Vec3 semi_axes{0.5 * axes[0], 0.5 * axes[1], 0.5 * axes[2]};
   fe = std::make_unique<FESystem<3>>(FE_SimplexP<3>(2), 3);
   dofs.reinit(triangulation);
   dofs.distribute_dofs(*fe);
@@ -46,7 +49,7 @@ void CurvedGeometry::build(const Triangulation<3>& triangulation, const Vec3& se
     for (unsigned int i = 0; i < n; ++i)
       positions[indices[i]] = affine.transform_unit_to_real_cell(cell, unit[i])[fe->system_to_component_index(i).first];
   }
-  // The mesh must be of this ellipsoid: semi-axes off by 0.1 % or more, or a mesh of another
+  // The mesh must be of this ellipsoid: axes off by 0.1 % or more, or a mesh of another
   // body, are rejected rather than bent onto the wrong surface.
   double worst = 0.0;
   for (const auto& cell : dofs.active_cell_iterators())
@@ -56,10 +59,10 @@ void CurvedGeometry::build(const Triangulation<3>& triangulation, const Vec3& se
         worst = std::max(worst, std::abs(scaled_radius(cell->face(f)->vertex(v), semi_axes) - 1.0));
     }
   if (!(worst <= kCurvedSurfaceTolerance))
-    throw InputError("curved-ellipsoid",
-                     "the mesh boundary is not on the ellipsoid with these semi-axes (a boundary vertex is off by " +
-                         format_number(worst) + " in x^2/a^2 + y^2/b^2 + z^2/c^2 = 1)",
-                     "the semi-axes of the meshed ellipsoid, centred at the origin (to 1e-3)");
+    throw InputError("curved-axes",
+                     "the mesh boundary is not on the ellipsoid with these axes (a boundary vertex is off by " +
+                         format_number(worst) + " in x^2/a^2 + y^2/b^2 + z^2/c^2 = 1, a = A/2, ...)",
+                     "the full axis lengths of the meshed ellipsoid, centred at the origin (to 1e-3)");
   for (const auto& cell : dofs.active_cell_iterators()) {
     cell->get_dof_indices(indices);
     for (const unsigned int f : cell->face_indices()) {

@@ -99,15 +99,15 @@ class DiffusionSolver final : public SolverInterface {
     if (triangulation_->all_reference_cells_are_simplex()) {
       fe_ = std::make_unique<FE_SimplexP<3>>(k);
       mapping_ = std::make_unique<MappingFE<3>>(FE_SimplexP<3>(1));
-      if (options_.curved_ellipsoid) {
-        geometry_.build(*triangulation_, *options_.curved_ellipsoid);
+      if (options_.curved_axes) {
+        geometry_.build(*triangulation_, *options_.curved_axes);
         mapping_ = geometry_.mapping();
       }
       quadrature_ = std::make_unique<QGaussSimplex<3>>(k + 1);  // exact for the mass matrix
       source_quadrature_ = std::make_unique<QGaussSimplex<3>>(4);
     } else if (triangulation_->all_reference_cells_are_hyper_cube()) {
-      if (options_.curved_ellipsoid)
-        throw InputError("curved-ellipsoid", "is implemented for tetrahedral meshes only", "a tetrahedral mesh");
+      if (options_.curved_axes)
+        throw InputError("curved-axes", "is implemented for tetrahedral meshes only", "a tetrahedral mesh");
       fe_ = std::make_unique<FE_Q<3>>(k);
       mapping_ = std::make_unique<MappingQ<3>>(1);
       quadrature_ = std::make_unique<QGauss<3>>(k + 1);

@@ -9,7 +9,7 @@
 //   linear_algebra.h         the two back ends (serial SparseMatrix/Vector with LU or SSOR-CG;
 //                            Trilinos MPI matrices/vectors with AMG-CG)
 //   ida_driver.h/.cpp        SUNDIALS IDA on the stretched time axis t = tau0 (e^s - 1)
-//   curved_geometry.h/.cpp   the quadratic geometry of FemOptions::curved_ellipsoid
+//   curved_geometry.h/.cpp   the quadratic geometry of FemOptions::curved_axes
 //   point_location.h/.cpp    receivers: cell and shape-function weights of a point
 //   surface_sites.h/.cpp     the boundary vertices and triangles (transfer-table sites)
 // docs/fem-diffusion.md has the mathematics.
@@ -42,8 +42,8 @@ void FemOptions::validate() const {
   if (linear_solver != "direct" && linear_solver != "cg" && linear_solver != "auto")
     throw InputError("linear-solver", "got '" + linear_solver + "'", "direct, cg or auto");
   require_in_range("cg-tolerance", cg_tolerance, 1e-14, 1e-3, "");
-  if (curved_ellipsoid)
-    for (double a : *curved_ellipsoid) require_positive("curved-ellipsoid", a, "m");
+  if (curved_axes)
+    for (double a : *curved_axes) require_positive("curved-axes", a, "m (full lengths)");
   for (std::size_t k = 0; k < vtu_times.size(); ++k) {
     require_in_range("vtu-times", vtu_times[k], 0.0, end_time, "s (0 .. end-time)");
     if (k > 0 && !(vtu_times[k] > vtu_times[k - 1]))

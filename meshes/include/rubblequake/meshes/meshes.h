@@ -7,10 +7,13 @@
 // (gmsh::initialize on first use, gmsh::finalize at process exit) behind a mutex, so callers
 // never touch Gmsh state.  See docs/meshes.md.
 //
-// Geometry conventions (SI units, metres):
+// Geometry conventions (SI units, metres).  Every length of a body is a FULL length, as in
+// Body::axes and every --axes option (docs/meshes.md); semi-axes a = A/2 appear only inside
+// meshes.cpp, where Gmsh is given them:
 //   cuboid     [0, L] x [0, W] x [0, H]  (the frame of eq. 2.4 and diffusion::Cuboid)
-//   ellipsoid  x^2/a^2 + y^2/b^2 + z^2/c^2 <= 1, centred at the origin, axes along x, y, z
-//   sphere     |x| <= R, centred at the origin
+//   ellipsoid  full axes A, B, C: x^2/a^2 + y^2/b^2 + z^2/c^2 <= 1 with a = A/2, b = B/2,
+//              c = C/2, centred at the origin, axes along x, y, z
+//   sphere     diameter D: |x| <= D/2, centred at the origin
 #include <optional>
 #include <string>
 
@@ -36,14 +39,17 @@ struct LocalRefinement {
 
 struct MeshSpec {
   Shape shape = Shape::Ellipsoid;
-  /// cuboid: L, W, H; ellipsoid: semi-axes a, b, c; sphere: {R, R, R} (only [0] is read).
-  Vec3 dims{267.5, 147.0, 104.5};
+  /// Full lengths (m) along x, y, z: cuboid edges L, W, H; ellipsoid full axes A, B, C (the
+  /// Itokawa-like 535, 294, 209 m by default, as Body::axes); sphere its diameter D in [0] (only
+  /// [0] is read).  The bounding box of the body is exactly these lengths.
+  Vec3 axes{535.0, 294.0, 209.0};
   double size = 20.0;  ///< target element size h, m
   std::optional<LocalRefinement> refinement;
-  /// Exact volume of the shape the mesh approximates, m^3: L W H, 4/3 pi a b c for semi-axes
-  /// a, b, c (= pi/6 A B C for full axes A = 2a, ...), 4/3 pi R^3.
+  /// Exact volume of the shape the mesh approximates, m^3: L W H, pi/6 A B C (= 4/3 pi a b c,
+  /// = Body::ellipsoid_volume() for the same axes), pi/6 D^3.
   double exact_volume() const;
-  /// Throws InputError naming the CLI parameter (dims/axes/radius, size, refine-size, ...).
+  /// Throws InputError naming the CLI parameter (dims/axes/radius, size, refine-size, ...); a
+  /// sphere's diameter is checked, and reported, as its radius D/2 (the `mesh --radius` option).
   void validate() const;
 };
 

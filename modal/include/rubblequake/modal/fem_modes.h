@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "rubblequake/core/properties.h"
+#include "rubblequake/modal/material.h"
 
 namespace rubblequake::modal {
 
@@ -19,10 +20,11 @@ enum class BodyShape { Sphere, Ellipsoid };
 
 struct FemModalOptions {
   BodyShape shape = BodyShape::Sphere;
-  /// Semi-axes (a, b, c) in m; for a sphere all three are the radius.
-  std::array<double, 3> semi_axes{162.0, 162.0, 162.0};
+  /// Full lengths (m) of the principal axes along x, y, z (Body::axes, meshes::MeshSpec::axes);
+  /// for a sphere all three are its diameter.
+  std::array<double, 3> axes{324.0, 324.0, 324.0};
   double p_wave_speed = SeismicProperties{}.p_wave_speed;  ///< v_p = sqrt((lambda + 2 mu) / rho), m/s
-  double poisson = 0.25;      ///< nu in (-1, 0.5)
+  double poisson = default_poisson_ratio;  ///< nu in (-1, 0.5) (material.h)
   double density = Body{}.bulk_density;  ///< kg/m^3 (the frequencies do not depend on it at fixed v_p, nu)
 
   unsigned fe_degree = 3;     ///< polynomial degree of FE_Q and of MappingQ (1 ... 4)

@@ -4,6 +4,11 @@
 // numbers differ.
 namespace rubblequake::modal {
 
+/// Poisson's ratio of the body where none is given: a Poisson solid, lambda = mu (docs/modal.md).
+/// The one place of this default: FemModalOptions::poisson, SeismicFrequencyInputs::poisson and
+/// the run's "Poisson ratio" (app/parameters.h) take it from here.
+inline constexpr double default_poisson_ratio = 0.25;
+
 /// Isotropic elastic constants.
 struct Lame {
   double lambda;  ///< first Lame parameter, Pa

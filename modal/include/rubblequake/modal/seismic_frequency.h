@@ -20,7 +20,7 @@ struct SeismicFrequencyInputs {
   /// FULL lengths of the principal axes, m (Body::axes, the Itokawa-like ellipsoid)
   std::array<double, 3> full_axes{Body{}.axes[0], Body{}.axes[1], Body{}.axes[2]};
   double p_wave_speed = SeismicProperties{}.p_wave_speed;  ///< true P-wave speed, m/s
-  double poisson = 0.25;
+  double poisson = default_poisson_ratio;  ///< nu (material.h)
   double density = Body{}.bulk_density;  ///< kg/m^3 (no effect at fixed v_p and nu)
   unsigned fem_refinements = 1;  ///< with degree 3: 4953 DoFs, ~15 s (docs/modal.md)
   unsigned fem_degree = 3;

@@ -42,10 +42,11 @@ struct FemOptions {
   std::string linear_solver = "auto";
   std::size_t direct_limit = 10000;
   /// Curved boundary for tetrahedral meshes of an ellipsoid centred at the origin with these
-  /// semi-axes (a sphere: a = b = c): the geometry becomes quadratic (MappingFEField with P2
+  /// full axis lengths A, B, C (m; Body::axes, meshes::MeshSpec::axes, --curved-axes; a sphere:
+  /// three times its diameter): the geometry becomes quadratic (MappingFEField with P2
   /// positions), with the edge-midpoint nodes of boundary faces moved onto
-  /// x^2/a^2 + y^2/b^2 + z^2/c^2 = 1.  Unset: the faceted (affine) mesh.
-  std::optional<Vec3> curved_ellipsoid;
+  /// x^2/a^2 + y^2/b^2 + z^2/c^2 = 1, a = A/2, ...  Unset: the faceted (affine) mesh.
+  std::optional<Vec3> curved_axes;
   double cg_tolerance = 1e-8;       ///< relative residual of the CG solves
   /// Under MPI (MPI initialised by the program, more than one rank in MPI_COMM_WORLD): solve on
   /// a distributed mesh (shared triangulation, Trilinos matrices and vectors, CG + AMG for every
