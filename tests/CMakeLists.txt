@@ -42,6 +42,11 @@ if(TARGET rq_diffusion_fem)
     LIBS rubblequake::diffusion_fem rubblequake::meshes rubblequake::gravity TIMEOUT 120)
   target_include_directories(test_surface_mesh_fem PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 endif()
+# One axis convention (full lengths) across Body, MeshSpec, FemOptions::curved_axes and the modal FEM.
+if(TARGET rq_diffusion_fem AND TARGET rq_modal_fem)
+  rq_add_test(test_axis_convention SOURCES test_axis_convention.cpp
+    LIBS rubblequake::diffusion_fem rubblequake::meshes rubblequake::modal_fem TIMEOUT 120)
+endif()
 rq_add_test(test_schedule_hdf5 SOURCES test_schedule_hdf5.cpp LIBS rq_hdf5io)
 rq_add_test(test_history_cli SOURCES test_history_cli.cpp LIBS rq_hdf5io rubblequake::history TIMEOUT 120)
 target_include_directories(test_history_cli PRIVATE ${PROJECT_SOURCE_DIR}/history/tests)
