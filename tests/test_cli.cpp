@@ -191,6 +191,18 @@ TEST(CommandLine, CurvedAxesAreFullLengthsAndExcludeTheSemiAxisForm) {
   const Result h = run("signal --model fem --help");
   EXPECT_NE(h.out.find("FULL lengths"), std::string::npos) << h.out;
   EXPECT_NE(h.out.find("SEMI-axes"), std::string::npos) << h.out;
+  EXPECT_NE(h.out.find("deprecated"), std::string::npos) << h.out;
+  // The deprecated semi-axis form still works: one warning line on stderr, then the run goes on
+  // (here to the error of the missing mesh).  A non-positive semi-axis is refused first, by name.
+  const Result d = run(fem + "--curved-ellipsoid 267.5,147,104.5");
+  EXPECT_EQ(d.status, 2);
+  EXPECT_EQ(lines(d.err), 2) << d.err;
+  EXPECT_EQ(d.err.rfind("rubblequake: warning: --curved-ellipsoid takes semi-axes and is deprecated; use "
+                        "--curved-axes with full lengths\nrubblequake: error: ",
+                        0),
+            0u)
+      << d.err;
+  expect_input_error(fem + "--curved-ellipsoid 267.5,0,104.5", "--curved-ellipsoid");
 }
 
 // VTU snapshot times given past the end time are an error, not silently dropped.
