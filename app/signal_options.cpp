@@ -88,7 +88,7 @@ std::optional<Vec3> read_curved_options(const Options& o, std::ostream& warnings
     throw InputError("--curved-axes", "given together with --curved-ellipsoid", "one of them (full or semi-axes)");
   if (o.given("curved-ellipsoid")) {
     const Vec3 semi = o.vec3("curved-ellipsoid");
-    for (double a : semi) require_positive("--curved-ellipsoid", a, "m (semi-axes)");
+    for (double a : semi) require_positive("--curved-ellipsoid", a, "m");
     warnings << "rubblequake: warning: --curved-ellipsoid takes semi-axes and is deprecated; use --curved-axes with "
                 "full lengths\n";
     return Vec3{2 * semi[0], 2 * semi[1], 2 * semi[2]};  // FemOptions::curved_axes are full lengths
