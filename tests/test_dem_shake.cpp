@@ -86,12 +86,14 @@ TEST(DemShake, PlaysTheScheduleInOrderAndDeliversAllItsEnergy) {
   ASSERT_GE(r.series.size(), 3u);
   EXPECT_DOUBLE_EQ(r.series.front().time, 0.0);
   for (size_t i = 1; i < r.series.size(); ++i) EXPECT_GE(r.series[i].time, r.series[i - 1].time);
-  // Energy bookkeeping: the wall's work goes into kinetic, potential and dissipated energy; the
-  // dissipated part (the balance) is positive and at most the work.
-  std::printf("wall work %.6g J, kinetic change %.6g J, potential change %.6g J, dissipated %.6g J\n", r.wall_work,
-              r.kinetic_change, r.potential_change, r.dissipated());
+  // Energy bookkeeping: the wall's work goes into kinetic, potential, elastic (contact springs)
+  // and dissipated energy; the dissipated part (the balance) is positive -- beyond the balance's
+  // error, below 1e-3 of W (test_dem_energy, lossless bed) -- and at most the work.
+  std::printf("wall work %.6g J, kinetic change %.6g J, potential change %.6g J, elastic change %.6g J, dissipated %.6g J"
+              " (tangential springs <= %.3g J)\n",
+              r.wall_work, r.kinetic_change, r.potential_change, r.elastic_change, r.dissipated(), r.tangential_bound);
   EXPECT_GT(r.wall_work, 0.0);
-  EXPECT_GT(r.dissipated(), 0.0);
+  EXPECT_GT(r.dissipated(), 1e-3 * r.wall_work);
   EXPECT_LE(r.dissipated(), r.wall_work * 1.02);
 }
 

@@ -74,6 +74,7 @@ struct Bin::Impl {
   long expected_atoms = 0;
   double gravity = 9.81;
   double wall_z = 0.0;  // wall position at the end of the last run, m
+  double kscale = 1.0;  // contact stiffness factor in force now (preparation: Stiffness factor)
   bool have_box = false;
 
   Impl(const DemParameters& params, std::string dir, int comm) : p(params), work(std::move(dir)), fcomm(comm) {
@@ -101,7 +102,9 @@ struct Bin::Impl {
 
   std::string contact_args(double kscale) const { return p.contact.lammps_arguments(kscale); }
 
-  void interactions(double g, double kscale, double timestep) {
+  void interactions(double g, double kscale_now, double timestep) {
+    const double kscale = kscale_now;
+    this->kscale = kscale_now;
     gravity = g;
     dt = timestep;
     const double skin = 0.1 * p.bed.classes[0].diameter;
@@ -127,7 +130,9 @@ struct Bin::Impl {
     lmp->command("fix rqgrav all gravity " + num(g) + " vector 0 0 -1");
   }
 
-  void change_contacts(double kscale) {
+  void change_contacts(double kscale_now) {
+    const double kscale = kscale_now;
+    this->kscale = kscale_now;
     lmp->command("pair_coeff * * " + contact_args(kscale));
     lmp->command("unfix rqwall");
     lmp->command("fix rqwall all wall/gran/region granular " + contact_args(kscale) + " region rqwall");
@@ -175,6 +180,79 @@ struct Bin::Impl {
     return e;
   }
 
+  // Elastic energy of the normal contact springs (Hertz: F = K sqrt(R_eff) delta^(3/2), energy
+  // (2/5) K sqrt(R_eff) delta^(5/2)) and a bound of the tangential springs' energy, from the
+  // gathered positions: a cell list of cells >= the largest diameter, periodic in x and y (every
+  // periodic image of a pair is a contact of its own), and the wall at wall_z.
+  ContactEnergy contact_energy() {
+    ContactEnergy e;
+    const auto x = lmp->gather("x", 3), r = lmp->gather("radius", 1);
+    const size_t n = r.size();
+    if (n == 0) return e;
+    const double K = p.contact.hertz_k() * kscale, kt = p.contact.kt() * kscale, mu = p.contact.friction();
+    const double Lx = p.bed.box_x, Ly = p.bed.box_y;
+    auto add = [&](double reff, double delta, double& sum) {
+      const double f = K * std::sqrt(reff) * std::pow(delta, 1.5);
+      sum += 0.4 * f * delta;
+      if (kt > 0) e.tangential_bound += mu * mu * f * f / (2.0 * kt);
+    };
+    double rmax = 0.0, zmin = 1e300;
+    for (size_t i = 0; i < n; ++i) {
+      rmax = std::max(rmax, r[i]);
+      zmin = std::min(zmin, x[3 * i + 2]);
+      const double dw = r[i] - (x[3 * i + 2] - wall_z);
+      if (dw > 0) {
+        add(r[i], dw, e.wall);
+        ++e.wall_contacts;
+      }
+    }
+    const double cell = 2.0 * rmax;
+    const int nx = std::max(1, static_cast<int>(Lx / cell)), ny = std::max(1, static_cast<int>(Ly / cell));
+    auto wrap = [](double v, double L) { return v - L * std::floor(v / L); };
+    std::unordered_map<long, std::vector<size_t>> cells;
+    std::vector<int> ci(n), cj(n), ck(n);
+    auto key = [&](int i, int j, int k) { return (static_cast<long>(k) * ny + j) * nx + i; };
+    for (size_t i = 0; i < n; ++i) {
+      ci[i] = std::min(nx - 1, static_cast<int>(wrap(x[3 * i], Lx) / (Lx / nx)));
+      cj[i] = std::min(ny - 1, static_cast<int>(wrap(x[3 * i + 1], Ly) / (Ly / ny)));
+      ck[i] = static_cast<int>((x[3 * i + 2] - zmin) / cell);
+      cells[key(ci[i], cj[i], ck[i])].push_back(i);
+    }
+    for (size_t i = 0; i < n; ++i) {
+      // The neighbouring cells, each once (a box of fewer than 3 cells wraps onto itself).
+      std::vector<int> is, js;
+      for (int d = -1; d <= 1; ++d) {
+        const int a = ((ci[i] + d) % nx + nx) % nx, b = ((cj[i] + d) % ny + ny) % ny;
+        if (std::find(is.begin(), is.end(), a) == is.end()) is.push_back(a);
+        if (std::find(js.begin(), js.end(), b) == js.end()) js.push_back(b);
+      }
+      for (int kk = ck[i] - 1; kk <= ck[i] + 1; ++kk)
+        for (int jj : js)
+          for (int ii : is) {
+            const auto it = cells.find(key(ii, jj, kk));
+            if (it == cells.end()) continue;
+            for (size_t j : it->second) {
+              if (j <= i) continue;
+              const double rr = r[i] + r[j];
+              double dx = x[3 * j] - x[3 * i], dy = x[3 * j + 1] - x[3 * i + 1];
+              const double dz = x[3 * j + 2] - x[3 * i + 2];
+              if (std::abs(dz) >= rr) continue;
+              dx -= Lx * std::round(dx / Lx);
+              dy -= Ly * std::round(dy / Ly);
+              for (int ix = -1; ix <= 1; ++ix)
+                for (int iy = -1; iy <= 1; ++iy) {
+                  const double ex = dx + ix * Lx, ey = dy + iy * Ly;
+                  const double dist2 = ex * ex + ey * ey + dz * dz;
+                  if (dist2 >= rr * rr) continue;
+                  add(r[i] * r[j] / rr, rr - std::sqrt(dist2), e.pairs);
+                  ++e.pair_contacts;
+                }
+            }
+          }
+    }
+    return e;
+  }
+
   double ke_ratio(double g) {
     const double n = lmp->natoms();
     return kinetic_energy() / (n * fine_mass() * g * p.bed.classes[0].diameter);
@@ -182,6 +260,17 @@ struct Bin::Impl {
 
   void run_steps(long n) {
     if (n <= 0) return;
+    // LAMMPS 29 Sep 2021's fix wall/gran/region converts the tsuji restitution coefficient into
+    // its damping prefactor alpha(e) in place at every initialisation (every `run`, and
+    // write_restart): after k runs the wall uses alpha^k(x), and its restitution wanders (measured
+    // on a static wall: 0.50, 0.60, 0.49, 0.61 after 1..4 runs; 0.29 to 0.55 in the bin).  Pair
+    // contacts convert once.  So the wall fix is defined afresh before every run: one conversion,
+    // the calibrated e.  (Cost: its tangential history restarts each chunk, and the set-up force
+    // of the chunk sees the wall at rest -- docs/dem.md.)  Elastic walls (e = 1) need none.
+    if (p.contact.restitution < 1.0) {
+      lmp->command("unfix rqwall");
+      lmp->command("fix rqwall all wall/gran/region granular " + contact_args(kscale) + " region rqwall");
+    }
     lmp->command("run " + std::to_string(n));
     run_time += n * dt;
     const auto x = lmp->gather("x", 3), r = lmp->gather("radius", 1);
@@ -457,6 +546,7 @@ double Bin::timestep() const { return impl_->dt; }
 const BedDescription& Bin::bed() const { return impl_->bed; }
 double Bin::ke_ratio(double g) { return impl_->ke_ratio(g); }
 Metrics Bin::measure() { return impl_->measure(); }
+ContactEnergy Bin::contact_energy() { return impl_->contact_energy(); }
 void Bin::write_deck(const std::string& path) { impl_->lmp->write_deck(path); }
 void Bin::save_bed(const std::string& dir) { impl_->save_bed(dir); }
 
@@ -666,7 +756,7 @@ struct ShakeState {
   double run_time = 0.0;
   double delivered = 0.0;
   double wall_work = 0.0;
-  double ke0 = 0.0, pe0 = 0.0;
+  double ke0 = 0.0, pe0 = 0.0, el0 = 0.0, tb0 = 0.0;
   long steps = 0;
   long chunks = 0;
   double next_checkpoint = 0.0;
@@ -690,6 +780,8 @@ json to_json(const ShakeState& st) {
   j["wall_work"] = num(st.wall_work);
   j["ke0"] = num(st.ke0);
   j["pe0"] = num(st.pe0);
+  j["el0"] = num(st.el0);
+  j["tb0"] = num(st.tb0);
   j["steps"] = st.steps;
   j["chunks"] = st.chunks;
   j["next_checkpoint"] = num(st.next_checkpoint);
@@ -721,6 +813,8 @@ ShakeState from_json(const json& j) {
   st.wall_work = d(j.at("wall_work"));
   st.ke0 = d(j.at("ke0"));
   st.pe0 = d(j.at("pe0"));
+  if (j.contains("el0")) st.el0 = d(j.at("el0"));  // absent in checkpoints of earlier versions
+  if (j.contains("tb0")) st.tb0 = d(j.at("tb0"));
   st.steps = j.at("steps");
   st.chunks = j.at("chunks");
   st.next_checkpoint = d(j.at("next_checkpoint"));
@@ -816,6 +910,9 @@ ShakeResult Bin::shake(const ShakingSchedule& schedule, const Hooks& hooks, cons
     st.event_shaken.assign(schedule.events.size(), 0.0);
     st.ke0 = s.kinetic_energy();
     st.pe0 = s.potential_energy(p.shake.gravity);
+    const ContactEnergy c0 = s.contact_energy();
+    st.el0 = c0.total();
+    st.tb0 = c0.tangential_bound;
     Metrics m0 = s.measure();
     m0.kinetic = st.ke0;
     st.series.push_back(m0);
@@ -868,14 +965,17 @@ ShakeResult Bin::shake(const ShakingSchedule& schedule, const Hooks& hooks, cons
 
   auto run_chunk = [&](long nsteps, bool moving) {
     if (moving) {
-      s.lmp->command("variable rqpw equal \"(fcm(all,z)+" + num(mg) + ")*v_rqvw\"");
+      // The wall's power F_w v_w at every step of the chunk, with the trapezoidal rule's weights
+      // (1/2 at the set-up step 0 and at the last step N, 1 between): fix ave/time's running
+      // mean over the N + 1 samples times (N + 1) dt is the chunk's work to O(dt^2).
+      s.lmp->command("variable rqpw equal \"(fcm(all,z)+" + num(mg) + ")*v_rqvw*(1-0.5*(elapsed==0)-0.5*(elapsed==" +
+                     std::to_string(nsteps) + "))\"");
       s.lmp->command("fix rqwork all ave/time 1 1 1 v_rqpw ave running");
     }
     s.run_steps(nsteps);
     if (moving) {
-      // Running mean over nsteps + 1 samples (the set-up step included) times the duration.
       const double mean = s.lmp->evaluate("f_rqwork");
-      st.wall_work += mean * nsteps * dt;
+      st.wall_work += mean * (nsteps + 1) * dt;
       s.lmp->command("unfix rqwork");
     }
     st.steps += nsteps;
@@ -1026,6 +1126,9 @@ ShakeResult Bin::shake(const ShakingSchedule& schedule, const Hooks& hooks, cons
                       wall_elapsed()});
     }
   }
+  // The contacts' energy with the wall where the last forces were computed (the end of the last
+  // chunk: its rest position unless a budget stopped an event midway), before it is reset.
+  const ContactEnergy c_end = s.contact_energy();
   set_wall({}, 1);
 
   ShakeResult r;
@@ -1045,6 +1148,8 @@ ShakeResult Bin::shake(const ShakingSchedule& schedule, const Hooks& hooks, cons
   r.wall_work = st.wall_work;
   r.kinetic_change = s.kinetic_energy() - st.ke0;
   r.potential_change = s.potential_energy(p.shake.gravity) - st.pe0;
+  r.elastic_change = c_end.total() - st.el0;
+  r.tangential_bound = std::max(st.tb0, c_end.tangential_bound);
   for (int t : s.lmp->gather_type()) {
     if (t == 2) ++r.medium_total;
     if (t == 3) ++r.large_total;

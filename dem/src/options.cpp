@@ -98,6 +98,14 @@ double ContactSpec::tsuji_input(double e) {
 
 std::string ContactSpec::lammps_arguments(double kscale) const {
   char b[512];
+  if (restitution >= 1.0) {
+    // Elastic contacts: no normal or tangential damping (eta_n0 = 0 with damping mass_velocity;
+    // the tangential damping is x_gamma,t eta_n = 0).  With friction angle 0 there is no
+    // tangential force at all: a lossless bed (the energy bookkeeping's test).
+    std::snprintf(b, sizeof b, "hertz %.17g 0 damping mass_velocity tangential linear_history %.17g %.17g %.17g",
+                  hertz_k() * kscale, kt() * kscale, damping_t_ratio, friction());
+    return b;
+  }
   std::snprintf(b, sizeof b, "hertz %.17g %.17g damping tsuji tangential linear_history %.17g %.17g %.17g",
                 hertz_k() * kscale, tsuji_input(restitution), kt() * kscale, damping_t_ratio, friction());
   return b;
@@ -108,7 +116,9 @@ void ContactSpec::validate() const {
   if (hertz_mapping != "equal-overlap" && hertz_mapping != "literal")
     throw InputError("hertz mapping", "'" + hertz_mapping + "'", "equal-overlap | literal");
   require_positive("reference velocity", reference_velocity, "m/s");
-  require_in_range("restitution", restitution, 0.16, 0.99, "");
+  // Up to 0.99 through the tsuji calibration; exactly 1: elastic contacts (no damping).
+  if (!(restitution >= 0.16 && (restitution <= 0.99 || restitution == 1.0)))
+    throw InputError("restitution", format_number(restitution), "0.16 ... 0.99 (tsuji damping), or 1 (no damping)");
   require_in_range("tangential stiffness ratio", kt_ratio, 0.0, 10.0, "");
   require_in_range("tangential damping ratio", damping_t_ratio, 0.0, 10.0, "");
   require_in_range("friction angle", friction_angle, 0.0, 89.0, "degrees");
@@ -175,6 +185,9 @@ DemParameters preset(const std::string& name) {
     p.prep.final_relax_time = 30.0;
     p.shake.budget_time = 10.0;
     p.shake.between_events = "immediate";
+    // The ci bed is 1.24 m deep (M centres from 0.375 m up): 0.75 m would hold the upper half
+    // of it; 0.3 m (a little over one fine diameter) holds only boulders at the very top.
+    p.shake.upper_layer = 0.3;
     return p;
   }
   throw InputError("--preset", "unknown preset '" + name + "'", "ci | laptop | paper");

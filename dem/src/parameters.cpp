@@ -53,8 +53,9 @@ void declare_parameters(dealii::ParameterHandler& prm, const DemParameters& d) {
                       "collision) or literal (K = k_n in Pa).");
     prm.declare_entry("Reference velocity", num(d.contact.reference_velocity), P::Double(0),
                       "Impact speed of the reference collision of the mapping, m/s (0.07 = A omega of Gamma_3).");
-    prm.declare_entry("Restitution", num(d.contact.restitution), P::Double(0.16, 0.99),
-                      "Normal coefficient of restitution e (0.5), every pair and the wall.");
+    prm.declare_entry("Restitution", num(d.contact.restitution), P::Double(0.16, 1.0),
+                      "Normal coefficient of restitution e (0.5), every pair and the wall; 0.16 to 0.99 "
+                      "(tsuji damping), or 1 (elastic: no damping).");
     prm.declare_entry("Tangential stiffness ratio", num(d.contact.kt_ratio), P::Double(0),
                       "k_t / k_n (2/7).");
     prm.declare_entry("Tangential damping ratio", num(d.contact.damping_t_ratio), P::Double(0),

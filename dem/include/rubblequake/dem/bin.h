@@ -47,6 +47,19 @@ struct Metrics {
   double energy_fraction = 0;  ///< fraction of the schedule's energy delivered so far
 };
 
+/// Elastic energy stored in the contacts now (docs/dem.md, "Energy bookkeeping").  Normal: the
+/// Hertz spring of pair granular / fix wall/gran/region "hertz K ...", F = K sqrt(R_eff) delta^(3/2),
+/// stores (2/5) K sqrt(R_eff) delta^(5/2) (R_eff = R_i R_j / (R_i + R_j); against the flat wall
+/// R_eff = R_i).  Tangential (linear_history, |k_t xi| <= mu F_n): not tracked by LAMMPS's
+/// interface; bounded per contact by (mu F_n)^2 / (2 k_t) with the elastic F_n.
+struct ContactEnergy {
+  double pairs = 0.0;             ///< grain-grain normal springs, J
+  double wall = 0.0;              ///< grain-wall normal springs, J
+  double tangential_bound = 0.0;  ///< upper bound of the tangential springs' energy, J
+  long pair_contacts = 0, wall_contacts = 0;
+  double total() const { return pairs + wall; }
+};
+
 struct ShakeResult {
   std::vector<Metrics> series;
   long medium_total = 0, large_total = 0;
@@ -61,10 +74,13 @@ struct ShakeResult {
   long steps = 0;
   long natoms = 0;
   double wall_seconds = 0;
-  // Energy bookkeeping over the run, J: the work of the wall on the grains, and the changes of
-  // the kinetic (incl. rotation) and potential energy; the dissipated energy is their balance.
-  double wall_work = 0, kinetic_change = 0, potential_change = 0;
-  double dissipated() const { return wall_work - kinetic_change - potential_change; }
+  // Energy bookkeeping over the run, J: the work of the wall on the grains (trapezoidal rule over
+  // every step), and the changes of the kinetic (incl. rotation), potential and elastic (normal
+  // contact springs) energy; the dissipated energy is their balance.  The tangential springs'
+  // energy is left out of the balance; tangential_bound bounds it (the larger of start and end).
+  double wall_work = 0, kinetic_change = 0, potential_change = 0, elastic_change = 0;
+  double tangential_bound = 0;
+  double dissipated() const { return wall_work - kinetic_change - potential_change - elastic_change; }
 };
 
 struct ShakeProgress {
@@ -98,6 +114,8 @@ class Bin {
 
   /// Measures the metrics now (time fields 0).
   Metrics measure();
+  /// The elastic energy in the contacts now, with the wall where the last forces were computed.
+  ContactEnergy contact_energy();
 
   /// Shakes by the schedule.  With checkpoint_dir, writes restart + state there every
   /// ShakeSpec::checkpoint_interval; with resume, continues from the state found there.

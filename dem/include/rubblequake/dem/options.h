@@ -47,7 +47,7 @@ struct ContactSpec {
   /// "literal": K = k_n numerically (5e4 Pa).
   std::string hertz_mapping = "equal-overlap";
   double reference_velocity = 0.07;  ///< v_ref, m/s (A omega of the Gamma_3 EE case)
-  double restitution = 0.5;          ///< target normal restitution e (velocity independent)
+  double restitution = 0.5;          ///< target normal restitution e (velocity independent); 1: no damping
   double kt_ratio = 2.0 / 7.0;       ///< k_t / k_n (k_t = 2 k_n / 7 as a linear spring, N/m)
   double damping_t_ratio = 0.5;      ///< gamma_t / gamma_n
   double friction_angle = 35.0;      ///< Coulomb friction angle, degrees (mu = tan)
@@ -94,7 +94,9 @@ struct ShakeSpec {
   /// last plateau_window s of shaking (0: off).
   double plateau_window = 0.0;
   double plateau_tolerance = 0.01;
-  double upper_layer = 1.5;             ///< upper-layer thickness below the measured surface, m
+  /// Upper-layer thickness below the measured surface, m: one M diameter (paper and laptop; ci
+  /// 0.3 m).  The paper's "top 3 m" would hold the whole 1.8 m bed (docs/dem.md).
+  double upper_layer = 0.75;
   double output_interval = 0.0;         ///< metrics every this many s (0: 1/8 of the shortest period)
   double checkpoint_interval = 0.0;     ///< restart + state every this many s of run time (0: none)
   double dump_interval = 0.0;           ///< OVITO dumps every this many s (0: start and end only)
