@@ -19,6 +19,7 @@
 #include "rubblequake/dem/parameters.h"
 #include "rubblequake/gravity/gravity.h"
 #include "rubblequake/history/ellipsoid.h"
+#include "rubblequake/output/zcom_compare.h"
 
 namespace fs = std::filesystem;
 
@@ -86,7 +87,8 @@ std::string json_counts(long m, long l) {
   return "{\"M\": " + std::to_string(m) + ", \"L\": " + std::to_string(l) + "}";
 }
 
-void write_figures(const RunDirectory& rd, const dem::ShakeResult& r, double upper_layer, double box_x) {
+// Returns a line for summary.md on the time-series figure.
+std::string write_figures(const RunDirectory& rd, const dem::ShakeResult& r, double upper_layer, double box_x) {
   // Side view (fig:partA12): final grains x-z, sized by diameter, coloured by class.
   {
     std::ofstream g(rd.path("fig_side_view.gp"));
@@ -113,18 +115,86 @@ void write_figures(const RunDirectory& rd, const dem::ShakeResult& r, double upp
     std::ofstream g(rd.path("fig_zcom.gp"));
     g << "set terminal pngcairo size 800,500\nset output 'fig_zcom.png'\nset datafile separator ','\n"
       << "set xlabel 'shaking time (s)'\nset ylabel 'z-COM of M / bed depth'\nset key bottom right\n"
-      << "plot 'metrics.csv' every ::2 using 1:7 with lines lw 2 title 'M', '' every ::2 using 1:8 with lines title 'L'\n";
+      << "plot 'metrics.csv' using 1:7 with lines lw 2 title 'M', '' using 1:8 with lines title 'L'\n";
   }
-  for (const char* s : {"fig_side_view.gp", "fig_upper_layer.gp", "fig_zcom.gp"}) {
-    if (std::string(s) == "fig_zcom.gp" && r.series.size() < 3) continue;  // nothing to draw yet
-    run_gnuplot(rd.path(s));
+  run_gnuplot(rd.path("fig_side_view.gp"));
+  run_gnuplot(rd.path("fig_upper_layer.gp"));
+  // A time series of fewer than 2 samples (a prepare-only run) is not a figure: no script, no PNG.
+  if (r.series.size() < 2) {
+    std::error_code ec;
+    fs::remove(rd.path("fig_zcom.gp"), ec);
+    return "fig_zcom.png not drawn: the z-COM time series has " + std::to_string(r.series.size()) +
+           " sample (at least 2 are needed)";
   }
+  return run_gnuplot(rd.path("fig_zcom.gp")) ? "fig_zcom.png: z-COM of M and L against shaking time"
+                                             : "fig_zcom.png not drawn (gnuplot missing or failed; fig_zcom.gp is kept)";
 }
 
-int run_shake(const std::vector<std::string>& args) {
+// `shake --compare DIR [DIR ...] --out OUT`: fig:difficA across finished runs (nothing is
+// shaken).  Every directory is read before OUT is created: a bad one is an InputError and leaves
+// nothing behind.
+int run_compare(const std::vector<std::string>& dirs, const std::string& out, bool json) {
+  if (dirs.empty())
+    throw InputError("--compare", "needs at least one directory", "--compare DIR [DIR ...]: finished 'rubblequake shake' outputs");
+  std::vector<output::ZcomRun> runs;
+  for (const auto& d : dirs) {
+    std::error_code ec;
+    if (fs::exists(out) && fs::exists(d) && fs::equivalent(out, d, ec))
+      throw InputError("--out", "'" + out + "' is one of the runs compared", "a new directory for the comparison");
+    runs.push_back(output::read_zcom_run(d));
+  }
+  for (size_t i = 0; i < runs.size(); ++i)
+    for (size_t k = 0; k < i; ++k)
+      if (runs[k].label == runs[i].label) runs[i].label += " (" + std::to_string(i + 1) + ")";
+  RunDirectory rd(out);
+  const std::string note = output::write_zcom_comparison(rd.path(""), runs);
+  const output::ZcomSpread sp = output::zcom_spread(runs);
+  std::string labels = "[";
+  for (size_t i = 0; i < runs.size(); ++i) {
+    std::string l;
+    for (char c : runs[i].label) l += (c == '"' || c == '\\') ? '_' : c;
+    labels += (i ? ", \"" : "\"") + l + "\"";
+  }
+  labels += "]";
+  Json j;
+  j.str("output", out).num("runs", static_cast<double>(runs.size())).raw("labels", labels)
+      .num("zcom_medium_final_mean", sp.zcom_final_mean).num("zcom_medium_final_sd", sp.zcom_final_sd)
+      .num("medium_upper_mean", sp.m_upper_mean).num("medium_upper_sd", sp.m_upper_sd)
+      .num("large_upper_mean", sp.l_upper_mean).num("large_upper_sd", sp.l_upper_sd).str("figure", note);
+  write_file_atomically(rd.path("result.json"), j.dump() + "\n");
+  std::ostringstream sm;
+  sm << "# rubblequake shake --compare\n\n" << runs.size() << " runs:";
+  for (size_t i = 0; i < runs.size(); ++i) sm << (i ? ", " : " ") << runs[i].label << " (" << dirs[i] << ")";
+  sm << "\n\n- final z-COM(M)/depth: mean " << sp.zcom_final_mean << ", sd " << sp.zcom_final_sd
+     << "\n- M in the upper layer: mean " << sp.m_upper_mean << ", sd " << sp.m_upper_sd << "\n- L in the upper layer: mean "
+     << sp.l_upper_mean << ", sd " << sp.l_upper_sd << " (sample standard deviations, n - 1)\n- " << note
+     << "\n\nFiles: zcom_runs.csv (every run's series), zcom_spread.csv (final values, mean, sd), fig_zcom_compare.png\n";
+  write_file_atomically(rd.path("summary.md"), sm.str());
+  rd.commit();
+  if (json)
+    std::cout << j.dump() << "\n";
+  else
+    std::cout << "wrote " << out << ": " << runs.size() << " runs, final z-COM(M)/depth " << sp.zcom_final_mean << " +- "
+              << sp.zcom_final_sd << "; " << note << "\n";
+  return 0;
+}
+
+int run_shake(const std::vector<std::string>& in_args) {
+  // --compare takes several directories: collected here, the flag left for the parser.
+  std::vector<std::string> args, compare_dirs;
+  for (size_t i = 0; i < in_args.size(); ++i) {
+    if (in_args[i] == "--compare" || in_args[i].rfind("--compare=", 0) == 0) {
+      if (in_args[i].size() > 10) compare_dirs.push_back(in_args[i].substr(10));
+      while (i + 1 < in_args.size() && in_args[i + 1].rfind("--", 0) != 0) compare_dirs.push_back(in_args[++i]);
+      args.push_back("--compare");
+      continue;
+    }
+    args.push_back(in_args[i]);
+  }
   Options o("shake",
             "shake --preset ci|laptop|paper [--schedule FILE] [--bed DIR] [--parameters FILE] --out DIR\n"
-            "                   [--resume DIR] [--budget-time T] [--seed N] [--save-bed DIR] [--json]",
+            "                   [--resume DIR] [--budget-time T] [--seed N] [--save-bed DIR] [--json]\n"
+            "       shake --compare DIR [DIR ...] --out DIR [--json]",
             "Shakes a bed of grains (tab-gs: fines 0.25 m, M 0.75 m, L 1.5 m, +-10 %, 3200 kg/m^3) in a box\n"
             "periodic in x and y with a bottom wall and an open top, in LAMMPS (in this process; serial or\n"
             "under mpirun).  Without --bed the bed is prepared as in the paper: random insertion, settling\n"
@@ -137,7 +207,10 @@ int run_shake(const std::vector<std::string>& args) {
             "the LAMMPS input deck (in.lammps, for lmp) and PNG figures into DIR, only when complete;\n"
             "checkpoints go to DIR.partial (resume an interrupted run with --resume DIR.partial).\n"
             "Presets: ci (600 S, 4 M, 1 L in 3 x 3 m), laptop (10000 S, 10 M, 1 L in 9 x 9 m), paper\n"
-            "(50000 S, 50 M, 5 L in 20 x 20 m; a cluster job under mpirun).  docs/dem.md has the details.");
+            "(50000 S, 50 M, 5 L in 20 x 20 m; a cluster job under mpirun).  docs/dem.md has the details.\n"
+            "With --compare DIR [DIR ...] nothing is shaken: the z-COM(M)/depth series of finished shake\n"
+            "outputs are drawn in one figure (fig:difficA across runs or seeds), and the mean and standard\n"
+            "deviation of their final z-COM and upper-layer counts written to DIR/zcom_spread.csv.");
   o.value("preset", "NAME", "ci | laptop | paper", "ci")
       .value("schedule", "FILE", "shaking schedule (.csv)")
       .value("bed", "DIR", "a prepared bed (a directory with bed.json + bed.restart)")
@@ -152,10 +225,15 @@ int run_shake(const std::vector<std::string>& args) {
              "local | local:no-spin (the built-in ellipsoid's effective gravity at --patch); overrides the preset's g_A")
       .value("patch", "X", "patch X1|X2|X3|x,y,z on the built-in ellipsoid (body frame, m) for --gravity local", "X2")
       .value("save-bed", "DIR", "also copy the prepared bed to DIR")
+      .flag("compare", "DIR [DIR ...]: compare finished shake output directories (z-COM figure and spread) into --out")
       .flag("prepare-only", "prepare (or load) the bed, write it and its description, do not shake")
       .flag("print-parameters", "print the 'Regolith bin' subsection as this run would use it (preset, --parameters, --gravity) and exit")
       .flag("json", "print one JSON object on stdout");
   if (!o.parse(args, std::cout)) return 0;
+  if (o.is_set("compare")) {
+    if (!o.given("out")) throw InputError("--out", "is required", "an output directory for the comparison");
+    return run_compare(compare_dirs, o.str("out"), o.is_set("json"));
+  }
   dem::DemParameters p = dem::preset(o.str("preset"));
   if (o.given("parameters")) p = dem::read_parameters_file(o.str("parameters"), p);
   if (o.given("budget-time")) {
@@ -290,11 +368,13 @@ int run_shake(const std::vector<std::string>& args) {
       .num("upper_layer_m", p.shake.upper_layer).num("timestep_s", r.timestep)
       .num("steps", static_cast<double>(r.steps)).num("wall_work_J", r.wall_work)
       .num("kinetic_change_J", r.kinetic_change).num("potential_change_J", r.potential_change)
+      .num("elastic_change_J", r.elastic_change).num("tangential_energy_bound_J", r.tangential_bound)
       .num("dissipated_J", r.dissipated()).num("ranks", mpi_size()).num("wall_seconds", r.wall_seconds);
   if (rank == 0) {
     dem::write_series_csv(r, rd->path("metrics.csv"));
     dem::write_series_hdf5(r, bed, rd->path("metrics.h5"));
     write_file_atomically(rd->path("result.json"), j.dump() + "\n");
+    const std::string figure_note = write_figures(*rd, r, p.shake.upper_layer, bed.box_x);
     std::ostringstream sm;
     sm << "# rubblequake shake\n\npreset " << p.preset << ": " << bed.counts[0] << " S, " << bed.counts[1] << " M, "
        << bed.counts[2] << " L in " << bed.box_x << " m x " << bed.box_y << " m\n\n"
@@ -303,14 +383,18 @@ int run_shake(const std::vector<std::string>& args) {
        << " steps of " << r.timestep << " s)\n- energy delivered: " << r.energy_fraction << " of the schedule's\n"
        << "- upper layer (" << p.shake.upper_layer << " m): M " << last.medium_upper << "/" << r.medium_total << ", L "
        << last.large_upper << "/" << r.large_total << "\n- z-COM(M)/depth: " << r.series.front().zcom_medium << " -> "
-       << last.zcom_medium << "\n\nFiles: metrics.csv, metrics.h5, initial.dump, final.dump (OVITO), in.lammps "
+       << last.zcom_medium << "\n";
+    if (!o.is_set("prepare-only"))
+      sm << "- energy (J): wall work W " << r.wall_work << " = kinetic change " << r.kinetic_change << " + potential change "
+         << r.potential_change << " + elastic (contact springs) change " << r.elastic_change << " + dissipated "
+         << r.dissipated() << " (tangential springs, left out of the balance: at most " << r.tangential_bound << ")\n";
+    sm << "- " << figure_note << "\n\nFiles: metrics.csv, metrics.h5, initial.dump, final.dump (OVITO), in.lammps "
        << "(lmp -in in.lammps replays the LAMMPS part), log.lammps, shake.log, bed/, fig_*.png\n";
     write_file_atomically(rd->path("summary.md"), sm.str());
     {
       std::ofstream prm(rd->path("parameters.prm"));
       dem::print_parameters(prm, p);
     }
-    write_figures(*rd, r, p.shake.upper_layer, bed.box_x);
     rd->commit();
     dem::Lammps::forget_on_fatal_error(work);
     std::error_code ec;

@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -221,4 +222,59 @@ TEST(DemCli, GravityChoiceSetsTheBinsGA) {
   const auto bad = run_rubblequake("shake --preset ci --patch X1 --print-parameters");
   EXPECT_EQ(bad.status, 2);
   EXPECT_EQ(count_lines(bad.err), 1) << bad.err;
+}
+
+TEST(DemCli, PrepareOnlyDrawsNoTimeSeriesAndNoEmptyFigure) {
+  // A prepare-only run has one sample of z-COM: no fig_zcom.png (and no script for it), summary.md
+  // says why, and no PNG in the directory is empty (a failed gnuplot leaves none).
+  bed();
+  const fs::path prep = file("prep");
+  ASSERT_TRUE(fs::exists(prep / "summary.md"));
+  EXPECT_FALSE(fs::exists(prep / "fig_zcom.png"));
+  EXPECT_FALSE(fs::exists(prep / "fig_zcom.gp"));
+  EXPECT_NE(slurp((prep / "summary.md").string()).find("fig_zcom.png not drawn"), std::string::npos);
+  for (const auto& e : fs::directory_iterator(prep)) {
+    if (e.path().extension() == ".png") {
+      EXPECT_GT(fs::file_size(e.path()), 0u) << e.path();
+    }
+  }
+}
+
+TEST(DemCli, CompareOverlaysFinishedRunsAndRejectsBadDirectories) {
+  const std::string run = file("cmp_run");
+  if (!fs::exists(run)) {
+    const auto r = run_rubblequake("shake --preset ci --parameters " + small_prm() + " --bed " + bed() + " --schedule " +
+                                   schedule() + " --out " + run);
+    ASSERT_EQ(r.status, 0) << r.err;
+  }
+  // Bad input: a missing directory, no directory, a directory that is not a shake output, and the
+  // output being one of the runs -- one line, exit 2, nothing written (the run left intact).
+  const std::string out = file("cmp");
+  const std::string not_a_run = file("not_a_run");
+  fs::create_directories(not_a_run);
+  for (const std::string& args : {"shake --compare " + file("nope") + " --out " + out, "shake --compare --out " + out,
+                                  "shake --compare " + run + " " + not_a_run + " --out " + out,
+                                  "shake --compare " + run + " --out " + run}) {
+    const auto r = run_rubblequake(args);
+    EXPECT_EQ(r.status, 2) << args << "\n" << r.err;
+    EXPECT_EQ(count_lines(r.err), 1) << r.err;
+    EXPECT_FALSE(fs::exists(out)) << args;
+  }
+  ASSERT_TRUE(fs::exists(fs::path(run) / "metrics.csv"));
+  // Two runs: the shaken one and the prepare-only one (one sample, not drawn but counted).
+  const auto r = run_rubblequake("shake --compare " + run + " " + file("prep") + " --out " + out + " --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j.at("runs"), 2);
+  for (const char* f : {"zcom_runs.csv", "zcom_spread.csv", "summary.md", "result.json"})
+    EXPECT_TRUE(fs::exists(fs::path(out) / f)) << f;
+  // The mean of the two final z-COM values is their average (the spread file agrees with each run).
+  const auto ja = nlohmann::json::parse(slurp(run + "/result.json"));
+  const auto jb = nlohmann::json::parse(slurp(file("prep") + "/result.json"));
+  const double za = ja.at("zcom_medium_normalized").back(), zb = jb.at("zcom_medium_normalized").back();
+  EXPECT_NEAR(j.at("zcom_medium_final_mean").get<double>(), 0.5 * (za + zb), 1e-9);
+  EXPECT_NEAR(j.at("zcom_medium_final_sd").get<double>(), std::abs(za - zb) / std::sqrt(2.0), 1e-9);
+  if (std::system("command -v gnuplot >/dev/null 2>&1") == 0) {
+    EXPECT_GT(fs::file_size(fs::path(out) / "fig_zcom_compare.png"), 1000u);
+  }
 }

@@ -63,6 +63,9 @@ void write_series_hdf5(const ShakeResult& r, const BedDescription& bed, const st
     f.attribute("/", "wall_work_J", r.wall_work);
     f.attribute("/", "kinetic_change_J", r.kinetic_change);
     f.attribute("/", "potential_change_J", r.potential_change);
+    f.attribute("/", "elastic_change_J", r.elastic_change);
+    f.attribute("/", "dissipated_J", r.dissipated());
+    f.attribute("/", "tangential_energy_bound_J", r.tangential_bound);
     f.close();
   }
   std::filesystem::rename(tmp, path);

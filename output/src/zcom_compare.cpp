@@ -3,6 +3,7 @@
 #include "rubblequake/output/zcom_compare.h"
 
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -114,9 +115,11 @@ std::string write_zcom_comparison(const fs::path& out_dir, const std::vector<Zco
   if (drawn.empty()) return "no figure: every run has fewer than 2 samples of z-COM(M)";
   {
     std::ostringstream g;
-    g << "set terminal pngcairo size 800,500\nset output 'fig_zcom_compare.png'\nset datafile separator ','\n"
-      << "set title 'z-COM of M against time, " << drawn.size() << " runs (final mean " << g12(s.zcom_final_mean)
-      << ", sd " << g12(s.zcom_final_sd) << ")'\n"
+    char stats[160];
+    std::snprintf(stats, sizeof stats, "final z-COM of %zu runs: mean %.4g, sd %.2g", runs.size(), s.zcom_final_mean,
+                  s.zcom_final_sd);
+    g << "set terminal pngcairo noenhanced size 800,500\nset output 'fig_zcom_compare.png'\nset datafile separator ','\n"
+      << "set title 'z-COM of M against shaking time (" << stats << ")'\n"
       << "set xlabel 'shaking time (s)'\nset ylabel 'z-COM of M / bed depth'\nset key outside right\nplot ";
     for (std::size_t k = 0; k < drawn.size(); ++k) {
       const std::size_t i = drawn[k];
@@ -127,7 +130,7 @@ std::string write_zcom_comparison(const fs::path& out_dir, const std::vector<Zco
     write_file_atomically((out_dir / "fig_zcom_compare.gp").string(), g.str());
   }
   const bool ok = run_gnuplot((out_dir / "fig_zcom_compare.gp").string());
-  std::string note = ok ? "fig_zcom_compare.png: " + std::to_string(drawn.size()) + " runs drawn"
+  std::string note = ok ? "fig_zcom_compare.png: " + std::to_string(drawn.size()) + (drawn.size() == 1 ? " run drawn" : " runs drawn")
                         : "no figure: gnuplot failed or is missing (fig_zcom_compare.gp is kept)";
   if (ok && drawn.size() < runs.size())
     note += " (" + std::to_string(runs.size() - drawn.size()) + " with fewer than 2 samples left out)";
