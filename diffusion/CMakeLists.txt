@@ -4,7 +4,7 @@
 # plain C++, HDF5 through rq_hdf5io privately.  Public headers depend on rubblequake::core only.
 rq_add_library(diffusion
   SOURCES src/neumann_kernel.cpp src/cuboid_signal.cpp src/metrics.cpp src/shaking.cpp src/paper_cases.cpp src/patch_signal.cpp
-          src/transfer_table.cpp src/transfer_table_io.cpp src/table_patch_signal.cpp
+          src/transfer_table.cpp src/transfer_table_io.cpp src/table_patch_signal.cpp src/table_damping.cpp
   PUBLIC_DEPS rq_core
   PRIVATE_DEPS rq_hdf5io)
 

@@ -7,7 +7,7 @@
 find_package(Threads REQUIRED)
 rq_add_library(history
   SOURCES src/ellipsoid.cpp src/population.cpp src/shaking_setup.cpp src/limits.cpp src/sampling.cpp
-          src/loading.cpp src/schedules.cpp src/history.cpp
+          src/loading.cpp src/schedules.cpp src/history.cpp src/comparison.cpp
   PUBLIC_DEPS rq_diffusion $<BUILD_INTERFACE:Threads::Threads>)
 
 # The .prm subsection "History" (declared and parsed beside the options it fills); deal.II is
@@ -25,6 +25,10 @@ rq_add_test(test_history_sampling SOURCES tests/test_history_sampling.cpp LIBS r
 rq_add_test(test_history_loading SOURCES tests/test_history_loading.cpp LIBS rubblequake::history)
 if(TARGET test_history_loading)
   target_include_directories(test_history_loading PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tests)
+endif()
+rq_add_test(test_history_comparison SOURCES tests/test_history_comparison.cpp LIBS rubblequake::history)
+if(TARGET test_history_comparison)
+  target_include_directories(test_history_comparison PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tests)
 endif()
 rq_add_test(test_history_schedule SOURCES tests/test_history_schedule.cpp LIBS rubblequake::history)
 rq_add_benchmark(bench_history SOURCES ${PROJECT_SOURCE_DIR}/bench/bench_history.cpp LIBS rubblequake::history)

@@ -79,6 +79,11 @@ TEST(FemTransferTable, OneSolveGivesTheSignalAtThePatchForEveryImpactSite) {
   // 11x9x7 grid vertices minus the 9x7x5 interior ones.
   EXPECT_EQ(table.triangles.size(), 4u * (80 + 60 + 48));
   EXPECT_EQ(table.sites.size(), 11u * 9 * 7 - 9u * 7 * 5);
+  // One sample per output time: IDA reports the final time twice (the second a rounding error
+  // later), and a duplicate made the plateau slope of the last two samples round-off / round-off.
+  // The output times are ~ln(10)/20 apart in ln t (12 %): 1e-6 relative separates them safely.
+  for (std::size_t k = 2; k < table.times.size(); ++k)
+    EXPECT_GT(table.times[k], table.times[k - 1] * (1.0 + 1e-6)) << "sample " << k << " of " << table.times.size();
   const DiffusionParameters p = parameters();
   const fem::FemSolution direct = solver.solve(kOtherFace, {kPatch});
   for (const Vec3& site : {kSameFace, kOtherFace}) {

@@ -178,6 +178,28 @@ TEST(SignalMetrics, TabulatedMetricsExtendTheEquilibratedTail) {
   EXPECT_NEAR(mt.integral, m.integral, 1e-3 * m.integral);
 }
 
+// A series whose final time was recorded twice (the FEM tables written before the solver kept
+// one sample per output time end with two samples ~1e-13 s apart): the plateau slope must be
+// taken over distinct times.  Over the duplicate it is round-off / round-off: here the values
+// differ by one part in 1e-15 over a relative time step of 1e-16, a "slope" of ~10, so without
+// the rule the equilibrated series below would be refused.  With it, the result is that of the
+// series without the duplicate.
+TEST(SignalMetrics, ADuplicatedFinalSampleDoesNotDecideThePlateau) {
+  const DiffusionParameters p;
+  const CuboidSignal s(box, p, {X2[0] + 50.0, X2[1], X2[2]}, X2);
+  std::vector<double> t, v;
+  for (double lt = -3; lt <= 3.5 + 1e-9; lt += 0.05) {
+    t.push_back(std::pow(10.0, lt));
+    v.push_back(s(t.back()));
+  }
+  const SignalMetrics clean = metrics_from_samples(t, v, 1e-4, p.damping_rate());
+  t.push_back(t.back() * (1.0 + 2.3e-16));
+  v.push_back(v.back() * (1.0 + 1e-15));
+  const SignalMetrics dup = metrics_from_samples(t, v, 1e-4, p.damping_rate());
+  EXPECT_NEAR(dup.fall_off_time, clean.fall_off_time, 1e-9 * clean.fall_off_time);
+  EXPECT_NEAR(dup.integral, clean.integral, 1e-9 * clean.integral);
+}
+
 // metrics_from_samples' equilibrated tail needs a series that ends on the plateau.  The paper's
 // bounding-box cuboid (L = 535 m, K = 2000 m^2/s: 4 L^2/(pi^2 K) = 58 s) sampled 40 times per
 // decade to 5 s has not equilibrated: that must be an InputError naming the end time, not a

@@ -19,3 +19,11 @@ if(TARGET rq_modal_fem)
   target_link_libraries(modal_convergence PRIVATE rubblequake::modal_fem rq_warnings)
   set_target_properties(modal_convergence PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 endif()
+# The cuboid against the ellipsoid's transfer table through the whole chain: histories, schedules
+# and the regolith bin (docs/fem-diffusion.md section 7c).
+if(TARGET rq_diffusion_fem AND TARGET rq_modal_fem AND TARGET rq_dem)
+  add_executable(cuboid_vs_ellipsoid_segregation cuboid_vs_ellipsoid_segregation.cpp)
+  target_link_libraries(cuboid_vs_ellipsoid_segregation PRIVATE rq_diffusion_fem rq_meshes rubblequake::history
+                        rubblequake::modal_fem rubblequake::dem rq_output rq_warnings)
+  set_target_properties(cuboid_vs_ellipsoid_segregation PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+endif()

@@ -263,10 +263,15 @@ SignalMetrics metrics_from_samples(const std::vector<double>& times,
     // equilibrated there: the undamped part phi = eps e^{lambda t} must have stopped changing.
     const double lam = tail_damping_rate, v_last = values.back();
     const std::size_t n = values.size() - 1;
-    const double t0 = times[n - 1], t1 = times[n];
+    // The slope over the last two samples at distinct times: a series whose final time was
+    // recorded twice (tables written before the solver kept one sample per output time have
+    // their last two samples ~1e-13 s apart) would divide round-off by round-off.
+    std::size_t n0 = n - 1;
+    while (n0 > 0 && !(times[n0] < times[n] * (1.0 - 1e-9))) --n0;
+    const double t0 = times[n0], t1 = times[n];
     double slope = std::numeric_limits<double>::infinity();
-    if (t0 > 0.0 && values[n - 1] > 0.0 && v_last > 0.0)
-      slope = (std::log(v_last / values[n - 1]) + lam * (t1 - t0)) / std::log(t1 / t0);
+    if (t0 > 0.0 && values[n0] > 0.0 && v_last > 0.0)
+      slope = (std::log(v_last / values[n0]) + lam * (t1 - t0)) / std::log(t1 / t0);
     if (!(std::fabs(slope) <= kEquilibriumSlope))
       throw InputError("end time",
                        "the series ends at " + format_number(t1) + " s before the body has equilibrated (d ln(eps e^{" +

@@ -15,12 +15,12 @@
 
 namespace rq_test {
 
-inline rubblequake::diffusion::TransferTable synthetic_table(const rubblequake::Vec3& patch, int rings = 25) {
+inline rubblequake::diffusion::TransferTable synthetic_table(const rubblequake::Vec3& patch, int rings = 25,
+                                                             const rubblequake::diffusion::DiffusionParameters& dp = {}) {
   using namespace rubblequake;
   using namespace rubblequake::diffusion;
   const Body body;  // 535 x 294 x 209 m
   const Cuboid box = cuboid_for(body, CuboidChoice::BoundingBox);
-  const DiffusionParameters dp;
   const double a = 0.5 * body.axes[0], b = 0.5 * body.axes[1], c = 0.5 * body.axes[2];
   const double pi = 3.14159265358979323846;
   TransferTable t;

@@ -180,12 +180,16 @@ class DiffusionSolver final : public SolverInterface {
     stats.n_cells = triangulation_->n_active_cells();
     stats.time_scale = tau0;
 
-    double last_t = -1.0;
+    double last_s = -1.0;
     Vector ghost_y, ghost_ys;
     auto record = [&](double s, const Vector& y, const Vector& y_s) {
+      // IDA reports the final time twice, the second time at s_end plus a rounding error (the
+      // output times are accumulated multiples of ds): keep one sample per output time.  Two
+      // samples 1e-13 s apart made every two-point slope of the series at its end round-off
+      // divided by ~1e-16 (the plateau check of metrics_from_samples failed at random sites).
+      if (!(s > last_s + 1e-6 * grid.ds)) return;
+      last_s = s;
       const double t = grid.t(s);
-      if (!(t > last_t)) return;  // IDA repeats the final time
-      last_t = t;
       observe(t, layout_.readable(y, ghost_y), layout_.readable(y_s, ghost_ys));
     };
 

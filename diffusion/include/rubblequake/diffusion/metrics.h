@@ -39,7 +39,8 @@ SignalMetrics compute_metrics(const CuboidSignal& signal, const MetricOptions& o
 /// as exp(-lambda t) exactly (eq. 2.1 with a uniform eps); t_f and the rest of the integral
 /// then follow in closed form.  The plateau is checked: unless the undamped part
 /// phi = eps e^{lambda t} has stopped changing at the end, |d ln phi / d ln t| <= 0.01 over
-/// the last two samples, the series ended too early and this is InputError("end time", ...)
+/// the last two samples at distinct times (a final time recorded twice, 1e-9 relative or
+/// closer, is skipped), the series ended too early and this is InputError("end time", ...)
 /// (the FEM's end time must be >= ~4 L^2/(pi^2 K)).  With tail_damping_rate = 0 such a series
 /// has t_f = inf.
 SignalMetrics metrics_from_samples(const std::vector<double>& times,
