@@ -146,10 +146,10 @@ TEST(Pipeline, ResumeAfterAStageEndsWithTheSameResult) {
 // History/Loading = fem-table:MESH: the first run computes the transfer table of the mesh and
 // caches it under the hash of its inputs; the second run with the same inputs reuses the file (no
 // solve); another quality factor is another key.  A small ellipsoid body (100 x 60 x 40 m,
-// h = 6.5 m, as test_transfer_cli) keeps the solve to seconds.  On this coarse mesh the table
-// does not end on the plateau that the loading model requires (|d ln(eps e^{lambda t})/d ln t|
-// = 0.02 > 0.01 at T = 200 s, docs/pipeline.md), so the history stage refuses it (exit 2): this test
-// checks the cache only, from the loading stage's log line, which comes before that refusal.
+// h = 6.5 m, as test_transfer_cli) keeps the solve to seconds.  This test checks the cache only,
+// from the loading stage's log line, whatever the later stages decide (the tables of solvers
+// before one-sample-per-output-time ended with a duplicated final time and were refused by the
+// plateau check, docs/pipeline.md).
 TEST(Pipeline, TransferTableIsCachedByItsInputs) {
   const fs::path mesh = dir() / "small.msh", cache = dir() / "cache";
   ASSERT_EQ(run_rubblequake("mesh --shape ellipsoid --axes 100,60,40 --size 6.5 --out " + mesh.string()).status, 0);

@@ -497,13 +497,16 @@ int main(int argc, char** argv) {
       cases_csv << k.history << "," << s.seed + k.history << "," << model_names[k.model] << "," << s.frequencies[k.freq]
                 << "," << freq[k.freq] << "," << k.gamma.size() << "," << k.gamma1 << "," << k.gamma2 << "," << k.gamma3
                 << "," << k.gamma_eq << "," << k.energy << "," << k.events << "," << k.shaken << "\n";
-    sched_md << "| f | loading | Γ_eq mean | Γ_eq range over histories | Γ_eq / bounding-box (per history, mean) | energy mean "
-                "(J/kg) | energy range over histories | energy / bounding-box (mean) |\n|---|---|---|---|---|---|---|---|\n";
+    sched_md << "| f | loading | Γ_eq mean | Γ_eq range over histories | Γ_eq / bounding-box (per history, mean) | Γ_1 mean | "
+                "Γ_1 range over histories | Γ_1 / bounding-box (mean) | energy mean (J/kg) | energy range over histories | "
+                "energy / bounding-box (mean) |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (int f = 0; f < nf; ++f)
       for (int m = 0; m < 3; ++m) {
-        std::vector<double> g, e, gr, er;
+        std::vector<double> g, e, gr, er, g1, g1r;
         for (int i = 0; i < s.histories; ++i) {
           const Case &k = find(i, m, f), &r = find(i, 0, f);
+          g1.push_back(k.gamma1);
+          g1r.push_back(k.gamma1 / r.gamma1);
           g.push_back(k.gamma_eq);
           e.push_back(k.energy);
           gr.push_back(k.gamma_eq / r.gamma_eq);
@@ -511,8 +514,10 @@ int main(int argc, char** argv) {
         }
         const auto [glo, ghi] = std::minmax_element(g.begin(), g.end());
         const auto [elo, ehi] = std::minmax_element(e.begin(), e.end());
+        const auto [g1lo, g1hi] = std::minmax_element(g1.begin(), g1.end());
         sched_md << "| " << s.frequencies[f] << " (" << num(freq[f], "%.4g") << " Hz) | " << model_names[m] << " | "
                  << num(mean(g)) << " | " << num(*glo) << " – " << num(*ghi) << " | " << num(mean(gr), "%.3f") << " | "
+                 << num(mean(g1)) << " | " << num(*g1lo) << " – " << num(*g1hi) << " | " << num(mean(g1r), "%.3f") << " | "
                  << num(mean(e)) << " | " << num(*elo) << " – " << num(*ehi) << " | " << num(mean(er), "%.3f") << " |\n";
       }
 
@@ -683,7 +688,11 @@ int main(int argc, char** argv) {
           "the histories)\n\n"
        << ratio_md.str();
     if (nf > 1) md << "\n## Per-impact ratios against the paper's f at the same loading\n\n" << freq_md.str();
-    md << "\n## Gamma_eq and the schedule's energy\n\n" << sched_md.str();
+    md << "\n## Gamma_eq and the schedule's energy\n\n" << sched_md.str()
+       << "\nGamma_eq = " << history::to_string(base.gamma_eq) << "; Gamma_3 is the centre of the fullest bin of a log10 "
+       << "histogram with " << base.gamma_bins_per_decade << " bins per decade, so it moves in steps of 10^(1/"
+       << base.gamma_bins_per_decade << ") = " << num(std::pow(10.0, 1.0 / base.gamma_bins_per_decade), "%.3f")
+       << "; Gamma_1 (the mean of Gamma_i) is the continuous measure of the same shift.\n";
     if (s.bin) {
       md << "\n## The bin (preset `" << s.preset << "`, beds";
       for (unsigned b : s.beds) md << " " << b;
