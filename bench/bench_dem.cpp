@@ -1,6 +1,8 @@
 // Throughput of the bin: particle-steps per second of the shaking phase in this process, the
-// same LAMMPS input replayed by plain `lmp` (driver overhead), lmp on 2 ranks, and the
-// softened-contact option (K/10, whose time step is 10^(2/5) = 2.5 times larger).
+// same LAMMPS input replayed by plain `lmp` (driver overhead), lmp on 2 ranks, the
+// softened-contact option (K/10, whose time step is 10^(2/5) = 2.5 times larger), and the same
+// shaking by `rubblequake shake` on 1 and 2 ranks (the driver under mpirun; its shaking phase is
+// timed by the driver itself, result.json wall_seconds).
 //   bench_dem [--grains N] [--shake-seconds T] [--bed DIR] [benchmark options]
 //   (N fines, default the laptop bed's 10000; --bed: a settled bed of `shake --prepare-only`,
 //   e.g. of the laptop preset, whose box N must match)
@@ -14,8 +16,10 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <string>
 
+#include "rubblequake/core/schedule.h"
 #include "rubblequake/dem/bin.h"
 #include "rubblequake/dem/lammps.h"
 
@@ -63,6 +67,15 @@ ShakingSchedule schedule(double seconds) {
 }
 
 double shake_seconds = 4.0;
+double g_driver_psteps = 0.0;  // particle-steps of BM_Driver/softened:0 (the deck BM_PlainLmp replays)
+
+// The benchmark itself runs as an MPI singleton: its OMPI_/PMIX_ variables must not reach a
+// child mpirun.
+const std::string clean_env = "for v in $(env | sed -n 's/^\\(OMPI_[^=]*\\|PMIX_[^=]*\\)=.*/\\1/p'); do unset $v; done; ";
+std::string mpirun(int ranks) {
+  return ranks > 1 ? "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun --oversubscribe -np " + std::to_string(ranks) + " "
+                   : std::string();
+}
 
 void BM_Driver(benchmark::State& st) {
   const bool soft = st.range(0) != 0;
@@ -78,6 +91,7 @@ void BM_Driver(benchmark::State& st) {
     const ShakeResult r = bin.shake(schedule(shake_seconds));
     st.PauseTiming();
     psteps += static_cast<double>(r.steps) * r.natoms;
+    if (!soft) g_driver_psteps = static_cast<double>(r.steps) * r.natoms;
     st.counters["timestep_s"] = r.timestep;
     st.counters["steps"] = static_cast<double>(r.steps);
     bin.write_deck((fs::path(work) / "in.lammps").string());
@@ -97,11 +111,7 @@ void BM_PlainLmp(benchmark::State& st) {
     return;
   }
   const std::string lmp = RQ_LMP;
-  // The benchmark itself runs as an MPI singleton: its OMPI_/PMIX_ variables must not reach the
-  // child mpirun.
-  const std::string clean = "for v in $(env | sed -n 's/^\\(OMPI_[^=]*\\|PMIX_[^=]*\\)=.*/\\1/p'); do unset $v; done; ";
-  const std::string cmd = clean + (ranks > 1 ? "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun --oversubscribe -np " + std::to_string(ranks) + " " : std::string()) +
-                          lmp + " -in " + deck + " -screen none -log " + (root / "lmp.log").string() + " -nocite";
+  const std::string cmd = clean_env + mpirun(ranks) + lmp + " -in " + deck + " -screen none -log " + (root / "lmp.log").string() + " -nocite";
   // The machine is shared: the children's CPU time (all ranks) is the robust comparison with
   // the driver's CPU time (the "CPU" column of BM_Driver).
   rusage before{}, after{};
@@ -113,8 +123,59 @@ void BM_PlainLmp(benchmark::State& st) {
   getrusage(RUSAGE_CHILDREN, &after);
   auto sec = [](const timeval& t) { return t.tv_sec + 1e-6 * t.tv_usec; };
   st.counters["child_cpu_s"] = sec(after.ru_utime) - sec(before.ru_utime) + sec(after.ru_stime) - sec(before.ru_stime);
+  // The same particle-steps as the driver's run whose deck this is (the deck holds its runs).
+  st.counters["particle_steps_per_s"] = benchmark::Counter(g_driver_psteps, benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_PlainLmp)->Arg(1)->Arg(2)->ArgName("ranks")->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+
+#ifdef RQ_EXE
+// The same shaking (the bed, the Gamma_3 event of BM_Driver) by `rubblequake shake` on 1 rank
+// and under mpirun on 2 ranks.  Timed: the whole command (process start, bed, shaking, the
+// output files and figures); shake_wall_s / particle_steps_per_s_shake: the shaking phase alone
+// as the driver timed it (result.json wall_seconds, rank 0).
+void BM_CliShake(benchmark::State& st) {
+  const int ranks = static_cast<int>(st.range(0));
+  if (g_fines != 10000) {
+    st.SkipWithError("rubblequake shake --preset laptop needs the laptop bed (--grains 10000)");
+    return;
+  }
+  const fs::path sched = root / "schedule.csv";
+  write_schedule_csv(schedule(shake_seconds), sched.string());
+  // As BM_Driver's parameters: no settling after the event (the laptop preset settles, up to
+  // 600 s with the wall at rest, where the Gamma_3 kick launches grains for minutes).
+  const fs::path prm = root / "cli.prm";
+  std::ofstream(prm) << "subsection Regolith bin\n  subsection Shaking\n    set Between events = immediate\n  end\nend\n";
+  const fs::path out = root / ("cli_" + std::to_string(ranks));
+  const std::string cmd = clean_env + mpirun(ranks) + RQ_EXE + " shake --preset laptop --bed " + bed() + " --parameters " + prm.string() +
+                          " --schedule " + sched.string() + " --checkpoint-interval 0 --out " + out.string() +
+                          " --json > " + (root / ("cli_" + std::to_string(ranks) + ".json")).string() + " 2>" +
+                          (root / ("cli_" + std::to_string(ranks) + ".err")).string();
+  double psteps = 0.0, wall = 0.0;
+  for (auto _ : st) {
+    st.PauseTiming();
+    fs::remove_all(out);
+    st.ResumeTiming();
+    const int rc = std::system(cmd.c_str());
+    st.PauseTiming();
+    if (rc != 0) {
+      st.SkipWithError(("rubblequake shake failed: " + cmd).c_str());
+      break;
+    }
+    std::ifstream f(out / "result.json");
+    const nlohmann::json r = nlohmann::json::parse(f);
+    const double natoms = r["grains"]["S"].get<double>() + r["grains"]["M"].get<double>() + r["grains"]["L"].get<double>();
+    psteps += r["steps"].get<double>() * natoms;
+    wall += r["wall_seconds"].get<double>();
+    st.counters["steps"] = r["steps"].get<double>();
+    st.counters["ranks_run"] = r["ranks"].get<double>();
+    st.ResumeTiming();
+  }
+  st.counters["shake_wall_s"] = wall;
+  st.counters["particle_steps_per_s_shake"] = wall > 0 ? psteps / wall : 0.0;
+  st.counters["particle_steps_per_s"] = benchmark::Counter(psteps, benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_CliShake)->Arg(1)->Arg(2)->ArgName("ranks")->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+#endif
 }  // namespace
 
 int main(int argc, char** argv) {
