@@ -82,6 +82,8 @@ TEST(DemShake, PlaysTheScheduleInOrderAndDeliversAllItsEnergy) {
   int event_lines = 0;
   for (const auto& l : log) event_lines += l.rfind("event ", 0) == 0;
   EXPECT_EQ(event_lines, 2);
+  // The wall peaks at 2 pi 0.2 0.004 = 5.0e-3 m/s: (2.5 x that)^2 / (2 g_A) = 0.93 m < 12 m, no warning.
+  for (const auto& l : log) EXPECT_EQ(l.find("warning"), std::string::npos) << l;
   // Metrics are a time series from t = 0 to the end, non-decreasing in time.
   ASSERT_GE(r.series.size(), 3u);
   EXPECT_DOUBLE_EQ(r.series.front().time, 0.0);
@@ -143,12 +145,19 @@ TEST(DemShake, GrainsLaunchedBeyondTheBoxTopAreARunError) {
   e.frequency = 1.0;
   e.amplitude = 0.2;
   s.events.push_back(e);
+  std::vector<std::string> log;
+  Hooks hooks;
+  hooks.log = [&](const std::string& l) { log.push_back(l); };
   try {
-    bin.shake(s);
+    bin.shake(s, hooks);
     FAIL() << "no error";
   } catch (const RunError& err) {
     EXPECT_NE(std::string(err.what()).find("beyond the box top"), std::string::npos) << err.what();
   }
+  // The run was announced: the wall peaks at 2 pi f A = 1.26 m/s, and (2.5 x that)^2 / (2 g_A)
+  // is 5.8e4 m, far above the 12 m box.
+  ASSERT_FALSE(log.empty());
+  EXPECT_NE(log.front().find("warning: the strongest event"), std::string::npos) << log.front();
 }
 
 TEST(DemShake, BackgroundIsSuperimposedAndCountsItsEnergy) {

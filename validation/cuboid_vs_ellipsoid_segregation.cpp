@@ -158,7 +158,7 @@ TableInfo table_for(const Settings& s, double h, double h0, const Body& body, co
   // As `rubblequake run` for fem-table: T = max(200 s, 10 L^2 / K), 20 samples per decade.
   o.end_time = std::max(200.0, 10.0 * length * length / dp.diffusivity);
   o.samples_per_decade = 20;
-  o.curved_ellipsoid = semi;
+  o.curved_axes = body.axes;  // full lengths; the key below keeps its semi-axes (old caches match)
   std::ostringstream in;
   in.precision(17);
   in << "segregation-table v2 semi=" << semi[0] << "," << semi[1] << "," << semi[2] << " h=" << h << " h0=" << h0
@@ -179,7 +179,7 @@ TableInfo table_for(const Settings& s, double h, double h0, const Body& body, co
   }
   meshes::MeshSpec spec;
   spec.shape = meshes::Shape::Ellipsoid;
-  spec.dims = semi;
+  spec.axes = body.axes;
   spec.size = h;
   meshes::LocalRefinement r;
   r.centre = x;

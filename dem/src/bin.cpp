@@ -866,6 +866,21 @@ ShakeResult Bin::shake(const ShakingSchedule& schedule, const Hooks& hooks, cons
     fmax = std::max(fmax, schedule.events[i].frequency);
   }
   for (size_t b : bg) fmax = std::max(fmax, schedule.events[b].frequency);
+  // A grain leaving the wall at v rises v^2 / (2 g); surface fines leave at up to ~2.4 times the
+  // wall's peak speed (measured on the laptop bed at Gamma_3: 0.17 m/s against 0.070 m/s).  Say so
+  // before the run rather than stopping it at "launched beyond the box top" hours later.
+  double vwall = 0.0;
+  for (size_t i : fg) {
+    double a = schedule.events[i].amplitude;
+    for (size_t b : bg) a += schedule.events[b].amplitude;
+    vwall = std::max(vwall, 2 * kPi * schedule.events[i].frequency * a);
+  }
+  const double apex = std::pow(2.5 * vwall, 2) / (2.0 * p.shake.gravity);
+  if (hooks.log && apex > p.bed.box_height)
+    hooks.log("warning: the strongest event moves the wall at up to " + format_number(vwall) +
+              " m/s; grains thrown at 2.5 times that rise " + format_number(apex) + " m at g = " +
+              format_number(p.shake.gravity) + " m/s^2, above the box height " + format_number(p.bed.box_height) +
+              " m: a long run may stop with 'launched beyond the box top' (raise 'Box height')");
   if (amax > 0.8 * -kWallLow)
     throw InputError("schedule", "amplitude " + format_number(amax) + " m (events plus background) moves the wall below the box bottom",
                      "<= " + format_number(0.8 * -kWallLow) + " m");

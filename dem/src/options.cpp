@@ -171,8 +171,7 @@ DemParameters preset(const std::string& name) {
     // smallest integer bed with them) and its depth (9 m x 9 m at the same solid per area as
     // 20 m x 20 m holds 5 times the grains: 400 / 5 = 80 m^2 ~ 9 x 9).
     p.bed.classes = {{"S", 0.25, 10000}, {"M", 0.75, 10}, {"L", 1.5, 1}};
-    p.bed.box_x = p.bed.box_y = 9.0;
-    p.bed.box_height = 30.0;
+    p.bed.box_x = p.bed.box_y = 9.0;  // box height: the BedSpec default (the Gamma_3 flight)
     p.shake.budget_time = 200.0;  // about 4 cycles at 0.0197 Hz
     p.shake.checkpoint_interval = 50.0;
     return p;
