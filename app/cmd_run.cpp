@@ -4,6 +4,8 @@
 // (resolve_frequency, history::make_loading / run_history, dem::Bin); each stage's result is
 // saved in DIR.partial as it finishes, so that --resume continues from the last finished stage
 // (or the bin's own checkpoint).  DIR appears only when the run is complete.
+#include <mpi.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -12,6 +14,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -131,9 +134,99 @@ std::string cached_transfer_table(const std::string& mesh, const diffusion::Diff
   return file.string();
 }
 
+// ---- the ensemble and its groups of ranks (docs/pipeline.md, "Ensembles") ----
+
+// Under mpirun the world is split into groups of `ranks per member` ranks (MPI_Comm_split, as
+// LAMMPS's multi-partition mode does); group g runs members g, g + groups, ... (round-robin by
+// index), each with its own LAMMPS instance on the group's communicator.  Without a launcher
+// (MPI not initialised here) there is one group of one rank and LAMMPS takes MPI_COMM_WORLD.
+struct Ranks {
+  bool mpi = false;
+  int world_rank = 0, world_size = 1, group = 0, groups = 1, group_rank = 0, per_member = 1;
+  MPI_Comm comm = MPI_COMM_NULL;
+  int fortran_comm = -1;  ///< for dem::Bin; -1 = MPI_COMM_WORLD (one rank)
+  void barrier() const {
+    if (mpi) MPI_Barrier(MPI_COMM_WORLD);
+  }
+  std::string broadcast(std::string s) const {
+    if (!mpi || world_size == 1) return s;
+    int n = static_cast<int>(s.size());
+    MPI_Bcast(&n, 1, MPI_INT, 0, MPI_COMM_WORLD);
+    s.resize(static_cast<std::size_t>(n));
+    MPI_Bcast(s.data(), n, MPI_CHAR, 0, MPI_COMM_WORLD);
+    return s;
+  }
+  int broadcast(int v) const {
+    if (mpi && world_size > 1) MPI_Bcast(&v, 1, MPI_INT, 0, MPI_COMM_WORLD);
+    return v;
+  }
+};
+
+Ranks split_ranks(int per_member) {
+  Ranks r;
+  r.per_member = per_member;
+  int init = 0;
+  MPI_Initialized(&init);
+  if (!init) {
+    if (per_member != 1)
+      throw InputError("--ranks-per-member", std::to_string(per_member) + " without mpirun (one rank)",
+                       "1, or run under mpirun -np N with N a multiple of it");
+    return r;
+  }
+  r.mpi = true;
+  MPI_Comm_rank(MPI_COMM_WORLD, &r.world_rank);
+  MPI_Comm_size(MPI_COMM_WORLD, &r.world_size);
+  if (per_member < 1 || r.world_size % per_member != 0)
+    throw InputError("--ranks-per-member", std::to_string(per_member) + " does not divide the " +
+                     std::to_string(r.world_size) + " ranks", "a divisor of mpirun's -np");
+  r.groups = r.world_size / per_member;
+  r.group = r.world_rank / per_member;
+  MPI_Comm_split(MPI_COMM_WORLD, r.group, r.world_rank, &r.comm);
+  MPI_Comm_rank(r.comm, &r.group_rank);
+  r.fortran_comm = static_cast<int>(MPI_Comm_c2f(r.comm));
+  return r;
+}
+
+// Member m of an ensemble of H histories x B beds is (history m / B, bed m % B): its seeds are
+// functions of m alone (history seed ensemble_seed(History/Seed, m / B), bed seed
+// Regolith bin/Bed/Seed + m % B), never of the rank or group that runs it.
+std::string member_name(int m, int members) {
+  const int width = std::max(2, static_cast<int>(std::to_string(members - 1).size()));
+  std::string n = std::to_string(m);
+  return "member-" + std::string(static_cast<std::size_t>(std::max(0, width - static_cast<int>(n.size()))), '0') + n;
+}
+
+// A number of a member.json: NaN where it holds null (nlohmann writes NaN, e.g. the z-COM of L
+// in a bed without L, as null).
+double num_of(const nlohmann::json& j) { return j.is_null() ? std::nan("") : j.get<double>(); }
+
+double mean_of(const std::vector<double>& v) {
+  double s = 0.0;
+  for (double x : v) s += x;
+  return v.empty() ? 0.0 : s / static_cast<double>(v.size());
+}
+// Sample standard deviation (n - 1): the spread of the members as an estimate of that of the
+// population of histories or beds; 0 for a single member.
+double std_of(const std::vector<double>& v) {
+  if (v.size() < 2) return 0.0;
+  const double m = mean_of(v);
+  double s = 0.0;
+  for (double x : v) s += (x - m) * (x - m);
+  return std::sqrt(s / static_cast<double>(v.size() - 1));
+}
+
+// The series of one member for the z-COM comparison figure; the same fields as
+// output::ZcomRun (output/zcom_compare.h, branch dem-energy), see the call site in run_pipeline.
+struct MemberSeries {
+  std::string label;
+  std::vector<double> time, zcom_m, m_upper, l_upper;
+  long m_total = 0, l_total = 0;
+};
+
 int run_pipeline(const std::vector<std::string>& args) {
   Options o("run",
-            "run [--parameters FILE.prm] [--preset ci|laptop|paper] --out DIR [--resume] [--no-figures] [--json]",
+            "run [--parameters FILE.prm] [--preset ci|laptop|paper] --out DIR [--resume] [--ranks-per-member N]\n"
+            "    [--no-figures] [--json]",
             "The whole pipeline (docs/pipeline.md): the seismic frequency (Seismic properties/Frequency\n"
             "choice), the loading model at the patch (History/Loading: the cuboid in closed form or a\n"
             "transfer table), the collision history and its shaking schedule (subsection History), the\n"
@@ -143,18 +236,23 @@ int run_pipeline(const std::vector<std::string>& args) {
             "metrics.csv/.h5, LAMMPS dumps (OVITO), in.lammps, PNG figures and parameters.prm into DIR,\n"
             "which appears only once the run is complete.  Each stage's result is kept in DIR.partial as it\n"
             "finishes; --resume continues an interrupted run from there (the bin from its last checkpoint).\n"
+            "An ensemble (History/Histories > 1 or Run/Beds > 1) shakes a bin for every (history, bed)\n"
+            "member, each in DIR/member-NN/, with a member table (members.csv) and the spread across\n"
+            "members; under mpirun the ranks are split into groups of --ranks-per-member that run whole\n"
+            "members, with a result that does not depend on the number of ranks.\n"
             "SI units, except History/Lifetime, which the file gives in years (converted to s).");
   o.value("parameters", "FILE", "parameter file (.prm): the stages' subsections and 'Regolith bin'")
       .value("preset", "NAME", "ci | laptop | paper: the defaults of subsection Regolith bin", "laptop")
       .value("out", "DIR", "run directory (overrides Output/Directory)")
       .value("cache", "DIR", "cache of transfer tables computed for History/Loading = fem-table:MESH", "runs/cache")
+      .value("ranks-per-member", "N", "under mpirun: ranks of each group (one LAMMPS instance per member)", "1")
       .flag("resume", "continue the interrupted run of the same parameters from DIR.partial")
       .flag("no-figures", "do not draw PNG figures")
       .flag("json", "print one JSON object on stdout");
   if (!o.parse(args, std::cout)) return 0;
   const Clock::time_point t_run = Clock::now();
 
-  // ---- inputs: every check before anything is written ----
+  // ---- inputs: every check before anything is written (every rank checks alike) ----
   const dem::DemParameters dem_defaults = dem::preset(o.str("preset"));
   dem::DemParameters dp = dem_defaults;
   RunParameters p = read_parameters(
@@ -164,6 +262,9 @@ int run_pipeline(const std::vector<std::string>& args) {
   if (o.given("out")) p.output_directory = o.str("out");
   if (o.is_set("no-figures")) p.figures = false;
   dp.validate();
+  const int per_member = static_cast<int>(o.integer("ranks-per-member", 1, 1 << 20));
+  const Ranks ranks = split_ranks(per_member);
+  const bool root = ranks.world_rank == 0;
   const std::string out = p.output_directory;
   {
     const history::HistoryConfig c = history_config(p);
@@ -177,6 +278,8 @@ int run_pipeline(const std::vector<std::string>& args) {
     if (c.loading.rfind("fem-table:", 0) == 0 && !fs::is_regular_file(c.loading.substr(10)))
       throw InputError("History/Loading", "no mesh file '" + c.loading.substr(10) + "'", "fem-table:MESH.msh of an existing mesh");
   }
+  const int n_hist = p.history.histories, n_beds = p.beds, n_members = n_hist * n_beds;
+  const bool ensemble = n_members > 1;
   // The parameters as given (before the frequency is resolved) identify the run for --resume.
   std::ostringstream given_prm;
   write_parameters(p, given_prm);
@@ -190,14 +293,33 @@ int run_pipeline(const std::vector<std::string>& args) {
       throw InputError("--resume", "the parameters differ from those of the interrupted run in '" + partial.string() + "'",
                        "the same parameter file and preset");
   }
-  RunDirectory rd(out);  // checks the target; a temporary directory until commit()
-  if (!resume) {
-    std::error_code ec;
-    fs::remove_all(partial, ec);
-    fs::create_directories(partial);
-    write_file_atomically((partial / "parameters.prm").string(), given_prm.str());
+  // Rank 0 makes the run directory (a temporary until commit(); stale temporaries of DIR that a
+  // killed run left are removed there, with one line) and tells the others its path.
+  std::unique_ptr<RunDirectory> rd;
+  std::string work;
+  {
+    std::string failure;
+    if (root) {
+      try {
+        rd = std::make_unique<RunDirectory>(out);
+        if (!resume) {
+          std::error_code ec;
+          fs::remove_all(partial, ec);
+          fs::create_directories(partial);
+          write_file_atomically((partial / "parameters.prm").string(), given_prm.str());
+        }
+        work = rd->path("");
+      } catch (const InputError& e) {
+        failure = e.what();
+        if (!ranks.mpi || ranks.world_size == 1) throw;
+      }
+    }
+    work = ranks.broadcast(work);
+    if (work.empty()) {
+      if (root) throw InputError("output directory", failure, "a writable path");
+      throw InputError("output directory", "refused on rank 0", "a writable path");
+    }
   }
-  const std::string work = rd.path("");
   dem::Lammps::remove_on_fatal_error(work);
   // Bad input found only by a stage (a mesh the FEM solver rejects, ...) leaves nothing behind
   // either; a run failure (RunError) keeps DIR.partial for --resume.
@@ -206,14 +328,20 @@ int run_pipeline(const std::vector<std::string>& args) {
   Progress stages("stages", kStageCount);
   std::vector<double> wall(kStageCount, 0.0);
   std::vector<std::string> resumed;
-  std::ofstream runlog((fs::path(work) / "run.log").string());
+  std::ofstream runlog;
+  if (root) runlog.open((fs::path(work) / "run.log").string());
   auto log = [&](const std::string& line) {
+    if (!root) return;
     std::fprintf(stderr, "\nrubblequake: %s\n", line.c_str());
     runlog << line << "\n" << std::flush;
   };
   stages.update(0);
+  if (ensemble || ranks.world_size > 1)
+    log("ensemble: " + std::to_string(n_hist) + " histories x " + std::to_string(n_beds) + " beds = " +
+        std::to_string(n_members) + " members; " + std::to_string(ranks.world_size) + " ranks in " +
+        std::to_string(ranks.groups) + " groups of " + std::to_string(ranks.per_member));
 
-  // ---- 1. frequency ----
+  // ---- 1. frequency (every rank: the modal stage may be collective; rank 0 saves it) ----
   Clock::time_point t0 = Clock::now();
   const fs::path freq_file = partial / "frequency.json";
   std::string frequency_from = p.frequency_choice;
@@ -227,8 +355,10 @@ int run_pipeline(const std::vector<std::string>& args) {
   } else {
     std::ostringstream flog;
     resolve_frequency(p, flog);
-    if (!flog.str().empty()) runlog << flog.str();
-    write_file_atomically(freq_file.string(), nlohmann::json{{"frequency_hz", p.seismic.frequency}, {"from", frequency_from}}.dump() + "\n");
+    if (root && !flog.str().empty()) runlog << flog.str();
+    if (root)
+      write_file_atomically(freq_file.string(),
+                            nlohmann::json{{"frequency_hz", p.seismic.frequency}, {"from", frequency_from}}.dump() + "\n");
   }
   wall[0] = seconds_since(t0);
   log("frequency f = " + format_number(p.seismic.frequency) + " Hz (" + frequency_from + ")");
@@ -243,10 +373,16 @@ int run_pipeline(const std::vector<std::string>& args) {
     bool reused = false;
     std::ostringstream tlog;
     const Vec3 x = history::parse_surface_point("History/Patch", c.patch, history::Ellipsoid::from_full_axes(c.body.axes));
-    c.loading = "table:" + cached_transfer_table(c.loading.substr(10), p.diffusion_parameters(), x,
-                                                    std::max({c.body.axes[0], c.body.axes[1], c.body.axes[2]}),
-                                                    o.str("cache"), reused, tlog);
-    runlog << tlog.str();
+    // Rank 0 alone computes and caches the table; the others then read it from the cache.
+    std::string table;
+    if (root)
+      table = cached_transfer_table(c.loading.substr(10), p.diffusion_parameters(), x,
+                                    std::max({c.body.axes[0], c.body.axes[1], c.body.axes[2]}), o.str("cache"), reused,
+                                    tlog);
+    table = ranks.broadcast(table);
+    reused = ranks.broadcast(reused ? 1 : 0) != 0;
+    c.loading = "table:" + table;
+    if (root) runlog << tlog.str();
     cache_note = reused ? "transfer table reused from the cache" : "transfer table computed and cached";
   }
   const auto loading = history::make_loading(c);
@@ -257,13 +393,17 @@ int run_pipeline(const std::vector<std::string>& args) {
   stages.update(2);
   maybe_abort_after("loading");
 
-  // ---- 3. history and schedule ----
+  // ---- 3. history and schedules (every rank computes them, deterministically from the seeds;
+  // rank 0 saves them).  History k's schedule: schedule.h5 (k = 0), schedule-k.h5 ----
   t0 = Clock::now();
-  const fs::path sched_file = partial / "schedule.h5", hist_file = partial / "history.json";
-  ShakingSchedule schedule;
+  auto sched_file = [&](int k) { return partial / (k == 0 ? std::string("schedule.h5") : "schedule-" + std::to_string(k) + ".h5"); };
+  const fs::path hist_file = partial / "history.json";
+  std::vector<ShakingSchedule> schedules(static_cast<std::size_t>(n_hist));
   nlohmann::json hist;
-  if (resume && fs::exists(sched_file) && fs::exists(hist_file)) {
-    schedule = read_schedule_hdf5(sched_file.string());
+  bool have_saved = resume && fs::exists(hist_file);
+  for (int k = 0; k < n_hist && have_saved; ++k) have_saved = fs::exists(sched_file(k));
+  if (have_saved) {
+    for (int k = 0; k < n_hist; ++k) schedules[k] = read_schedule_hdf5(sched_file(k).string());
     hist = nlohmann::json::parse(read_text(hist_file));
     resumed.push_back("history");
   } else {
@@ -272,6 +412,9 @@ int run_pipeline(const std::vector<std::string>& args) {
       throw RunError("no impactor sizes between D_min = " + format_number(r.bins.d_min) + " m and D_max = " +
                      format_number(r.bins.d_max) + " m: the history is empty");
     const auto& t = r.ensemble[0].totals;
+    nlohmann::json per_history = nlohmann::json::array();
+    for (const auto& e : r.ensemble)
+      per_history.push_back({{"seed", e.seed}, {"sampled_impacts", {e.totals.impacts[0], e.totals.impacts[1]}}});
     hist = {{"d_min_m", r.bins.d_min},
             {"d_cut_m", r.bins.d_cut},
             {"d_max_m", r.bins.d_max},
@@ -285,14 +428,20 @@ int run_pipeline(const std::vector<std::string>& args) {
             {"gamma_eq_choice", history::to_string(c.gamma_eq)},
             {"schedule_kind", r.schedule.kind},
             {"histories", c.histories},
-            {"seed", c.seed}};
-    schedule = r.schedule;
-    const std::string tmp = sched_file.string() + ".tmp";
-    write_schedule_hdf5(schedule, tmp);
-    fs::rename(tmp, sched_file);
-    write_file_atomically(hist_file.string(), hist.dump() + "\n");
+            {"seed", c.seed},
+            {"per_history", per_history}};
+    for (int k = 0; k < n_hist; ++k) schedules[k] = history::member_schedule(c, r, k);
+    if (root) {
+      for (int k = 0; k < n_hist; ++k) {
+        const std::string tmp = sched_file(k).string() + ".tmp";
+        write_schedule_hdf5(schedules[k], tmp);
+        fs::rename(tmp, sched_file(k));
+      }
+      write_file_atomically(hist_file.string(), hist.dump() + "\n");
+    }
   }
-  schedule.validate();
+  for (const auto& s : schedules) s.validate();
+  const ShakingSchedule& schedule = schedules[0];
   // The bin's g_A follows the one gravity choice (docs/gravity.md): under Gravity/Model = local
   // it is the effective gravity at the patch, the g the schedule's Gamma was computed with.
   if (p.gravity.model == gravity::GravityModel::Local) {
@@ -303,70 +452,283 @@ int run_pipeline(const std::vector<std::string>& args) {
   log("history: impacts " + std::to_string(hist["sampled_impacts"][0].get<long>()) + " (bin 1), " +
       std::to_string(hist["sampled_impacts"][1].get<long>()) + " (bin 2); Gamma_eq = " +
       format_number(hist["gamma_eq"].get<double>()) + "; schedule " + schedule.kind + ", " +
-      std::to_string(schedule.events.size()) + " events, " + format_number(schedule.total_duration()) + " s");
+      std::to_string(schedule.events.size()) + " events, " + format_number(schedule.total_duration()) + " s" +
+      (n_hist > 1 ? " (history 0 of " + std::to_string(n_hist) + ")" : ""));
   stages.update(3);
+  ranks.barrier();
   maybe_abort_after("history");
 
-  // ---- 4. the bed ----
+  // ---- 4. the beds: bed b by group b mod groups (bed b seeded Bed/Seed + b) ----
   t0 = Clock::now();
-  const fs::path bed_dir = partial / "bed";
-  Progress bin_bar("bin", 1000);
-  dem::Hooks hooks;
-  hooks.log = [&](const std::string& line) { runlog << line << "\n" << std::flush; };
-  hooks.progress = [&](const dem::ShakeProgress& pr) { bin_bar.update(static_cast<long>(1000.0 * std::min(1.0, pr.fraction))); };
-  if (!(resume && fs::exists(bed_dir / "bed.json"))) {
-    dem::Bin prep(dp, work);
-    prep.prepare(hooks);
-    prep.save_bed(bed_dir.string());
-  } else {
-    resumed.push_back("bed");
+  auto bed_dir = [&](int b) { return partial / (n_beds == 1 ? std::string("bed") : "bed-" + std::to_string(b)); };
+  auto bed_parameters = [&](int b) {
+    dem::DemParameters d = dp;
+    d.bed.seed = dp.bed.seed + static_cast<unsigned>(b);
+    return d;
+  };
+  auto hooks_for = [&](std::ofstream* file, const std::string& bar_label) {
+    auto bar = std::make_shared<Progress>(bar_label, 1000);
+    dem::Hooks h;
+    h.log = [file](const std::string& line) {
+      if (file && file->is_open()) *file << line << "\n" << std::flush;
+    };
+    h.progress = [bar](const dem::ShakeProgress& pr) { bar->update(static_cast<long>(1000.0 * std::min(1.0, pr.fraction))); };
+    return std::make_pair(h, bar);
+  };
+  bool any_bed_resumed = false;
+  for (int b = ranks.group; b < n_beds; b += ranks.groups) {
+    if (resume && fs::exists(bed_dir(b) / "bed.json")) {
+      any_bed_resumed = true;
+      continue;
+    }
+    const std::string prep_work = ensemble ? (partial / ("prep-" + std::to_string(b))).string() : work;
+    std::ofstream prep_log;
+    if (ranks.group_rank == 0 && ensemble) {
+      fs::create_directories(prep_work);
+      prep_log.open((fs::path(prep_work) / "prep.log").string());
+    }
+    auto hb = hooks_for(ensemble ? &prep_log : (root ? &runlog : nullptr), "bed " + std::to_string(b));
+    dem::Bin prep(bed_parameters(b), prep_work, ranks.fortran_comm);
+    prep.prepare(hb.first);
+    prep.save_bed(bed_dir(b).string());
   }
+  ranks.barrier();
+  if (resume && ranks.broadcast(any_bed_resumed ? 1 : 0)) resumed.push_back(n_beds == 1 ? "bed" : "beds");
   wall[3] = seconds_since(t0);
   stages.update(4);
   maybe_abort_after("bed");
 
-  // ---- 5. shaking (always from the saved bed, so that a resumed run and an uninterrupted one
-  // start the bin from the same restart file) ----
+  // ---- 5. shaking: member m by group m mod groups, always from its saved bed (so that a
+  // resumed run and an uninterrupted one start the bin from the same restart file).  A single
+  // run writes into DIR itself; an ensemble member into DIR.partial/member-NN/, which --resume
+  // keeps (a finished member is not run again) and which moves into DIR at the end ----
   t0 = Clock::now();
-  dem::Bin bin(dp, work);
-  const dem::BedDescription bed = bin.load_bed(bed_dir.string());
-  bin.save_bed((fs::path(work) / "bed").string());
-  bin.dump((fs::path(work) / "initial.dump").string());
-  const fs::path ckpt = partial / "bin";
-  fs::create_directories(ckpt);
-  const bool bin_resume = resume && fs::exists(ckpt / "current" / "state.json");
-  if (bin_resume) resumed.push_back("shake (checkpoint)");
-  const dem::ShakeResult sr = bin.shake(schedule, hooks, ckpt.string(), bin_resume);
-  bin_bar.finish();
-  bin.dump((fs::path(work) / "final.dump").string());
-  bin.write_deck((fs::path(work) / "in.lammps").string());
+  // Single run: the bin's results, for the outputs below (rank 0 runs it).
+  dem::ShakeResult sr;
+  dem::BedDescription bed;
+  std::vector<int> members_resumed;
+  for (int m = ranks.group; m < n_members; m += ranks.groups) {
+    const int h = m / n_beds, b = m % n_beds;
+    const fs::path mdir = ensemble ? partial / member_name(m, n_members) : fs::path(work);
+    if (ensemble && resume && fs::exists(mdir / "member.json")) {
+      members_resumed.push_back(m);
+      continue;
+    }
+    if (ensemble) {
+      std::error_code ec;
+      fs::create_directories(mdir, ec);
+    }
+    const Clock::time_point tm = Clock::now();
+    std::ofstream member_log;
+    if (ensemble && ranks.group_rank == 0) member_log.open((mdir / "run.log").string());
+    auto hb = hooks_for(ensemble ? &member_log : (root ? &runlog : nullptr),
+                        ensemble ? "bin " + member_name(m, n_members) : std::string("bin"));
+    const ShakingSchedule& sch = schedules[static_cast<std::size_t>(h)];
+    dem::Bin bin(bed_parameters(b), mdir.string(), ranks.fortran_comm);
+    const dem::BedDescription mbed = bin.load_bed(bed_dir(b).string());
+    bin.save_bed((mdir / "bed").string());
+    bin.dump((mdir / "initial.dump").string());
+    const fs::path ckpt = ensemble ? partial / ("bin-" + std::to_string(m)) : partial / "bin";
+    if (ranks.group_rank == 0) fs::create_directories(ckpt);
+    if (ranks.mpi) MPI_Barrier(ranks.comm);
+    const bool bin_resume = resume && fs::exists(ckpt / "current" / "state.json");
+    if (bin_resume) resumed.push_back(ensemble ? "shake " + member_name(m, n_members) + " (checkpoint)" : "shake (checkpoint)");
+    const dem::ShakeResult msr = bin.shake(sch, hb.first, ckpt.string(), bin_resume);
+    hb.second->finish();
+    bin.dump((mdir / "final.dump").string());
+    bin.write_deck((mdir / "in.lammps").string());
+    if (!ensemble) {
+      sr = msr;
+      bed = mbed;
+    } else if (ranks.group_rank == 0) {
+      // The member's own files, then member.json last (its presence marks the member done).
+      dem::write_series_csv(msr, (mdir / "metrics.csv").string());
+      dem::write_series_hdf5(msr, mbed, (mdir / "metrics.h5").string());
+      write_schedule_hdf5(sch, (mdir / "schedule.h5").string());
+      write_schedule_csv(sch, (mdir / "schedule.csv").string());
+      nlohmann::json series = {{"time", nlohmann::json::array()}, {"zcom_medium", nlohmann::json::array()},
+                               {"zcom_large", nlohmann::json::array()}, {"medium_upper", nlohmann::json::array()},
+                               {"large_upper", nlohmann::json::array()}};
+      for (const auto& x : msr.series) {
+        series["time"].push_back(x.time);
+        series["zcom_medium"].push_back(x.zcom_medium);
+        series["zcom_large"].push_back(x.zcom_large);
+        series["medium_upper"].push_back(x.medium_upper);
+        series["large_upper"].push_back(x.large_upper);
+      }
+      const dem::Metrics& f = msr.series.front();
+      const dem::Metrics& l = msr.series.back();
+      const nlohmann::json mj = {
+          {"member", m}, {"history", h}, {"bed", b},
+          {"history_seed", hist["per_history"].is_array() ? hist["per_history"][h]["seed"] : nlohmann::json(nullptr)},
+          {"bed_seed", mbed.seed},
+          {"impacts_per_bin", hist["per_history"].is_array() ? hist["per_history"][h]["sampled_impacts"] : nlohmann::json(nullptr)},
+          {"schedule_events", sch.events.size()}, {"schedule_duration_s", sch.total_duration()},
+          {"grains", {{"S", mbed.counts[0]}, {"M", mbed.counts[1]}, {"L", mbed.counts[2]}}},
+          {"bed_depth_m", mbed.surface},
+          {"boulders_in_upper_layer", {{"M", l.medium_upper}, {"L", l.large_upper}}},
+          {"boulders_total", {{"M", msr.medium_total}, {"L", msr.large_total}}},
+          {"zcom_medium_initial", f.zcom_medium}, {"zcom_medium_final", l.zcom_medium}, {"zcom_large_final", l.zcom_large},
+          {"energy_fraction_delivered", msr.energy_fraction}, {"shaken_time_s", msr.shaken_time},
+          {"stop_reason", msr.stop_reason}, {"steps", msr.steps}, {"ranks", ranks.per_member},
+          {"wall_s", seconds_since(tm)}, {"series", series}};
+      write_file_atomically((mdir / "member.json").string(), mj.dump() + "\n");
+      member_log.close();
+    }
+    maybe_abort_after("member");
+  }
+  {
+    int n = static_cast<int>(members_resumed.size());
+    if (ranks.mpi && ranks.world_size > 1) MPI_Allreduce(MPI_IN_PLACE, &n, 1, MPI_INT, MPI_SUM, MPI_COMM_WORLD);
+    if (n > 0) resumed.push_back(std::to_string(n) + " finished member" + (n > 1 ? "s" : ""));
+  }
+  ranks.barrier();
   wall[4] = seconds_since(t0);
   stages.update(5);
   maybe_abort_after("shake");
 
-  // ---- 6. outputs ----
+  // ---- 6. outputs (rank 0 gathers the members from their member.json and writes the run) ----
+  if (!root) {
+    ranks.barrier();  // until rank 0 has committed DIR
+    dem::Lammps::forget_on_fatal_error(work);
+    return 0;
+  }
   t0 = Clock::now();
+  std::vector<nlohmann::json> members;
+  if (ensemble) {
+    for (int m = 0; m < n_members; ++m) {
+      const fs::path f = partial / member_name(m, n_members) / "member.json";
+      if (!fs::exists(f)) throw RunError("member " + std::to_string(m) + " left no result in '" + f.string() + "'");
+      members.push_back(nlohmann::json::parse(read_text(f)));
+    }
+    // The first member stands for the run in the keys of a single run (bed, schedule, outcome).
+    bed = dem::BedDescription{};
+    const auto& m0 = members.front();
+    bed.counts[0] = m0["grains"]["S"].get<long>();
+    bed.counts[1] = m0["grains"]["M"].get<long>();
+    bed.counts[2] = m0["grains"]["L"].get<long>();
+    bed.surface = num_of(m0["bed_depth_m"]);
+    nlohmann::json bj = nlohmann::json::parse(read_text(bed_dir(0) / "bed.json"));
+    bed.box_x = bj.at("box_m").at(0).get<double>();
+    bed.box_y = bj.at("box_m").at(1).get<double>();
+    bed.packing_core = bj.value("packing_core", 0.0);
+    sr.medium_total = m0["boulders_total"]["M"].get<long>();
+    sr.large_total = m0["boulders_total"]["L"].get<long>();
+    sr.energy_fraction = num_of(m0["energy_fraction_delivered"]);
+    sr.shaken_time = num_of(m0["shaken_time_s"]);
+    sr.stop_reason = m0["stop_reason"].get<std::string>();
+    sr.steps = m0["steps"].get<long>();
+    dem::Metrics a, z;
+    a.zcom_medium = num_of(m0["zcom_medium_initial"]);
+    z.zcom_medium = num_of(m0["zcom_medium_final"]);
+    z.zcom_large = num_of(m0["zcom_large_final"]);
+    z.medium_upper = m0["boulders_in_upper_layer"]["M"].get<long>();
+    z.large_upper = m0["boulders_in_upper_layer"]["L"].get<long>();
+    sr.series = {a, z};
+  }
   const dem::Metrics& first = sr.series.front();
   const dem::Metrics& last = sr.series.back();
-  dem::write_series_csv(sr, rd.path("metrics.csv"));
-  dem::write_series_hdf5(sr, bed, rd.path("metrics.h5"));
-  write_schedule_hdf5(schedule, rd.path("schedule.h5"));
-  write_schedule_csv(schedule, rd.path("schedule.csv"));
+  if (!ensemble) {
+    dem::write_series_csv(sr, rd->path("metrics.csv"));
+    dem::write_series_hdf5(sr, bed, rd->path("metrics.h5"));
+    write_schedule_hdf5(schedule, rd->path("schedule.h5"));
+    write_schedule_csv(schedule, rd->path("schedule.csv"));
+  }
   std::ostringstream used;
   write_parameters(p, used);
   dem::print_parameters(used, dp);
-  write_file_atomically(rd.path("parameters.prm"), used.str());
+  write_file_atomically(rd->path("parameters.prm"), used.str());
+
+  // The member table and the spread across members.
+  std::vector<MemberSeries> member_series;
+  std::vector<double> col[15];
+  const char* const kColumns[15] = {"member", "history", "bed", "bed_seed", "m_upper", "m_total", "l_upper", "l_total",
+                                    "zcom_m_start", "zcom_m_end", "zcom_l_end", "energy_fraction", "shaken_time_s",
+                                    "steps", "wall_s"};
+  for (const auto& m : members) {
+    const double v[15] = {num_of(m["member"]), num_of(m["history"]), num_of(m["bed"]),
+                          num_of(m["bed_seed"]), num_of(m["boulders_in_upper_layer"]["M"]),
+                          num_of(m["boulders_total"]["M"]), num_of(m["boulders_in_upper_layer"]["L"]),
+                          num_of(m["boulders_total"]["L"]), num_of(m["zcom_medium_initial"]),
+                          num_of(m["zcom_medium_final"]), num_of(m["zcom_large_final"]),
+                          num_of(m["energy_fraction_delivered"]), num_of(m["shaken_time_s"]),
+                          num_of(m["steps"]), num_of(m["wall_s"])};
+    for (int i = 0; i < 15; ++i) col[i].push_back(v[i]);
+    MemberSeries s;
+    s.label = member_name(m["member"].get<int>(), n_members) + " (history " + std::to_string(m["history"].get<int>()) +
+              ", bed " + std::to_string(m["bed"].get<int>()) + ")";
+    s.time = m["series"]["time"].get<std::vector<double>>();
+    for (const auto& x : m["series"]["zcom_medium"]) s.zcom_m.push_back(num_of(x));
+    s.m_upper = m["series"]["medium_upper"].get<std::vector<double>>();
+    s.l_upper = m["series"]["large_upper"].get<std::vector<double>>();
+    s.m_total = m["boulders_total"]["M"].get<long>();
+    s.l_total = m["boulders_total"]["L"].get<long>();
+    member_series.push_back(std::move(s));
+  }
+  std::vector<double> zcom_change;
+  for (std::size_t i = 0; i < col[9].size(); ++i) zcom_change.push_back(col[9][i] - col[8][i]);
+  struct Spread {
+    const char* key;
+    const char* what;
+    std::vector<double> v;
+  };
+  const std::vector<Spread> spread = {{"m_upper", "M in the upper layer", col[4]},
+                                      {"l_upper", "L in the upper layer", col[6]},
+                                      {"zcom_m_end", "z-COM(M)/depth at the end", col[9]},
+                                      {"zcom_m_change", "z-COM(M)/depth change", zcom_change},
+                                      {"energy_fraction", "energy fraction delivered", col[11]}};
+  Json spread_json;
+  for (const auto& s : spread) spread_json.object(s.key, Json().num("mean", mean_of(s.v)).num("std", std_of(s.v)));
+  if (ensemble) {
+    std::vector<std::string> comments = {
+        "rubblequake run: one row per ensemble member (history index, bed index; bed seed = Regolith bin/Bed/Seed + bed)",
+        "m_upper, l_upper: boulders within the upper layer at the end; zcom: z-COM / bed depth; wall_s: the member's wall time"};
+    for (const auto& s : spread)
+      comments.push_back(std::string(s.key) + ": mean " + format_number(mean_of(s.v)) + ", std " + format_number(std_of(s.v)) +
+                         " (sample, n - 1)");
+    std::vector<std::vector<double>> columns(col, col + 15);
+    write_csv(rd->path("members.csv"), comments, std::vector<std::string>(kColumns, kColumns + 15), columns);
+  }
+
   bool png = false;
   if (p.figures) {
-    std::ofstream g(rd.path("figures.gp"));
-    g << "set terminal pngcairo size 800,500\nset datafile separator ','\nset grid\n"
-      << "set output 'fig_zcom.png'\nset xlabel 'shaking time (s)'\nset ylabel 'z-COM / bed depth'\nset key bottom right\n"
-      << "plot 'metrics.csv' every ::2 using 1:7 with linespoints lw 2 title 'M', '' every ::2 using 1:8 with linespoints title 'L'\n"
-      << "set output 'fig_upper_layer.png'\nset ylabel 'boulders in the upper layer'\n"
-      << "plot 'metrics.csv' every ::2 using 1:5 with linespoints lw 2 title 'M', '' every ::2 using 1:6 with linespoints title 'L'\n";
+    std::ofstream g(rd->path("figures.gp"));
+    g << "set terminal pngcairo size 800,500\nset datafile separator ','\nset grid\n";
+    if (!ensemble) {
+      g << "set output 'fig_zcom.png'\nset xlabel 'shaking time (s)'\nset ylabel 'z-COM / bed depth'\nset key bottom right\n"
+        << "plot 'metrics.csv' every ::2 using 1:7 with linespoints lw 2 title 'M', '' every ::2 using 1:8 with linespoints title 'L'\n"
+        << "set output 'fig_upper_layer.png'\nset ylabel 'boulders in the upper layer'\n"
+        << "plot 'metrics.csv' every ::2 using 1:5 with linespoints lw 2 title 'M', '' every ::2 using 1:6 with linespoints title 'L'\n";
+    } else {
+      // fig:difficA / fig:diffchA: z-COM of M of every member against shaking time
+      g << "set output 'fig_zcom.png'\nset xlabel 'shaking time (s)'\nset ylabel 'z-COM(M) / bed depth'\nset key outside right\nplot ";
+      for (int m = 0; m < n_members; ++m)
+        g << (m ? ", " : "") << "'" << member_name(m, n_members) << "/metrics.csv' every ::2 using 1:7 with lines lw 2 title '"
+          << member_name(m, n_members) << "'";
+      g << "\nset output 'fig_upper_layer.png'\nset ylabel 'M in the upper layer'\nplot ";
+      for (int m = 0; m < n_members; ++m)
+        g << (m ? ", " : "") << "'" << member_name(m, n_members) << "/metrics.csv' every ::2 using 1:5 with lines lw 2 title '"
+          << member_name(m, n_members) << "'";
+      g << "\n";
+    }
     g.close();
-    png = run_gnuplot(rd.path("figures.gp"));
+    if (ensemble) {  // the members' directories move into DIR first (the script reads them there)
+      for (int m = 0; m < n_members; ++m) fs::rename(partial / member_name(m, n_members), rd->path(member_name(m, n_members)));
+    }
+    png = run_gnuplot(rd->path("figures.gp"));
+  } else if (ensemble) {
+    for (int m = 0; m < n_members; ++m) fs::rename(partial / member_name(m, n_members), rd->path(member_name(m, n_members)));
   }
+  // >>> CALL SITE for the lead (output/zcom_compare.h, branch dem-energy, not on main when this
+  // was written): the members' z-COM comparison figure of fig:difficA / fig:diffchA.  Once the
+  // header is merged, include "rubblequake/output/zcom_compare.h" and replace this block by
+  //   std::vector<output::ZcomRun> runs;
+  //   for (const auto& s : member_series)
+  //     runs.push_back({s.label, s.time, s.zcom_m, s.m_upper, s.l_upper, s.m_total, s.l_total});
+  //   if (ensemble) output::write_zcom_comparison(rd->path(""), runs);
+  // (adapting the element types to ZcomRun's).  Until then fig_zcom.png above draws the members.
+  (void)member_series;
+  // <<< CALL SITE
   wall[5] = seconds_since(t0);
   const double total_wall = seconds_since(t_run);
 
@@ -399,11 +761,20 @@ int run_pipeline(const std::vector<std::string>& args) {
       .num("energy_fraction_delivered", sr.energy_fraction).num("shaken_time_s", sr.shaken_time)
       .str("stop_reason", sr.stop_reason).num("steps", static_cast<double>(sr.steps))
       .object("stage_wall_s", stage_wall).num("wall_seconds", total_wall).raw("resumed", resumed_json);
+  if (ensemble) {
+    nlohmann::json mj = nlohmann::json::array();
+    for (auto m : members) {
+      m.erase("series");
+      mj.push_back(m);
+    }
+    j.num("histories", n_hist).num("beds", n_beds).raw("members", mj.dump()).object("spread", spread_json)
+        .num("ranks", ranks.world_size).num("ranks_per_member", ranks.per_member).num("groups", ranks.groups);
+  }
   const std::string json_text = j.dump();
-  write_file_atomically(rd.path("result.json"), json_text + "\n");
+  write_file_atomically(rd->path("result.json"), json_text + "\n");
 
   {  // run.h5: the outcome with units, every parameter as an attribute of /parameters
-    Hdf5File h5(rd.path("run.h5"));
+    Hdf5File h5(rd->path("run.h5"));
     h5.group("/parameters");
     for (const auto& [name, value] : prm_entries(used.str())) h5.attribute("/parameters", name, value);
     h5.attribute("/", "frequency_hz", p.seismic.frequency);
@@ -416,6 +787,12 @@ int run_pipeline(const std::vector<std::string>& args) {
     h5.attribute("/", "zcom_medium_final", last.zcom_medium);
     std::vector<double> w(wall.begin(), wall.end());
     h5.dataset("/stage_wall_s", w, "s", "wall time of the stages frequency, loading, history, bed, shake, outputs");
+    if (ensemble) {
+      h5.group("/members");
+      const char* const kUnits[15] = {"1", "1", "1", "1", "1", "1", "1", "1", "1", "1", "1", "1", "s", "1", "s"};
+      for (int i = 0; i < 15; ++i)
+        h5.dataset(std::string("/members/") + kColumns[i], col[i], kUnits[i], std::string("per member: ") + kColumns[i]);
+    }
     h5.close();
   }
 
@@ -429,6 +806,11 @@ int run_pipeline(const std::vector<std::string>& args) {
      << "- patch " << c.patch << ", loading " << loading_name << ", seed " << c.seed << ", " << c.histories << " histories\n"
      << "- bin preset " << dp.preset << ": " << bed.counts[0] << " S, " << bed.counts[1] << " M, " << bed.counts[2]
      << " L in " << format_number(bed.box_x) << " m x " << format_number(bed.box_y) << " m\n"
+     << (ensemble ? "- ensemble: " + std::to_string(n_hist) + " histories x " + std::to_string(n_beds) + " beds (bed seeds " +
+                        std::to_string(dp.bed.seed) + ".." + std::to_string(dp.bed.seed + n_beds - 1) + ") = " +
+                        std::to_string(n_members) + " members, on " + std::to_string(ranks.world_size) + " rank(s) in " +
+                        std::to_string(ranks.groups) + " group(s) of " + std::to_string(ranks.per_member) + "\n"
+                  : std::string())
      << (o.given("parameters") ? "- parameter file " + o.str("parameters") + "\n" : "- the built-in defaults\n")
      << "\n## Stages\n\n| stage | key numbers | wall time (s) |\n|---|---|---|\n"
      << "| frequency | f = " << format_number(p.seismic.frequency) << " Hz (" << frequency_from << ") | " << format_number(wall[0]) << " |\n"
@@ -438,40 +820,66 @@ int run_pipeline(const std::vector<std::string>& args) {
      << " m, D_max " << format_number(hist["d_max_m"].get<double>()) << " m; impacts " << hist["sampled_impacts"][0].get<long>()
      << " (bin 1), " << hist["sampled_impacts"][1].get<long>() << " (bin 2); Gamma_1 " << format_number(hist["gamma1"].get<double>())
      << ", Gamma_2 " << format_number(hist["gamma2"].get<double>()) << ", Gamma_3 " << format_number(hist["gamma3"].get<double>())
-     << "; Gamma_eq " << format_number(hist["gamma_eq"].get<double>()) << " (" << hist["gamma_eq_choice"].get<std::string>() << ") | "
-     << format_number(wall[2]) << " |\n"
+     << "; Gamma_eq " << format_number(hist["gamma_eq"].get<double>()) << " (" << hist["gamma_eq_choice"].get<std::string>() << ")"
+     << (n_hist > 1 ? " (history 0)" : "") << " | " << format_number(wall[2]) << " |\n"
      << "| schedule | " << schedule.kind << ", " << schedule.events.size() << " events, " << format_number(schedule.total_duration())
-     << " s | (in history) |\n"
-     << "| bed | depth " << format_number(bed.surface) << " m, packing " << format_number(bed.packing_core) << " (core) | "
-     << format_number(wall[3]) << " |\n"
+     << " s" << (n_hist > 1 ? " (history 0)" : "") << " | (in history) |\n"
+     << "| bed | depth " << format_number(bed.surface) << " m" << (ensemble ? " (member 0)" : ", packing " + format_number(bed.packing_core) + " (core)")
+     << " | " << format_number(wall[3]) << " |\n"
      << "| shake | " << format_number(sr.shaken_time) << " s shaken (" << sr.stop_reason << "), " << sr.steps
-     << " steps, energy fraction delivered " << format_number(sr.energy_fraction) << " | " << format_number(wall[4]) << " |\n"
-     << "| outputs | | " << format_number(wall[5]) << " |\n"
-     << "\n## Outcome\n\n"
-     << "- boulders in the upper layer (" << format_number(dp.shake.upper_layer) << " m): M " << last.medium_upper << "/"
-     << sr.medium_total << ", L " << last.large_upper << "/" << sr.large_total << "\n"
-     << "- z-COM of M / depth: " << format_number(first.zcom_medium) << " -> " << format_number(last.zcom_medium) << "\n"
-     << "- total wall time " << format_number(total_wall) << " s"
-     << (resumed.empty() ? std::string() : " (this invocation; resumed: " + resumed_json + ")") << "\n\n"
-     << "Files: result.json, run.h5, schedule.h5, schedule.csv, metrics.csv, metrics.h5, initial.dump, final.dump (OVITO), "
-        "in.lammps, log.lammps, run.log, bed/, parameters.prm"
-     << (png ? ", fig_zcom.png, fig_upper_layer.png" : "") << "\n";
-  write_file_atomically(rd.path("summary.md"), md.str());
+     << " steps, energy fraction delivered " << format_number(sr.energy_fraction) << (ensemble ? " (member 0)" : "") << " | "
+     << format_number(wall[4]) << " |\n"
+     << "| outputs | | " << format_number(wall[5]) << " |\n";
+  if (!ensemble) {
+    md << "\n## Outcome\n\n"
+       << "- boulders in the upper layer (" << format_number(dp.shake.upper_layer) << " m): M " << last.medium_upper << "/"
+       << sr.medium_total << ", L " << last.large_upper << "/" << sr.large_total << "\n"
+       << "- z-COM of M / depth: " << format_number(first.zcom_medium) << " -> " << format_number(last.zcom_medium) << "\n";
+  } else {
+    md << "\n## Members\n\n| member | history | bed (seed) | M upper | L upper | z-COM(M)/depth start -> end | energy fraction | wall (s) |\n"
+       << "|---|---|---|---|---|---|---|---|\n";
+    for (std::size_t i = 0; i < members.size(); ++i)
+      md << "| " << member_name(static_cast<int>(i), n_members) << " | " << col[1][i] << " | " << col[2][i] << " ("
+         << col[3][i] << ") | " << col[4][i] << "/" << col[5][i] << " | " << col[6][i] << "/" << col[7][i] << " | "
+         << format_number(col[8][i]) << " -> " << format_number(col[9][i]) << " | " << format_number(col[11][i]) << " | "
+         << format_number(col[14][i]) << " |\n";
+    md << "\n## Spread across the " << n_members << " members (mean, sample std)\n\n";
+    for (const auto& s : spread)
+      md << "- " << s.what << ": " << format_number(mean_of(s.v)) << " +- " << format_number(std_of(s.v)) << "\n";
+    md << "- upper layer " << format_number(dp.shake.upper_layer) << " m\n";
+  }
+  md << "- total wall time " << format_number(total_wall) << " s"
+     << (resumed.empty() ? std::string() : " (this invocation; resumed: " + resumed_json + ")") << "\n\n";
+  if (!ensemble) {
+    md << "Files: result.json, run.h5, schedule.h5, schedule.csv, metrics.csv, metrics.h5, initial.dump, final.dump (OVITO), "
+          "in.lammps, log.lammps, run.log, bed/, parameters.prm";
+  } else {
+    md << "Files: result.json, run.h5, members.csv, run.log, parameters.prm; per member in member-NN/: schedule.h5, "
+          "schedule.csv, metrics.csv, metrics.h5, initial.dump, final.dump (OVITO), in.lammps, log.lammps, run.log, bed/, "
+          "member.json";
+  }
+  md << (png ? ", fig_zcom.png, fig_upper_layer.png" : "") << "\n";
+  write_file_atomically(rd->path("summary.md"), md.str());
   runlog.close();
-  rd.commit();
+  rd->commit();
+  ranks.barrier();
   dem::Lammps::forget_on_fatal_error(work);
   stages.finish();
   std::error_code ec;
   fs::remove_all(partial, ec);
   if (o.is_set("json")) {
     std::cout << json_text << "\n";
-  } else {
+  } else if (!ensemble) {
     std::cout << "wrote " << out << ": upper layer M " << last.medium_upper << "/" << sr.medium_total << ", L "
               << last.large_upper << "/" << sr.large_total << "; z-COM(M)/depth " << format_number(first.zcom_medium)
               << " -> " << format_number(last.zcom_medium) << " (" << sr.stop_reason << ")\n";
+  } else {
+    std::cout << "wrote " << out << ": " << n_members << " members; M in the upper layer " << format_number(mean_of(col[4]))
+              << " +- " << format_number(std_of(col[4])) << ", z-COM(M)/depth at the end " << format_number(mean_of(col[9]))
+              << " +- " << format_number(std_of(col[9])) << "\n";
   }
   } catch (const InputError&) {
-    if (!resume) {
+    if (!resume && root) {
       std::error_code ec;
       fs::remove_all(partial, ec);
     }

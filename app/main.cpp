@@ -93,8 +93,8 @@ static int run(int argc, char** argv) {
 // that a plain `rubblequake ...` never depends on an MPI runtime and runs exactly as before.
 // Under mpirun every rank parses the same command line (bad input fails alike on every rank,
 // before any communication: exit 2, one line); ranks other than 0 write nothing.  With more than
-// one rank only `signal --model fem` and `shake` are run (the distributed FEM solver and the LAMMPS
-// bin); the other subcommands would
+// one rank only `signal --model fem`, `shake` and `run` are run (the distributed FEM solver, the
+// LAMMPS bin, and the run's ensemble members in groups of ranks); the other subcommands would
 // each run redundantly and write the same files.  A run error (exit 1) aborts the whole job,
 // since the other ranks may be waiting in a collective operation.
 namespace {
@@ -103,6 +103,7 @@ bool started_by_mpi_launcher() {
 }
 bool is_signal_fem(int argc, char** argv) {
   if (argc >= 2 && std::strcmp(argv[1], "shake") == 0) return true;  // LAMMPS bin: distributed too
+  if (argc >= 2 && std::strcmp(argv[1], "run") == 0) return true;    // ensemble members in rank groups
   if (argc < 2 || std::strcmp(argv[1], "signal") != 0) return false;
   for (int i = 2; i < argc; ++i)
     if (std::strcmp(argv[i], "--model=fem") == 0 || (std::strcmp(argv[i], "--model") == 0 && i + 1 < argc &&
@@ -124,7 +125,7 @@ int main(int argc, char** argv) {
   int status = 0;
   if (size > 1 && !is_signal_fem(argc, argv)) {
     std::cerr << "rubblequake: error: mpirun with " << size
-              << " ranks: only 'signal --model fem' and 'shake' run distributed (run the others without mpirun)\n";
+              << " ranks: only 'signal --model fem', 'shake' and 'run' run distributed (run the others without mpirun)\n";
     status = 2;
   } else {
     status = run(argc, argv);

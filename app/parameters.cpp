@@ -118,6 +118,12 @@ void declare_run_parameters(ParameterHandler& h) {
                   "Run directory (created; an earlier rubblequake run directory there is replaced).");
   h.declare_entry("Figures", d.figures ? "true" : "false", P::Bool(), "Write PNG figures (needs gnuplot).");
   h.leave_subsection();
+  h.enter_subsection("Run");
+  h.declare_entry("Beds", std::to_string(d.beds), P::Integer(1, 1000),
+                  "Number of beds of the run's ensemble: bed b (0, 1, ...) is prepared with Regolith bin/Bed/Seed "
+                  "+ b.  The ensemble's members are every pair (history, bed) of History/Histories x Beds; "
+                  "`rubblequake run` shakes a bin for each (docs/pipeline.md).");
+  h.leave_subsection();
 }
 
 diffusion::DiffusionParameters RunParameters::diffusion_parameters() const {
@@ -209,6 +215,9 @@ RunParameters read_parameters(const std::string& file, const HandlerFn& declare_
   p.output_directory = h.get("Directory");
   p.figures = h.get_bool("Figures");
   h.leave_subsection();
+  h.enter_subsection("Run");
+  p.beds = static_cast<int>(h.get_integer("Beds"));
+  h.leave_subsection();
   p.gravity = gravity::parse_parameters(h).choice;
   p.gravity.constant_value = p.body.surface_gravity;  // one constant g: Body/Surface gravity
   try {
@@ -271,6 +280,9 @@ void write_parameters(const RunParameters& p, std::ostream& out) {
   h.enter_subsection("Output");
   h.set("Directory", p.output_directory);
   h.set("Figures", p.figures ? "true" : "false");
+  h.leave_subsection();
+  h.enter_subsection("Run");
+  h.set("Beds", std::to_string(p.beds));
   h.leave_subsection();
   h.enter_subsection("Gravity");
   h.set("Model", p.gravity.model == gravity::GravityModel::Local ? "local" : "constant");

@@ -51,6 +51,9 @@ struct RunParameters {
   std::string frequency_resolved_from;
   std::string output_directory = "runs/default";
   bool figures = true;
+  /// Run/Beds: beds of the run's ensemble (bed b seeded Regolith bin/Bed/Seed + b); the members are
+  /// History/Histories x beds.
+  int beds = 1;
   /// Subsection "Gravity" (rubblequake::gravity, rq_gravity_prm): the one gravity choice of the
   /// run and the history.  constant_value is Body/Surface gravity (kept equal by read_parameters
   /// and apply_gravity_option).

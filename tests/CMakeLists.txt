@@ -14,6 +14,14 @@ if(TARGET test_pipeline)
   target_compile_definitions(test_pipeline PRIVATE RQ_EXE="$<TARGET_FILE:rubblequake>")
   add_dependencies(test_pipeline rubblequake)
 endif()
+# rubblequake run on ensembles: every member shakes a bin; 1 rank and mpirun -np 2 (two groups of
+# one rank) give bit-identical members; a killed run's temporary is removed by --resume.
+rq_add_test(test_run_ensemble SOURCES test_run_ensemble.cpp LIBS rq_output TIMEOUT 300 PROCESSORS 2)
+if(TARGET test_run_ensemble)
+  target_compile_definitions(test_run_ensemble PRIVATE RQ_EXE="$<TARGET_FILE:rubblequake>"
+    RQ_MPIEXEC="${MPIEXEC_EXECUTABLE}" RQ_MPIEXEC_NUMPROC_FLAG="${MPIEXEC_NUMPROC_FLAG}")
+  add_dependencies(test_run_ensemble rubblequake)
+endif()
 target_compile_definitions(test_cli PRIVATE RQ_EXE="$<TARGET_FILE:rubblequake>")
 add_dependencies(test_cli rubblequake)
 

@@ -175,6 +175,42 @@ LoadedHistory sample_and_load(const HistoryConfig& c, const HistorySpec& spec, c
   return h;
 }
 
+namespace {
+// The sampler's description of the histories of c, with the bins and expected counts of r.
+HistorySpec history_spec(const HistoryConfig& c, const HistoryResult& r) {
+  HistorySpec spec;
+  spec.body = Ellipsoid::from_full_axes(c.body.axes);
+  spec.bins = r.bins;
+  spec.expected = r.populations.expected;
+  spec.fixed_counts = c.fixed_counts;
+  spec.lifetime = c.lifetime;
+  spec.sizes = c.sizes;
+  spec.sizes.slope = c.population.slope;
+  spec.sites = c.sites;
+  return spec;
+}
+// The schedule of one history's impacts and loads, with the ensemble's Gamma_eq (r.gamma_eq).
+ShakingSchedule schedule_of(const HistoryConfig& c, const HistoryResult& r, const std::vector<Impact>& impacts,
+                            const std::vector<ImpactLoad>& loads, std::uint64_t seed) {
+  ScheduleOptions so;
+  so.kind = c.schedule;
+  so.gamma_eq = r.gamma_eq;
+  so.reading = c.reading;
+  so.frequency = c.seismic.frequency;
+  so.gravity = c.gravity.at(r.patch);
+  ShakingSchedule s = build_schedule(impacts, loads, so);
+  for (const auto& [k, v] : c.attributes()) s.attributes[k] = v;
+  s.attributes["normalisation_factor"] = format_number(r.normalisation_factor);
+  s.attributes["loading_model"] = r.loading_model;
+  s.attributes["gravity_at_patch_m_per_s2"] = format_number(so.gravity);
+  s.attributes["gamma1"] = format_number(r.gamma1);
+  s.attributes["gamma2"] = format_number(r.gamma2);
+  s.attributes["gamma3"] = format_number(r.gamma3);
+  s.attributes["history_seed"] = std::to_string(seed);
+  return s;
+}
+}  // namespace
+
 HistoryResult run_history(const HistoryConfig& c, const ProgressFn& progress) {
   c.validate();
   HistoryResult r;
@@ -217,15 +253,7 @@ HistoryResult run_history(const HistoryConfig& c, const ProgressFn& progress) {
   }
   if (r.no_impacts) return r;
 
-  HistorySpec spec;
-  spec.body = body;
-  spec.bins = r.bins;
-  spec.expected = r.populations.expected;
-  spec.fixed_counts = c.fixed_counts;
-  spec.lifetime = c.lifetime;
-  spec.sizes = c.sizes;
-  spec.sizes.slope = c.population.slope;
-  spec.sites = c.sites;
+  const HistorySpec spec = history_spec(c, r);
 
   // History 0 is timed in its two steps; all histories go through the same thread pool.
   r.ensemble.resize(c.histories);
@@ -279,22 +307,20 @@ HistoryResult run_history(const HistoryConfig& c, const ProgressFn& progress) {
   r.gamma3 = sum_mode / r.ensemble.size();
   r.gamma_eq = c.gamma_eq == GammaEq::Gamma1 ? r.gamma1 : c.gamma_eq == GammaEq::Gamma2 ? r.gamma2 : r.gamma3;
 
-  ScheduleOptions so;
-  so.kind = c.schedule;
-  so.gamma_eq = r.gamma_eq;
-  so.reading = c.reading;
-  so.frequency = c.seismic.frequency;
-  so.gravity = c.gravity.at(r.patch);
-  r.schedule = build_schedule(r.impacts, r.loads, so);
-  for (const auto& [k, v] : c.attributes()) r.schedule.attributes[k] = v;
-  r.schedule.attributes["normalisation_factor"] = format_number(r.normalisation_factor);
-  r.schedule.attributes["loading_model"] = r.loading_model;
-  r.schedule.attributes["gravity_at_patch_m_per_s2"] = format_number(so.gravity);
-  r.schedule.attributes["gamma1"] = format_number(r.gamma1);
-  r.schedule.attributes["gamma2"] = format_number(r.gamma2);
-  r.schedule.attributes["gamma3"] = format_number(r.gamma3);
-  r.schedule.attributes["history_seed"] = std::to_string(r.ensemble[0].seed);
+  r.schedule = schedule_of(c, r, r.impacts, r.loads, r.ensemble[0].seed);
   return r;
+}
+
+ShakingSchedule member_schedule(const HistoryConfig& c, const HistoryResult& r, int k) {
+  if (r.no_impacts || k < 0 || k >= static_cast<int>(r.ensemble.size()))
+    throw RunError("member_schedule: history " + std::to_string(k) + " is not in the ensemble of " +
+                   std::to_string(r.ensemble.size()));
+  if (k == 0) return r.schedule;
+  const auto loading = make_loading(c);
+  const ShakingSetup shaking = shaking_setup(c, *loading);
+  // With the full loading options of c (the envelopes of bin 2 included, as history 0 has them).
+  const LoadedHistory h = sample_and_load(c, history_spec(c, r), *loading, shaking, r.ensemble[k].seed);
+  return schedule_of(c, r, h.impacts, h.loads, r.ensemble[k].seed);
 }
 
 std::vector<SizeSweepRow> limits_against_size(const HistoryConfig& c, const std::vector<double>& diameters,

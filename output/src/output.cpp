@@ -1,7 +1,12 @@
 #include "rubblequake/output/output.h"
 
+#include <signal.h>
+#include <sys/types.h>
 #include <unistd.h>
 
+#include <cerrno>
+
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -21,7 +26,54 @@ std::string unique_suffix() {
   std::random_device rd;
   return std::to_string(::getpid()) + "-" + std::to_string(rd() % 1000000);
 }
+// The process id in a name "<target>.tmp-<pid>-<n>" or "<target>.old-<pid>-<n>", or -1.
+long owner_pid(const std::string& name, const std::string& stem) {
+  for (const char* kind : {".tmp-", ".old-"}) {
+    const std::string prefix = stem + kind;
+    if (name.rfind(prefix, 0) != 0) continue;
+    const std::string rest = name.substr(prefix.size());
+    const auto dash = rest.find('-');
+    if (dash == 0 || dash == std::string::npos) return -1;
+    const std::string pid = rest.substr(0, dash), n = rest.substr(dash + 1);
+    if (pid.find_first_not_of("0123456789") != std::string::npos || n.empty() ||
+        n.find_first_not_of("0123456789") != std::string::npos)
+      return -1;
+    return std::stol(pid);
+  }
+  return -1;
+}
+bool process_alive(long pid) {
+  if (pid == static_cast<long>(::getpid())) return true;  // another RunDirectory of this process
+  return ::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM;
+}
 }  // namespace
+
+std::vector<std::string> remove_stale_temporaries(const std::string& target_in) {
+  std::string target = target_in;
+  while (target.size() > 1 && target.back() == '/') target.pop_back();
+  std::vector<std::string> removed;
+  const fs::path t(target);
+  const fs::path parent = t.has_parent_path() ? t.parent_path() : fs::path(".");
+  const std::string stem = t.filename().string();
+  std::error_code ec;
+  if (stem.empty() || !fs::is_directory(parent, ec)) return removed;
+  std::vector<fs::path> stale;
+  for (const auto& e : fs::directory_iterator(parent, ec)) {
+    const std::string name = e.path().filename().string();
+    const long pid = owner_pid(name, stem);
+    if (pid <= 0 || process_alive(pid)) continue;
+    // An earlier run moved aside is stale only once the target holds its successor (a kill
+    // between commit()'s two renames leaves the earlier run there alone: kept).
+    if (name.rfind(stem + ".old-", 0) == 0 && !fs::exists(t, ec)) continue;
+    stale.push_back(e.path());
+  }
+  std::sort(stale.begin(), stale.end());
+  for (const auto& p : stale) {
+    fs::remove_all(p, ec);
+    if (!ec) removed.push_back(p.filename().string());
+  }
+  return removed;
+}
 
 RunDirectory::RunDirectory(std::string target) : target_(std::move(target)) {
   if (target_.empty()) throw InputError("output directory", "is empty", "a directory path");
@@ -35,6 +87,11 @@ RunDirectory::RunDirectory(std::string target) : target_(std::move(target)) {
   const fs::path parent = fs::absolute(target_).parent_path();
   fs::create_directories(parent, ec);
   if (ec) throw InputError("output directory", "cannot create '" + parent.string() + "': " + ec.message(), "a writable path");
+  stale_ = remove_stale_temporaries(target_);
+  if (!stale_.empty())
+    std::cerr << "rubblequake: removed " << stale_.size() << " stale temporary director"
+              << (stale_.size() == 1 ? "y" : "ies") << " of '" << target_ << "' left by an interrupted run ("
+              << stale_.front() << (stale_.size() > 1 ? ", ..." : "") << ")\n";
   tmp_ = target_ + ".tmp-" + unique_suffix();
   fs::create_directory(tmp_, ec);
   if (ec) throw InputError("output directory", "cannot create '" + tmp_ + "': " + ec.message(), "a writable path");

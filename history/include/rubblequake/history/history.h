@@ -125,6 +125,12 @@ ShakingSetup shaking_setup(const HistoryConfig& c, const diffusion::PatchSignal&
 
 HistoryResult run_history(const HistoryConfig& config, const ProgressFn& progress = {});
 
+/// The shaking schedule of history k of r's ensemble (0 <= k < c.histories), built as run_history
+/// builds history 0's (r.schedule, which k = 0 returns): history k's impacts (seed
+/// r.ensemble[k].seed) and loads, with the ensemble's one Gamma_eq (r.gamma_eq).  The run shakes
+/// a bin with each of them (docs/pipeline.md, ensembles).  RunError if k is out of range.
+ShakingSchedule member_schedule(const HistoryConfig& c, const HistoryResult& r, int k);
+
 /// One history sampled and loaded (what each ensemble member does).
 struct LoadedHistory {
   std::vector<Impact> impacts;

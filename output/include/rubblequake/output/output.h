@@ -18,7 +18,8 @@ namespace rubblequake::output {
 
 class RunDirectory {
  public:
-  /// Checks the target and creates the temporary directory.
+  /// Checks the target, removes the temporaries of the same target that a killed run left
+  /// (remove_stale_temporaries; one line on stderr names them) and creates the temporary directory.
   explicit RunDirectory(std::string target);
   ~RunDirectory();  ///< removes the temporary directory if commit() was not reached
   RunDirectory(const RunDirectory&) = delete;
@@ -29,11 +30,21 @@ class RunDirectory {
   /// Moves the finished run into place.
   void commit();
   const std::string& target() const { return target_; }
+  /// The stale temporaries the constructor removed (names, without the parent directory).
+  const std::vector<std::string>& removed_stale() const { return stale_; }
 
  private:
   std::string target_, tmp_;
+  std::vector<std::string> stale_;
   bool committed_ = false;
 };
+
+/// Removes the siblings "<target>.tmp-<pid>-<n>" (a RunDirectory's temporary) and
+/// "<target>.old-<pid>-<n>" (an earlier run moved aside by commit(); only while the target
+/// exists) whose process <pid> no longer runs on this machine: what a run killed before commit() leaves behind.  Those of a live process
+/// (another run writing the same target now) are kept; "<target>.partial" (the resume state of
+/// `rubblequake run`) is never touched.  Returns the names removed, sorted.
+std::vector<std::string> remove_stale_temporaries(const std::string& target);
 
 /// Writes `content` to `file` via a temporary name and a rename.
 void write_file_atomically(const std::string& file, const std::string& content);
