@@ -96,44 +96,6 @@ std::uint64_t fnv1a(const std::string& s, std::uint64_t h = 1469598103934665603u
   return h;
 }
 
-// History/Loading = fem-table:MESH: the reciprocity transfer table of the mesh at the patch (one
-// FEM solve, as `rubblequake transfer-table`), cached in cache_dir under a key that hashes every
-// input of the solve (the mesh file's bytes, K, f, Q, sigma, the patch, the solver options).
-// Returns the table's path; `reused` says whether the cache had it.
-std::string cached_transfer_table(const std::string& mesh, const diffusion::DiffusionParameters& dp, const Vec3& patch,
-                                  double body_length, const fs::path& cache_dir, bool& reused, std::ostream& log) {
-  diffusion::fem::FemOptions opt;
-  // The table must end on the plateau eps = exp(-lambda t) (the loading model checks it): the
-  // slowest diffusive mode across the body's longest axis L decays as exp(-pi^2 K t / L^2), so
-  // T = 10 L^2 / K leaves it at exp(-99); at least 200 s (as test_transfer_cli's small body).
-  opt.end_time = std::max(200.0, 10.0 * body_length * body_length / dp.diffusivity);
-  opt.samples_per_decade = 20;
-  std::ostringstream inputs;
-  inputs.precision(17);
-  inputs << "K=" << dp.diffusivity << " f=" << dp.frequency << " Q=" << dp.quality << " sigma=" << dp.source_width
-         << " patch=" << patch[0] << "," << patch[1] << "," << patch[2] << " end=" << opt.end_time
-         << " spd=" << opt.samples_per_decade << " degree=" << opt.degree << " solver=" << opt.linear_solver
-         << " rtol=" << opt.relative_tolerance << " atol=" << opt.absolute_tolerance << " format=1";
-  char key[17];
-  std::snprintf(key, sizeof key, "%016llx", static_cast<unsigned long long>(fnv1a(inputs.str(), fnv1a(read_text(mesh)))));
-  const fs::path file = cache_dir / ("transfer-" + std::string(key) + ".h5");
-  reused = fs::exists(file);
-  if (reused) {
-    log << "transfer table: reusing " << file.string() << " (key " << key << ")\n";
-    return file.string();
-  }
-  fs::create_directories(cache_dir);
-  const diffusion::fem::FemDiffusion solver(mesh, dp, opt);
-  log << "transfer table: solving on " << solver.n_dofs() << " DoFs (key " << key << ")\n";
-  diffusion::fem::TransferTable table = solver.transfer_table(patch);
-  table.volume = solver.volume();
-  const std::string tmp = file.string() + ".tmp";
-  diffusion::fem::save_transfer_table(table, tmp);
-  fs::rename(tmp, file);
-  write_file_atomically(file.string() + ".inputs", "mesh=" + mesh + " " + inputs.str() + "\n");
-  return file.string();
-}
-
 // ---- the ensemble and its groups of ranks (docs/pipeline.md, "Ensembles") ----
 
 // Under mpirun the world is split into groups of `ranks per member` ranks (MPI_Comm_split, as
@@ -219,9 +181,55 @@ double std_of(const std::vector<double>& v) {
 // output::ZcomRun (output/zcom_compare.h, branch dem-energy), see the call site in run_pipeline.
 struct MemberSeries {
   std::string label;
-  std::vector<double> time, zcom_m, m_upper, l_upper;
-  long m_total = 0, l_total = 0;
+  std::vector<double> time;    ///< shaking time, s
+  std::vector<double> zcom_m;  ///< z-COM(M)/depth at each time
+  int m_upper = 0, l_upper = 0;  ///< in the upper layer at the end
+  int m_total = 0, l_total = 0;
 };
+
+// History/Loading = fem-table:MESH: the reciprocity transfer table of the mesh at the patch (one
+// FEM solve, as `rubblequake transfer-table`), cached in cache_dir under a key that hashes every
+// input of the solve (the mesh file's bytes, K, f, Q, sigma, the patch, the solver options).
+// Returns the table's path; `reused` says whether the cache had it.
+// Under mpirun the solve is distributed over MPI_COMM_WORLD (every rank takes part); rank 0
+// decides whether the cache has the table and alone writes it.
+std::string cached_transfer_table(const std::string& mesh, const diffusion::DiffusionParameters& dp, const Vec3& patch,
+                                  double body_length, const fs::path& cache_dir, bool& reused, std::ostream& log,
+                                  const Ranks& ranks) {
+  diffusion::fem::FemOptions opt;
+  // The table must end on the plateau eps = exp(-lambda t) (the loading model checks it): the
+  // slowest diffusive mode across the body's longest axis L decays as exp(-pi^2 K t / L^2), so
+  // T = 10 L^2 / K leaves it at exp(-99); at least 200 s (as test_transfer_cli's small body).
+  opt.end_time = std::max(200.0, 10.0 * body_length * body_length / dp.diffusivity);
+  opt.samples_per_decade = 20;
+  std::ostringstream inputs;
+  inputs.precision(17);
+  inputs << "K=" << dp.diffusivity << " f=" << dp.frequency << " Q=" << dp.quality << " sigma=" << dp.source_width
+         << " patch=" << patch[0] << "," << patch[1] << "," << patch[2] << " end=" << opt.end_time
+         << " spd=" << opt.samples_per_decade << " degree=" << opt.degree << " solver=" << opt.linear_solver
+         << " rtol=" << opt.relative_tolerance << " atol=" << opt.absolute_tolerance << " format=1";
+  char key[17];
+  std::snprintf(key, sizeof key, "%016llx", static_cast<unsigned long long>(fnv1a(inputs.str(), fnv1a(read_text(mesh)))));
+  const fs::path file = cache_dir / ("transfer-" + std::string(key) + ".h5");
+  reused = ranks.broadcast(ranks.world_rank == 0 && fs::exists(file) ? 1 : 0) != 0;
+  if (reused) {
+    log << "transfer table: reusing " << file.string() << " (key " << key << ")\n";
+    return file.string();
+  }
+  if (ranks.world_rank == 0) fs::create_directories(cache_dir);
+  const diffusion::fem::FemDiffusion solver(mesh, dp, opt);
+  log << "transfer table: solving on " << solver.n_dofs() << " DoFs (key " << key << ")\n";
+  diffusion::fem::TransferTable table = solver.transfer_table(patch);
+  table.volume = solver.volume();
+  if (ranks.world_rank == 0) {
+    const std::string tmp = file.string() + ".tmp";
+    diffusion::fem::save_transfer_table(table, tmp);
+    fs::rename(tmp, file);
+    write_file_atomically(file.string() + ".inputs", "mesh=" + mesh + " " + inputs.str() + "\n");
+  }
+  ranks.barrier();
+  return file.string();
+}
 
 int run_pipeline(const std::vector<std::string>& args) {
   Options o("run",
@@ -373,15 +381,9 @@ int run_pipeline(const std::vector<std::string>& args) {
     bool reused = false;
     std::ostringstream tlog;
     const Vec3 x = history::parse_surface_point("History/Patch", c.patch, history::Ellipsoid::from_full_axes(c.body.axes));
-    // Rank 0 alone computes and caches the table; the others then read it from the cache.
-    std::string table;
-    if (root)
-      table = cached_transfer_table(c.loading.substr(10), p.diffusion_parameters(), x,
-                                    std::max({c.body.axes[0], c.body.axes[1], c.body.axes[2]}), o.str("cache"), reused,
-                                    tlog);
-    table = ranks.broadcast(table);
-    reused = ranks.broadcast(reused ? 1 : 0) != 0;
-    c.loading = "table:" + table;
+    c.loading = "table:" + cached_transfer_table(c.loading.substr(10), p.diffusion_parameters(), x,
+                                                    std::max({c.body.axes[0], c.body.axes[1], c.body.axes[2]}),
+                                                    o.str("cache"), reused, tlog, ranks);
     if (root) runlog << tlog.str();
     cache_note = reused ? "transfer table reused from the cache" : "transfer table computed and cached";
   }
@@ -659,10 +661,10 @@ int run_pipeline(const std::vector<std::string>& args) {
               ", bed " + std::to_string(m["bed"].get<int>()) + ")";
     s.time = m["series"]["time"].get<std::vector<double>>();
     for (const auto& x : m["series"]["zcom_medium"]) s.zcom_m.push_back(num_of(x));
-    s.m_upper = m["series"]["medium_upper"].get<std::vector<double>>();
-    s.l_upper = m["series"]["large_upper"].get<std::vector<double>>();
-    s.m_total = m["boulders_total"]["M"].get<long>();
-    s.l_total = m["boulders_total"]["L"].get<long>();
+    s.m_upper = m["boulders_in_upper_layer"]["M"].get<int>();
+    s.l_upper = m["boulders_in_upper_layer"]["L"].get<int>();
+    s.m_total = m["boulders_total"]["M"].get<int>();
+    s.l_total = m["boulders_total"]["L"].get<int>();
     member_series.push_back(std::move(s));
   }
   std::vector<double> zcom_change;
@@ -719,14 +721,17 @@ int run_pipeline(const std::vector<std::string>& args) {
   } else if (ensemble) {
     for (int m = 0; m < n_members; ++m) fs::rename(partial / member_name(m, n_members), rd->path(member_name(m, n_members)));
   }
-  // >>> CALL SITE for the lead (output/zcom_compare.h, branch dem-energy, not on main when this
-  // was written): the members' z-COM comparison figure of fig:difficA / fig:diffchA.  Once the
-  // header is merged, include "rubblequake/output/zcom_compare.h" and replace this block by
-  //   std::vector<output::ZcomRun> runs;
-  //   for (const auto& s : member_series)
-  //     runs.push_back({s.label, s.time, s.zcom_m, s.m_upper, s.l_upper, s.m_total, s.l_total});
-  //   if (ensemble) output::write_zcom_comparison(rd->path(""), runs);
-  // (adapting the element types to ZcomRun's).  Until then fig_zcom.png above draws the members.
+  // >>> CALL SITE for the lead: output/zcom_compare.h (branch dem-energy) was not on main when
+  // this was written.  Once it is merged, include "rubblequake/output/zcom_compare.h" and replace
+  // the (void) line below by
+  //   if (ensemble) {
+  //     std::vector<output::ZcomRun> runs;
+  //     for (const auto& s : member_series)
+  //       runs.push_back({s.label, s.time, s.zcom_m, s.m_upper, s.l_upper, s.m_total, s.l_total});
+  //     log("z-COM comparison: " + output::write_zcom_comparison(rd->path(""), runs));
+  //   }
+  // (zcom_runs.csv, zcom_spread.csv, fig_zcom_compare.png in DIR; NaN z-COM samples, e.g. of a
+  // bed without M, may need dropping first).  Until then fig_zcom.png above draws the members.
   (void)member_series;
   // <<< CALL SITE
   wall[5] = seconds_since(t0);

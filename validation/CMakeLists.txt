@@ -19,3 +19,10 @@ if(TARGET rq_modal_fem)
   target_link_libraries(modal_convergence PRIVATE rubblequake::modal_fem rq_warnings)
   set_target_properties(modal_convergence PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 endif()
+# rubblequake run: a 2-member ci ensemble on 1 rank and under mpirun -np 2, timed side by side.
+add_executable(run_ensemble_ranks run_ensemble_ranks.cpp)
+target_compile_definitions(run_ensemble_ranks PRIVATE RQ_EXE="$<TARGET_FILE:rubblequake>"
+  RQ_MPIEXEC="${MPIEXEC_EXECUTABLE}" RQ_MPIEXEC_NUMPROC_FLAG="${MPIEXEC_NUMPROC_FLAG}")
+add_dependencies(run_ensemble_ranks rubblequake)
+target_link_libraries(run_ensemble_ranks PRIVATE rq_warnings)
+set_target_properties(run_ensemble_ranks PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
