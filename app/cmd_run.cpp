@@ -32,6 +32,7 @@
 #include "rubblequake/gravity/gravity.h"
 #include "rubblequake/history/ellipsoid.h"
 #include "rubblequake/history/history.h"
+#include "rubblequake/output/zcom_compare.h"
 
 namespace fs = std::filesystem;
 
@@ -177,15 +178,6 @@ double std_of(const std::vector<double>& v) {
   return std::sqrt(s / static_cast<double>(v.size() - 1));
 }
 
-// The series of one member for the z-COM comparison figure; the same fields as
-// output::ZcomRun (output/zcom_compare.h, branch dem-energy), see the call site in run_pipeline.
-struct MemberSeries {
-  std::string label;
-  std::vector<double> time;    ///< shaking time, s
-  std::vector<double> zcom_m;  ///< z-COM(M)/depth at each time
-  int m_upper = 0, l_upper = 0;  ///< in the upper layer at the end
-  int m_total = 0, l_total = 0;
-};
 
 // History/Loading = fem-table:MESH: the reciprocity transfer table of the mesh at the patch (one
 // FEM solve, as `rubblequake transfer-table`), cached in cache_dir under a key that hashes every
@@ -642,7 +634,7 @@ int run_pipeline(const std::vector<std::string>& args) {
   write_file_atomically(rd->path("parameters.prm"), used.str());
 
   // The member table and the spread across members.
-  std::vector<MemberSeries> member_series;
+  std::vector<output::ZcomRun> member_series;  // for the z-COM comparison figure
   std::vector<double> col[15];
   const char* const kColumns[15] = {"member", "history", "bed", "bed_seed", "m_upper", "m_total", "l_upper", "l_total",
                                     "zcom_m_start", "zcom_m_end", "zcom_l_end", "energy_fraction", "shaken_time_s",
@@ -656,9 +648,9 @@ int run_pipeline(const std::vector<std::string>& args) {
                           num_of(m["energy_fraction_delivered"]), num_of(m["shaken_time_s"]),
                           num_of(m["steps"]), num_of(m["wall_s"])};
     for (int i = 0; i < 15; ++i) col[i].push_back(v[i]);
-    MemberSeries s;
-    s.label = member_name(m["member"].get<int>(), n_members) + " (history " + std::to_string(m["history"].get<int>()) +
-              ", bed " + std::to_string(m["bed"].get<int>()) + ")";
+    output::ZcomRun s;
+    s.label = member_name(m["member"].get<int>(), n_members) + " history " + std::to_string(m["history"].get<int>()) +
+              " bed " + std::to_string(m["bed"].get<int>());
     s.time = m["series"]["time"].get<std::vector<double>>();
     for (const auto& x : m["series"]["zcom_medium"]) s.zcom_m.push_back(num_of(x));
     s.m_upper = m["boulders_in_upper_layer"]["M"].get<int>();
@@ -702,12 +694,9 @@ int run_pipeline(const std::vector<std::string>& args) {
         << "set output 'fig_upper_layer.png'\nset ylabel 'boulders in the upper layer'\n"
         << "plot 'metrics.csv' every ::2 using 1:5 with linespoints lw 2 title 'M', '' every ::2 using 1:6 with linespoints title 'L'\n";
     } else {
-      // fig:difficA / fig:diffchA: z-COM of M of every member against shaking time
-      g << "set output 'fig_zcom.png'\nset xlabel 'shaking time (s)'\nset ylabel 'z-COM(M) / bed depth'\nset key outside right\nplot ";
-      for (int m = 0; m < n_members; ++m)
-        g << (m ? ", " : "") << "'" << member_name(m, n_members) << "/metrics.csv' every ::2 using 1:7 with lines lw 2 title '"
-          << member_name(m, n_members) << "'";
-      g << "\nset output 'fig_upper_layer.png'\nset ylabel 'M in the upper layer'\nplot ";
+      // the members' z-COM: fig_zcom_compare.png (write_zcom_comparison below)
+      g << "set output 'fig_upper_layer.png'\nset xlabel 'shaking time (s)'\nset ylabel 'M in the upper layer'\n"
+        << "set key outside right\nplot ";
       for (int m = 0; m < n_members; ++m)
         g << (m ? ", " : "") << "'" << member_name(m, n_members) << "/metrics.csv' every ::2 using 1:5 with lines lw 2 title '"
           << member_name(m, n_members) << "'";
@@ -721,19 +710,13 @@ int run_pipeline(const std::vector<std::string>& args) {
   } else if (ensemble) {
     for (int m = 0; m < n_members; ++m) fs::rename(partial / member_name(m, n_members), rd->path(member_name(m, n_members)));
   }
-  // >>> CALL SITE for the lead: output/zcom_compare.h (branch dem-energy) was not on main when
-  // this was written.  Once it is merged, include "rubblequake/output/zcom_compare.h" and replace
-  // the (void) line below by
-  //   if (ensemble) {
-  //     std::vector<output::ZcomRun> runs;
-  //     for (const auto& s : member_series)
-  //       runs.push_back({s.label, s.time, s.zcom_m, s.m_upper, s.l_upper, s.m_total, s.l_total});
-  //     log("z-COM comparison: " + output::write_zcom_comparison(rd->path(""), runs));
-  //   }
-  // (zcom_runs.csv, zcom_spread.csv, fig_zcom_compare.png in DIR; NaN z-COM samples, e.g. of a
-  // bed without M, may need dropping first).  Until then fig_zcom.png above draws the members.
-  (void)member_series;
-  // <<< CALL SITE
+  // fig:difficA / fig:diffchA: every member's z-COM(M)/depth in one figure, with the spread
+  // (output/zcom_compare.h: fig_zcom_compare.png, zcom_runs.csv, zcom_spread.csv).
+  std::string zcom_note;
+  if (ensemble && p.figures) {
+    zcom_note = output::write_zcom_comparison(rd->path(""), member_series);
+    log("z-COM comparison of the members: " + zcom_note);
+  }
   wall[5] = seconds_since(t0);
   const double total_wall = seconds_since(t_run);
 
@@ -857,13 +840,16 @@ int run_pipeline(const std::vector<std::string>& args) {
      << (resumed.empty() ? std::string() : " (this invocation; resumed: " + resumed_json + ")") << "\n\n";
   if (!ensemble) {
     md << "Files: result.json, run.h5, schedule.h5, schedule.csv, metrics.csv, metrics.h5, initial.dump, final.dump (OVITO), "
-          "in.lammps, log.lammps, run.log, bed/, parameters.prm";
+          "in.lammps, log.lammps, run.log, bed/, parameters.prm"
+       << (png ? ", fig_zcom.png, fig_upper_layer.png" : "");
   } else {
-    md << "Files: result.json, run.h5, members.csv, run.log, parameters.prm; per member in member-NN/: schedule.h5, "
-          "schedule.csv, metrics.csv, metrics.h5, initial.dump, final.dump (OVITO), in.lammps, log.lammps, run.log, bed/, "
-          "member.json";
+    md << "Files: result.json, run.h5, members.csv, run.log, parameters.prm" << (png ? ", fig_upper_layer.png" : "")
+       << (p.figures ? ", zcom_runs.csv, zcom_spread.csv" : "")
+       << (zcom_note.rfind("fig_zcom_compare.png", 0) == 0 ? ", fig_zcom_compare.png" : "")
+       << "; per member in member-NN/: schedule.h5, schedule.csv, metrics.csv, metrics.h5, initial.dump, final.dump "
+          "(OVITO), in.lammps, log.lammps, run.log, bed/, member.json";
   }
-  md << (png ? ", fig_zcom.png, fig_upper_layer.png" : "") << "\n";
+  md << "\n";
   write_file_atomically(rd->path("summary.md"), md.str());
   runlog.close();
   rd->commit();

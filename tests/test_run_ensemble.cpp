@@ -55,8 +55,8 @@ std::string prm(const std::string& name, int histories, int beds) {
                       " subsection Shaking\n  set Budget time = 2\n end\nend\n";
   return f;
 }
-std::string args(const std::string& prm_file, const std::string& out) {
-  return "run --preset ci --no-figures --json --parameters " + prm_file + " --out " + out;
+std::string args(const std::string& prm_file, const std::string& out, bool figures = false) {
+  return std::string("run --preset ci") + (figures ? "" : " --no-figures") + " --json --parameters " + prm_file + " --out " + out;
 }
 json parse(const Result& r) {
   EXPECT_EQ(r.status, 0) << r.err;
@@ -122,8 +122,22 @@ TEST(RunEnsemble, TwoBedsGiveTheSameMembersOnOneAndTwoRanks) {
 TEST(RunEnsemble, KilledAfterAMemberLeavesATemporaryThatResumeRemovesAndEndsAlike) {
   const std::string f = prm("histories", 2, 1);
   const fs::path ref = dir() / "hist_ref", out = dir() / "hist_killed";
-  const json whole = parse(run("", args(f, ref.string())));
+  const json whole = parse(run("", args(f, ref.string(), true)));
   ASSERT_EQ(whole["members"].size(), 2u);
+  // the members' z-COM comparison (output/zcom_compare.h; its CSVs also without gnuplot): the
+  // "mean" row is the mean of the two members' final z-COM(M)/depth
+  {
+    std::ifstream in(ref / "zcom_spread.csv");
+    ASSERT_TRUE(in.good());
+    std::string line, mean_row;
+    while (std::getline(in, line))
+      if (line.rfind("mean,", 0) == 0) mean_row = line;
+    ASSERT_FALSE(mean_row.empty());
+    const double z = std::stod(mean_row.substr(5, mean_row.find(',', 5) - 5));
+    const double expected = 0.5 * (whole["members"][0]["zcom_medium_final"].get<double>() +
+                                   whole["members"][1]["zcom_medium_final"].get<double>());
+    EXPECT_NEAR(z, expected, 1e-10);  // the CSV prints 12 significant digits
+  }
   // two histories: two different schedules
   EXPECT_NE(whole["members"][0]["history_seed"], whole["members"][1]["history_seed"]);
   EXPECT_NE(whole["members"][0]["impacts_per_bin"], whole["members"][1]["impacts_per_bin"]);
