@@ -19,6 +19,17 @@ endif()
 option(RQ_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(RQ_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(RQ_WITH_DEALII "Build the deal.II-based parts (parameter files, FEM)" ON)
+option(RQ_SANITIZE "Instrument rubblequake's own code with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+# The sanitizer build (docs/testing.md): every target this project defines is compiled and linked
+# with ASan + UBSan, at -O1 -g so that reports carry line numbers and the suite stays fast enough
+# for CI.  The Debian libraries (deal.II, LAMMPS, OpenMPI, HDF5, ...) are prebuilt and therefore
+# not instrumented.  Any UBSan finding aborts the test (-fno-sanitize-recover).
+set(RQ_SANITIZE_FLAGS -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+if(RQ_SANITIZE)
+  add_compile_options(${RQ_SANITIZE_FLAGS} -O1 -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
@@ -39,6 +50,9 @@ if(RQ_WITH_DEALII)
   target_include_directories(rq_dealii SYSTEM INTERFACE "$<BUILD_INTERFACE:${DEAL_II_INCLUDE_DIRS}>")
   target_compile_definitions(rq_dealii INTERFACE "$<BUILD_INTERFACE:${DEAL_II_USER_DEFINITIONS};${DEAL_II_USER_DEFINITIONS_RELEASE}>")
   separate_arguments(_rq_dealii_flags UNIX_COMMAND "${DEAL_II_CXX_FLAGS_RELEASE}")
+  if(RQ_SANITIZE)  # deal.II's -O2 and loop unrolling would come after (and undo) the -O1 above
+    list(FILTER _rq_dealii_flags EXCLUDE REGEX "^-(O[0-9s]?|funroll.*)$")
+  endif()
   target_compile_options(rq_dealii INTERFACE "$<BUILD_INTERFACE:$<$<COMPILE_LANGUAGE:CXX>:${_rq_dealii_flags}>>")
   separate_arguments(_rq_dealii_ldflags UNIX_COMMAND "${DEAL_II_LINKER_FLAGS} ${DEAL_II_LINKER_FLAGS_RELEASE}")
   target_link_options(rq_dealii INTERFACE ${_rq_dealii_ldflags})
@@ -84,6 +98,9 @@ function(rq_add_test name)
     target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest_main rq_warnings)
     if(NOT ARG_TIMEOUT)
       set(ARG_TIMEOUT 60)
+    endif()
+    if(RQ_SANITIZE)  # instrumented code at -O1 runs slower; the limit guards against hangs
+      math(EXPR ARG_TIMEOUT "${ARG_TIMEOUT} * 3")
     endif()
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${ARG_TIMEOUT})
   endif()

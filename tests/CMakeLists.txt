@@ -18,8 +18,15 @@ target_compile_definitions(test_cli PRIVATE RQ_EXE="$<TARGET_FILE:rubblequake>")
 add_dependencies(test_cli rubblequake)
 
 # An outside project finds the installed package and links rubblequake::diffusion alone.
+# In the sanitizer build (RQ_SANITIZE) the installed static libraries are instrumented, so the
+# consumer is compiled and linked with the same -fsanitize flags (FLAGS, one space-separated string).
+set(_rq_consumer_flags "")
+if(RQ_SANITIZE)
+  string(REPLACE ";" " " _rq_san "${RQ_SANITIZE_FLAGS}")
+  set(_rq_consumer_flags "-DFLAGS=${_rq_san}")
+endif()
 add_test(NAME Install.ConsumerLinksDiffusionWithoutDealII
-         COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR} -DSRC=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+         COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR} -DSRC=${CMAKE_CURRENT_SOURCE_DIR}/consumer ${_rq_consumer_flags}
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
 set_tests_properties(Install.ConsumerLinksDiffusionWithoutDealII PROPERTIES TIMEOUT 120)
 rq_add_test(test_hdf5_file SOURCES test_hdf5_file.cpp LIBS rq_hdf5io ${HDF5_C_LIBRARIES} MPI::MPI_C)
@@ -63,7 +70,7 @@ set_tests_properties(Install.ConsumerLinksDiffusionWithoutDealII PROPERTIES FIXT
 if(TARGET rq_dem)
   add_test(NAME Install.ConsumerRunsHistoryScheduleAndCiBin
            COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR} -DSRC=${CMAKE_CURRENT_SOURCE_DIR}/consumer_dem
-                   -DNAME=consumer_dem -DINSTALL=0 -DARGS=run|. -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
+                   -DNAME=consumer_dem -DINSTALL=0 -DARGS=run|. ${_rq_consumer_flags} -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
   set_tests_properties(Install.ConsumerRunsHistoryScheduleAndCiBin PROPERTIES TIMEOUT 120
     FIXTURES_REQUIRED RqInstall FIXTURES_SETUP RqConsumerDem
     ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1")

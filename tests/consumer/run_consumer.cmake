@@ -3,6 +3,7 @@
 # check its compile flags, run it.  Several consumers share one install: the first test installs
 # (a ctest fixture), the others pass INSTALL=0.
 #   -DBUILD=<build tree> -DSRC=<consumer source> [-DNAME=consumer] [-DINSTALL=1] [-DARGS=a|b]
+#   [-DFLAGS="<compile and link flags>"]  (the sanitizer build's -fsanitize flags)
 foreach(v BUILD SRC)
   if(NOT DEFINED ${v})
     message(FATAL_ERROR "run_consumer.cmake needs -D${v}=...")
@@ -28,7 +29,11 @@ if(INSTALL)
   file(REMOVE_RECURSE ${prefix})
   run(${CMAKE_COMMAND} --install ${BUILD} --prefix ${prefix})
 endif()
-run(${CMAKE_COMMAND} -S ${SRC} -B ${cbuild} -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_BUILD_TYPE=Release)
+set(extra "")
+if(DEFINED FLAGS AND NOT FLAGS STREQUAL "")
+  set(extra "-DCMAKE_CXX_FLAGS=${FLAGS}" "-DCMAKE_EXE_LINKER_FLAGS=${FLAGS}")
+endif()
+run(${CMAKE_COMMAND} -S ${SRC} -B ${cbuild} -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_BUILD_TYPE=Release ${extra})
 run(${CMAKE_COMMAND} --build ${cbuild})
 # The consumer's compile commands must not mention deal.II, LAMMPS or MPI.
 file(GLOB_RECURSE flags ${cbuild}/CMakeFiles/${NAME}.dir/flags.make)
