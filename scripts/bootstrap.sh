@@ -3,7 +3,10 @@
 #   scripts/bootstrap.sh run    install what is missing, build, run the main job (the whole chain,
 #                               docs/pipeline.md) on the built-in default with the ci bin into
 #                               runs/default/ (the laptop bin takes far longer than minutes)
-#   scripts/bootstrap.sh test   install what is missing, build, run the whole test suite (ctest)
+#   scripts/bootstrap.sh test   install what is missing, build, run the whole test suite (ctest),
+#                               then build build-asan/ (RQ_SANITIZE=ON: AddressSanitizer +
+#                               UndefinedBehaviorSanitizer) and run the suite again there
+#                               (docs/testing.md; RQ_SANITIZERS=0 skips this second pass)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 mode=${1:-run}
@@ -19,4 +22,22 @@ if [ "$mode" = run ]; then
   build/bin/rubblequake run --preset ci --out runs/default
 else
   ctest --test-dir build --output-on-failure -j"$jobs"
+  if [ "${RQ_SANITIZERS:-1}" != 0 ]; then
+    # The same suite with rubblequake's own code instrumented (the Debian libraries are not),
+    # docs/testing.md.  Any ASan or UBSan finding fails the test.
+    cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Release -DRQ_SANITIZE=ON -DRQ_BUILD_BENCHMARKS=OFF
+    cmake --build build-asan -j"$jobs"
+    san="strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1"
+    export LSAN_OPTIONS="suppressions=$PWD/.ci/lsan.supp:print_suppressions=0"
+    export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+    # Processes that start MPI (the rubblequake executable, LAMMPS in the bin, test_fem_mpi):
+    # OpenMPI's MPI_Init allocates in components it loads and unloads again, so their leak
+    # reports cannot be told from ours (no usable stack); those run without leak checking.
+    mpi='^(AllClasses/DemRestitution\.|Dem(Bed|Cli|Contact|Shake|Validation)\.|CliMpi\.|CommandLine\.|Pipeline\.|Reliability\.|Install\.|test_fem_mpi|ZcomCompare\.)|Cli\.'
+    # Not run here: FemConvergence.* (mesh-refinement studies, the two slowest tests under ASan;
+    # the same assembly and time stepping run instrumented in every other Fem* test).
+    skip='^FemConvergence\.'
+    ASAN_OPTIONS="detect_leaks=1:$san" ctest --test-dir build-asan --output-on-failure -j"$jobs" -E "$mpi|$skip"
+    ASAN_OPTIONS="detect_leaks=0:$san" ctest --test-dir build-asan --output-on-failure -j"$jobs" -R "$mpi"
+  fi
 fi
