@@ -119,7 +119,9 @@ TEST(DemCli, LostGrainsAreARunErrorAndLeaveTheCheckpointsToResume) {
   const auto r = run_rubblequake("shake --preset ci --parameters " + prm + " --bed " + bed() + " --schedule " +
                                  schedule() + " --out " + file("lost"));
   EXPECT_EQ(r.status, 1) << r.err;
-  const std::string last = r.err.substr(r.err.rfind("rubblequake: error"));
+  const auto at = r.err.rfind("rubblequake: error");
+  ASSERT_NE(at, std::string::npos) << r.err;
+  const std::string last = r.err.substr(at);
   EXPECT_NE(last.find("lost"), std::string::npos) << r.err;
   EXPECT_EQ(count_lines(last), 1);
   EXPECT_FALSE(fs::exists(file("lost")));
@@ -132,7 +134,9 @@ TEST(DemCli, LammpsErrorBecomesOneLine) {
   const std::string b = file("corrupt");
   fs::create_directories(b);
   fs::copy_file(fs::path(bed()) / "bed.json", fs::path(b) / "bed.json", fs::copy_options::overwrite_existing);
-  std::ofstream(fs::path(b) / "bed.restart", std::ios::binary) << "LammpS RestartT" << std::string(64, '\x7f');
+  // The magic string with its NUL (as LAMMPS writes it), then garbage where the version should be.
+  std::ofstream(fs::path(b) / "bed.restart", std::ios::binary) << std::string("LammpS RestartT", 16)
+                                                                << std::string(64, '\x7f');
   const auto r = run_rubblequake("shake --preset ci --parameters " + small_prm() + " --bed " + b + " --out " +
                                  file("corrupt_out"));
   EXPECT_EQ(r.status, 1) << r.err;

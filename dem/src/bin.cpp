@@ -48,11 +48,14 @@ double slice_volume(double zc, double r, double a, double b) {
 }
 
 bool is_lammps_restart(const std::string& path) {
-  // LAMMPS restart files start with the magic string "LammpS RestartT" (binary format).
+  // LAMMPS restart files start with the magic string "LammpS RestartT" and its terminating NUL
+  // (16 bytes).  The NUL is checked too: LAMMPS 29Sep2021 compares the 16 bytes it reads with
+  // strcmp, which reads past them when the NUL is missing (AddressSanitizer: heap-buffer-overflow
+  // in ReadRestart::magic_string), so such a file must not reach LAMMPS.
   std::ifstream in(path, std::ios::binary);
   char buf[16] = {0};
-  in.read(buf, 15);
-  return in.gcount() == 15 && std::string(buf, 15) == "LammpS RestartT";
+  in.read(buf, 16);
+  return in.gcount() == 16 && std::string(buf, 16) == std::string("LammpS RestartT", 16);
 }
 
 // One term of the wall displacement in a chunk: amplitude linear from a0 to a1 over the
