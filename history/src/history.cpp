@@ -89,14 +89,20 @@ std::map<std::string, std::string> HistoryConfig::attributes() const {
   return a;
 }
 
-std::unique_ptr<diffusion::PatchSignal> make_loading(const HistoryConfig& c) {
-  const Ellipsoid e = Ellipsoid::from_full_axes(c.body.axes);
+// The loading model's inputs of a history configuration (the patch is set by the caller).
+static diffusion::LoadingSpec loading_spec(const HistoryConfig& c) {
   diffusion::LoadingSpec spec;
   spec.body = c.body;
   spec.diffusion.diffusivity = c.seismic.diffusivity;
   spec.diffusion.frequency = c.seismic.frequency;
   spec.diffusion.quality = c.seismic.quality;
   spec.diffusion.source_width = c.source_width;
+  return spec;
+}
+
+std::unique_ptr<diffusion::PatchSignal> make_loading(const HistoryConfig& c) {
+  const Ellipsoid e = Ellipsoid::from_full_axes(c.body.axes);
+  diffusion::LoadingSpec spec = loading_spec(c);
   spec.patch = parse_surface_point("patch", c.patch, e);
   return diffusion::make_patch_signal(c.loading, spec);
 }
@@ -118,12 +124,7 @@ ImpactPointRatios impact_point_ratios(const HistoryConfig& c, const std::vector<
     }
   };
   const double eps_self_x = tied ? self_peak(*loading, x) : 0.0;
-  diffusion::LoadingSpec spec;
-  spec.body = c.body;
-  spec.diffusion.diffusivity = c.seismic.diffusivity;
-  spec.diffusion.frequency = c.seismic.frequency;
-  spec.diffusion.quality = c.seismic.quality;
-  spec.diffusion.source_width = c.source_width;
+  diffusion::LoadingSpec spec = loading_spec(c);
   for (std::size_t i = 0; i < impacts.size() && out.rows.size() < max_impacts; ++i) {
     if (!(impacts[i].time < until)) continue;
     ImpactPointRatio r;
