@@ -860,24 +860,19 @@ ShakeResult Bin::shake(const ShakingSchedule& schedule, const Hooks& hooks, cons
   if (fg.empty()) std::swap(fg, bg);
   if (!p.shake.background) bg.clear();
   // The wall must stay inside the box bottom (kWallLow) and leave the bed room.
-  double amax = 0.0, vmax = p.contact.reference_velocity, fmax = 0.0;
+  double amax = 0.0, vwall = 0.0, fmax = 0.0;  // vwall: the wall's peak speed
   for (size_t i : fg) {
     double a = schedule.events[i].amplitude;
     for (size_t b : bg) a += schedule.events[b].amplitude;
     amax = std::max(amax, a);
-    vmax = std::max(vmax, 2 * kPi * schedule.events[i].frequency * a);
+    vwall = std::max(vwall, 2 * kPi * schedule.events[i].frequency * a);
     fmax = std::max(fmax, schedule.events[i].frequency);
   }
   for (size_t b : bg) fmax = std::max(fmax, schedule.events[b].frequency);
+  const double vmax = std::max(p.contact.reference_velocity, vwall);
   // A grain leaving the wall at v rises v^2 / (2 g); surface fines leave at up to ~2.4 times the
   // wall's peak speed (measured on the laptop bed at Gamma_3: 0.17 m/s against 0.070 m/s).  Say so
   // before the run rather than stopping it at "launched beyond the box top" hours later.
-  double vwall = 0.0;
-  for (size_t i : fg) {
-    double a = schedule.events[i].amplitude;
-    for (size_t b : bg) a += schedule.events[b].amplitude;
-    vwall = std::max(vwall, 2 * kPi * schedule.events[i].frequency * a);
-  }
   const double apex = std::pow(2.5 * vwall, 2) / (2.0 * p.shake.gravity);
   if (hooks.log && apex > p.bed.box_height)
     hooks.log("warning: the strongest event moves the wall at up to " + format_number(vwall) +
