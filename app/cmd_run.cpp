@@ -17,6 +17,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <unistd.h>
 
 #include "cli.h"
 #include "output.h"
@@ -244,9 +245,10 @@ int run_pipeline(const std::vector<std::string>& args) {
   o.value("parameters", "FILE", "parameter file (.prm): the stages' subsections and 'Regolith bin'")
       .value("preset", "NAME", "ci | laptop | paper: the defaults of subsection Regolith bin", "laptop")
       .value("out", "DIR", "run directory (overrides Output/Directory)")
-      .value("cache", "DIR", "cache of transfer tables computed for History/Loading = fem-table:MESH", "runs/cache")
+      .value("cache", "DIR", "cache of prepared beds and of the transfer tables of History/Loading = fem-table:MESH", "runs/cache")
       .value("ranks-per-member", "N", "under mpirun: ranks of each group (one LAMMPS instance per member)", "1")
       .flag("resume", "continue the interrupted run of the same parameters from DIR.partial")
+      .flag("no-bed-cache", "prepare the bed even if the cache holds one of the same inputs, and do not cache it")
       .flag("no-figures", "do not draw PNG figures")
       .flag("json", "print one JSON object on stdout");
   if (!o.parse(args, std::cout)) return 0;
@@ -469,10 +471,45 @@ int run_pipeline(const std::vector<std::string>& args) {
     h.progress = [bar](const dem::ShakeProgress& pr) { bar->update(static_cast<long>(1000.0 * std::min(1.0, pr.fraction))); };
     return std::make_pair(h, bar);
   };
+  // Prepared beds are cached like transfer tables (docs/pipeline.md, "Caches"): bed b goes to
+  // CACHE/bed-KEY/ (bed.json + bed.restart), KEY the FNV-1a hash of every input of the preparation
+  // (dem::preparation_inputs) and of the group's rank count (a bed prepared on other ranks differs
+  // in its last digits).  A later run with the same inputs copies it instead of preparing again:
+  // the examples at one preset share their bed, and the bin then costs only its shaking.
+  const bool bed_cache = !o.is_set("no-bed-cache");
+  const fs::path cache_dir = o.str("cache");
+  auto bed_cache_entry = [&](int b) {
+    const std::string inputs = dem::preparation_inputs(bed_parameters(b)) + " | ranks=" + std::to_string(ranks.per_member) + " | format=1";
+    char key[17];
+    std::snprintf(key, sizeof key, "%016llx", static_cast<unsigned long long>(fnv1a(inputs)));
+    return std::make_pair(cache_dir / ("bed-" + std::string(key)), inputs);
+  };
+  auto copy_bed_files = [](const fs::path& from, const fs::path& to) {
+    fs::create_directories(to);
+    for (const auto& e : fs::directory_iterator(from))
+      if (e.is_regular_file()) fs::copy_file(e.path(), to / e.path().filename(), fs::copy_options::overwrite_existing);
+  };
+  int beds_from_cache = 0, beds_prepared = 0;
   bool any_bed_resumed = false;
   for (int b = ranks.group; b < n_beds; b += ranks.groups) {
     if (resume && fs::exists(bed_dir(b) / "bed.json")) {
       any_bed_resumed = true;
+      continue;
+    }
+    const auto entry = bed_cache_entry(b);
+    int hit = 0;
+    if (bed_cache && ranks.group_rank == 0) {
+      try {
+        dem::check_bed_files(entry.first.string());
+        hit = 1;
+      } catch (const InputError&) {  // no such entry (or not a bed): prepare it
+      }
+    }
+    if (ranks.mpi) MPI_Bcast(&hit, 1, MPI_INT, 0, ranks.comm);
+    if (hit) {
+      if (ranks.group_rank == 0) copy_bed_files(entry.first, bed_dir(b));
+      if (ranks.mpi) MPI_Barrier(ranks.comm);
+      ++beds_from_cache;
       continue;
     }
     const std::string prep_work = ensemble ? (partial / ("prep-" + std::to_string(b))).string() : work;
@@ -485,7 +522,32 @@ int run_pipeline(const std::vector<std::string>& args) {
     dem::Bin prep(bed_parameters(b), prep_work, ranks.fortran_comm);
     prep.prepare(hb.first);
     prep.save_bed(bed_dir(b).string());
+    ++beds_prepared;
+    if (bed_cache && ranks.group_rank == 0) {
+      // Into a temporary beside the entry, renamed at once: a reader sees a whole entry or none
+      // (two runs that prepared the same bed: the second rename fails and its copy is dropped).
+      const fs::path tmp = entry.first.string() + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(b);
+      std::error_code ec;
+      fs::remove_all(tmp, ec);
+      copy_bed_files(bed_dir(b), tmp);
+      write_file_atomically((tmp / "inputs.txt").string(), entry.second + "\n");
+      fs::rename(tmp, entry.first, ec);
+      if (ec) fs::remove_all(tmp, ec);
+    }
   }
+  if (ranks.mpi) {
+    int counts[2] = {ranks.group_rank == 0 ? beds_from_cache : 0, ranks.group_rank == 0 ? beds_prepared : 0};
+    MPI_Allreduce(MPI_IN_PLACE, counts, 2, MPI_INT, MPI_SUM, MPI_COMM_WORLD);
+    beds_from_cache = counts[0];
+    beds_prepared = counts[1];
+  }
+  std::string bed_note;
+  if (beds_from_cache > 0)
+    bed_note = (n_beds == 1 ? std::string("bed") : std::to_string(beds_from_cache) + " of " + std::to_string(n_beds) + " beds") +
+               " reused from the cache " + cache_dir.string();
+  else if (beds_prepared > 0)
+    bed_note = bed_cache ? "prepared and cached" : "prepared (--no-bed-cache)";
+  if (!bed_note.empty()) log("bed: " + bed_note);
   ranks.barrier();
   if (resume && ranks.broadcast(any_bed_resumed ? 1 : 0)) resumed.push_back(n_beds == 1 ? "bed" : "beds");
   wall[3] = seconds_since(t0);
@@ -728,7 +790,7 @@ int run_pipeline(const std::vector<std::string>& args) {
   Json j;
   j.str("output", out).str("preset", dp.preset)
       .num("frequency_hz", p.seismic.frequency).str("frequency_choice", frequency_from)
-      .str("loading", loading_name).str("patch", c.patch).str("transfer_table_cache", cache_note)
+      .str("loading", loading_name).str("patch", c.patch).str("transfer_table_cache", cache_note).str("bed_cache", bed_note)
       .num("d_min_m", hist["d_min_m"].get<double>()).num("d_cut_m", hist["d_cut_m"].get<double>())
       .num("d_max_m", hist["d_max_m"].get<double>())
       .array("impacts_per_bin", {hist["sampled_impacts"][0].get<double>(), hist["sampled_impacts"][1].get<double>()})
@@ -813,7 +875,7 @@ int run_pipeline(const std::vector<std::string>& args) {
      << "| schedule | " << schedule.kind << ", " << schedule.events.size() << " events, " << format_number(schedule.total_duration())
      << " s" << (n_hist > 1 ? " (history 0)" : "") << " | (in history) |\n"
      << "| bed | depth " << format_number(bed.surface) << " m" << (ensemble ? " (member 0)" : ", packing " + format_number(bed.packing_core) + " (core)")
-     << " | " << format_number(wall[3]) << " |\n"
+     << (bed_note.empty() ? "" : "; " + bed_note) << " | " << format_number(wall[3]) << " |\n"
      << "| shake | " << format_number(sr.shaken_time) << " s shaken (" << sr.stop_reason << "), " << sr.steps
      << " steps, energy fraction delivered " << format_number(sr.energy_fraction) << (ensemble ? " (member 0)" : "") << " | "
      << format_number(wall[4]) << " |\n"

@@ -140,7 +140,9 @@ TEST(DemEnergy, LosslessBedBalancesToTheIntegratorsOrder) {
                 dt, r.wall_work, r.kinetic_change, r.potential_change, r.elastic_change, res, res / r.wall_work);
     ASSERT_GT(r.wall_work, 0.0);
     EXPECT_GT(r.kinetic_change, 0.0);  // the bed takes up energy: W is not a vanishing quantity
-    if (dt <= 2e-4) EXPECT_LT(std::abs(res) / r.wall_work, 1e-3) << dt;
+    if (dt <= 2e-4) {
+      EXPECT_LT(std::abs(res) / r.wall_work, 1e-3) << dt;
+    }
     lx.push_back(std::log(dt));
     ly.push_back(std::log(std::abs(res)));
   }

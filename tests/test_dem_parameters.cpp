@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 #include "rubblequake/core/errors.h"
 #include "rubblequake/dem/parameters.h"
@@ -55,4 +56,50 @@ TEST(DemParameters, UnknownEntriesAndBadValuesAreInputErrors) {
                    write("e.prm", "subsection Regolith bin\n subsection Bed\n  set Box height = 1\n end\nend\n"),
                    preset("ci")),
                InputError);
+}
+
+// The key of the bed cache: every input of the preparation changes it, the shaking does not.
+TEST(DemParameters, PreparationInputsNameEveryInputOfThePreparationAndNoneOfTheShaking) {
+  using rubblequake::dem::DemParameters;
+  using rubblequake::dem::preparation_inputs;
+  const DemParameters base = rubblequake::dem::preset("laptop");
+  const std::string key = preparation_inputs(base);
+  EXPECT_EQ(key, preparation_inputs(rubblequake::dem::preset("laptop")));
+  std::vector<std::pair<std::string, DemParameters>> changed;
+  auto with = [&](const std::string& name, auto&& f) {
+    DemParameters p = base;
+    f(p);
+    changed.emplace_back(name, p);
+  };
+  with("preset", [](DemParameters& p) { p.preset = "paper"; });
+  with("S diameter", [](DemParameters& p) { p.bed.classes[0].diameter = 0.26; });
+  with("M count", [](DemParameters& p) { p.bed.classes[1].count = 11; });
+  with("spread", [](DemParameters& p) { p.bed.size_spread = 0.05; });
+  with("density", [](DemParameters& p) { p.bed.density = 3000; });
+  with("box y", [](DemParameters& p) { p.bed.box_y = 9.5; });
+  with("box height", [](DemParameters& p) { p.bed.box_height = 100; });
+  with("insertion", [](DemParameters& p) { p.bed.insertion_packing = 0.25; });
+  with("seed", [](DemParameters& p) { p.bed.seed = 1; });
+  with("boulders at bottom", [](DemParameters& p) { p.bed.boulders_at_bottom = true; });
+  with("kn", [](DemParameters& p) { p.contact.kn_linear = 4e4; });
+  with("mapping", [](DemParameters& p) { p.contact.hertz_mapping = "literal"; });
+  with("restitution", [](DemParameters& p) { p.contact.restitution = 0.6; });
+  with("friction", [](DemParameters& p) { p.contact.friction_angle = 30; });
+  with("stiffness scale", [](DemParameters& p) { p.contact.stiffness_scale = 0.1; });
+  with("prep gravity", [](DemParameters& p) { p.prep.gravity = 9.0; });
+  with("prep ke", [](DemParameters& p) { p.prep.ke_threshold = 2e-6; });
+  with("rotate", [](DemParameters& p) { p.prep.rotate = false; });
+  with("final gravity", [](DemParameters& p) { p.prep.final_gravity = 1e-4; });
+  with("final relax", [](DemParameters& p) { p.prep.final_relax_time = 60; });
+  with("timestep", [](DemParameters& p) { p.shake.timestep = 1e-3; });
+  with("steps per contact", [](DemParameters& p) { p.shake.steps_per_contact = 30; });
+  with("settle ke", [](DemParameters& p) { p.shake.settle_ke_threshold = 2e-4; });
+  for (const auto& [name, p] : changed) EXPECT_NE(preparation_inputs(p), key) << name;
+  DemParameters shaking = base;
+  shaking.shake.budget_time = 1000;
+  shaking.shake.upper_layer = 1.5;
+  shaking.shake.between_events = "immediate";
+  shaking.shake.gravity = 1e-4;
+  shaking.shake.checkpoint_interval = 7;
+  EXPECT_EQ(preparation_inputs(shaking), key);
 }

@@ -40,7 +40,9 @@ int lines(const std::string& s) {
   return n;
 }
 json run_json(const std::string& out, const std::string& extra = "") {
-  const auto r = run_rubblequake("run --preset ci --no-figures --parameters " + small_prm() + " --out " + out + " --json " + extra);
+  // --no-bed-cache: every run prepares its own bed, so that equal results show reproducibility
+  const auto r = run_rubblequake("run --preset ci --no-figures --no-bed-cache --parameters " + small_prm() + " --out " + out +
+                                 " --json " + extra);
   EXPECT_EQ(r.status, 0) << r.err;
   return r.status == 0 ? json::parse(r.out) : json::object();
 }
@@ -125,14 +127,15 @@ TEST(Pipeline, ResumeAfterAStageEndsWithTheSameResult) {
   for (const std::string stage : {"history", "bed"}) {
     const fs::path out = dir() / ("resume_" + stage);
     ::setenv("RQ_RUN_ABORT_AFTER", stage.c_str(), 1);
-    const auto killed = run_rubblequake("run --preset ci --no-figures --parameters " + small_prm() + " --out " + out.string());
+    const auto killed =
+        run_rubblequake("run --preset ci --no-figures --no-bed-cache --parameters " + small_prm() + " --out " + out.string());
     ::unsetenv("RQ_RUN_ABORT_AFTER");
     EXPECT_EQ(killed.status, 75) << killed.err;
     EXPECT_FALSE(fs::exists(out));
     EXPECT_TRUE(fs::exists(out.string() + ".partial/schedule.h5"));
     // a resume with other parameters is refused (exit 2) and keeps the partial run
-    const auto other = run_rubblequake("run --preset laptop --parameters " + small_prm() + " --out " + out.string() +
-                                       " --resume --no-figures");
+    const auto other = run_rubblequake("run --preset laptop --no-bed-cache --parameters " + small_prm() + " --out " +
+                                       out.string() + " --resume --no-figures");
     EXPECT_EQ(other.status, 2) << other.err;
     const json j = run_json(out.string(), "--resume");
     expect_same_outcome(reference(), j);
@@ -165,7 +168,7 @@ TEST(Pipeline, TransferTableIsCachedByItsInputs) {
     return f;
   };
   auto go = [&](const std::string& p, const std::string& out) {
-    return run_rubblequake("run --preset ci --no-figures --parameters " + p + " --cache " + cache.string() + " --out " +
+    return run_rubblequake("run --preset ci --no-figures --no-bed-cache --parameters " + p + " --cache " + cache.string() + " --out " +
                            (dir() / out).string());
   };
   auto tables = [&] {
@@ -184,7 +187,61 @@ TEST(Pipeline, TransferTableIsCachedByItsInputs) {
   EXPECT_EQ(tables(), 2);
   // whatever the stage after it decides, a refused run leaves no run directory behind
   for (const char* d : {"fem_a", "fem_b", "fem_c"})
-    if (fs::exists(dir() / d)) EXPECT_TRUE(fs::exists(dir() / d / "summary.md")) << d;
+    if (fs::exists(dir() / d)) {
+      EXPECT_TRUE(fs::exists(dir() / d / "summary.md")) << d;
+    }
+}
+
+// The prepared bed is cached under the hash of every input of its preparation: a second run of
+// the same parameters copies it from the cache (no preparation; the same bed, so the same
+// outcome to the last digit), a run that changes only the shaking reuses it too, and another bed
+// seed is another entry.  The entry holds the inputs it was keyed by.
+TEST(Pipeline, BedIsCachedByTheInputsOfItsPreparation) {
+  const fs::path cache = dir() / "bed_cache";
+  auto go = [&](const std::string& out, const std::string& extra_prm) {
+    const std::string f = (dir() / (out + ".prm")).string();
+    {
+      std::ifstream in(small_prm());
+      std::ofstream o(f);
+      o << in.rdbuf() << extra_prm;
+    }
+    const auto r = run_rubblequake("run --preset ci --no-figures --json --parameters " + f + " --cache " + cache.string() +
+                                   " --out " + (dir() / out).string());
+    EXPECT_EQ(r.status, 0) << r.err;
+    return r.status == 0 ? json::parse(r.out) : json::object();
+  };
+  auto entries = [&] {
+    int n = 0;
+    for (const auto& e : fs::directory_iterator(cache))
+      n += e.is_directory() && e.path().filename().string().rfind("bed-", 0) == 0 &&
+           e.path().filename().string().find(".tmp-") == std::string::npos;
+    return n;
+  };
+  const json a = go("bed_a", "");
+  EXPECT_EQ(a["bed_cache"], "prepared and cached");
+  ASSERT_EQ(entries(), 1);
+  for (const auto& e : fs::directory_iterator(cache)) {
+    EXPECT_TRUE(fs::exists(e.path() / "bed.json"));
+    EXPECT_TRUE(fs::exists(e.path() / "bed.restart"));
+    std::ifstream in(e.path() / "inputs.txt");
+    std::string line;
+    std::getline(in, line);
+    EXPECT_NE(line.find("seed=12345"), std::string::npos) << line;
+    EXPECT_NE(line.find("ranks=1"), std::string::npos) << line;
+  }
+  const json b = go("bed_b", "");
+  EXPECT_NE(b["bed_cache"].get<std::string>().find("reused from the cache"), std::string::npos) << b["bed_cache"];
+  expect_same_outcome(a, b);
+  // the shaking is not an input of the bed: a shorter budget reuses it
+  const json c = go("bed_c", "subsection Regolith bin\n subsection Shaking\n  set Budget time = 1\n end\nend\n");
+  EXPECT_NE(c["bed_cache"].get<std::string>().find("reused from the cache"), std::string::npos) << c["bed_cache"];
+  EXPECT_EQ(c["bed_depth_m"].get<double>(), a["bed_depth_m"].get<double>());
+  EXPECT_EQ(entries(), 1);
+  // another bed seed is another bed
+  const json d = go("bed_d", "subsection Regolith bin\n subsection Bed\n  set Seed = 777\n end\nend\n");
+  EXPECT_EQ(d["bed_cache"], "prepared and cached");
+  EXPECT_NE(d["bed_depth_m"].get<double>(), a["bed_depth_m"].get<double>());
+  EXPECT_EQ(entries(), 2);
 }
 
 // Remove this process's scratch directory after the last test.

@@ -56,7 +56,8 @@ std::string prm(const std::string& name, int histories, int beds) {
   return f;
 }
 std::string args(const std::string& prm_file, const std::string& out, bool figures = false) {
-  return std::string("run --preset ci") + (figures ? "" : " --no-figures") + " --json --parameters " + prm_file + " --out " + out;
+  return std::string("run --preset ci --no-bed-cache") + (figures ? "" : " --no-figures") + " --json --parameters " + prm_file +
+         " --out " + out;
 }
 json parse(const Result& r) {
   EXPECT_EQ(r.status, 0) << r.err;

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <sstream>
 
 #include "rubblequake/core/errors.h"
 
@@ -190,6 +191,27 @@ DemParameters preset(const std::string& name) {
     return p;
   }
   throw InputError("--preset", "unknown preset '" + name + "'", "ci | laptop | paper");
+}
+
+std::string preparation_inputs(const DemParameters& p) {
+  std::ostringstream o;
+  o.precision(17);
+  o << "preset=" << p.preset << " | bed:";
+  for (const GrainClass& c : p.bed.classes) o << " " << c.name << "=" << c.diameter << "x" << c.count;
+  o << " spread=" << p.bed.size_spread << " density=" << p.bed.density << " box=" << p.bed.box_x << "," << p.bed.box_y
+    << "," << p.bed.box_height << " insertion=" << p.bed.insertion_packing << " seed=" << p.bed.seed
+    << " boulders_at_bottom=" << p.bed.boulders_at_bottom;
+  const ContactSpec& k = p.contact;
+  o << " | contact: kn=" << k.kn_linear << " mapping=" << k.hertz_mapping << " vref=" << k.reference_velocity
+    << " e=" << k.restitution << " kt_ratio=" << k.kt_ratio << " gt_ratio=" << k.damping_t_ratio
+    << " friction=" << k.friction_angle << " scale=" << k.stiffness_scale;
+  const PreparationSpec& q = p.prep;
+  o << " | prep: g=" << q.gravity << " kfactor=" << q.stiffness_factor << " ke=" << q.ke_threshold
+    << " max_time=" << q.max_time << " rotate=" << q.rotate << " g_final=" << q.final_gravity
+    << " relax=" << q.final_relax_time;
+  o << " | shake: dt=" << p.shake.timestep << " steps_per_contact=" << p.shake.steps_per_contact
+    << " settle_ke=" << p.shake.settle_ke_threshold;
+  return o.str();
 }
 
 double hertz_contact_time(double m_eff, double r_eff, double hertz_k, double v) {

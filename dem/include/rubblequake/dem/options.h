@@ -122,6 +122,14 @@ struct DemParameters {
 /// the bed depth of tab-gs), "ci" (1 L, 4 M, 600 S in 3 m x 3 m).  InputError otherwise.
 DemParameters preset(const std::string& name);
 
+/// Every input of Bin::prepare as one line of text (17 significant digits): the preset's name
+/// (bed.json records it), the whole BedSpec,
+/// ContactSpec and PreparationSpec, and the three ShakeSpec fields preparation reads (timestep,
+/// steps_per_contact, settle_ke_threshold).  Two parameter sets prepare the same bed on the same
+/// number of ranks exactly when their lines are equal; the rest of ShakeSpec does not enter.
+/// `rubblequake run` keys its cache of prepared beds by it (docs/pipeline.md).
+std::string preparation_inputs(const DemParameters& p);
+
 /// Hertz contact time of two spheres (reduced mass m, radius R_eff) at impact speed v without
 /// damping: t_c = 2.868 (m^2 / (R E*^2 v))^(1/5), E* = 3 K / 4.
 double hertz_contact_time(double m_eff, double r_eff, double hertz_k, double v);
