@@ -479,7 +479,7 @@ int run_pipeline(const std::vector<std::string>& args) {
   const bool bed_cache = !o.is_set("no-bed-cache");
   const fs::path cache_dir = o.str("cache");
   auto bed_cache_entry = [&](int b) {
-    const std::string inputs = dem::preparation_inputs(bed_parameters(b)) + " | ranks=" + std::to_string(ranks.per_member) + " | format=1";
+    const std::string inputs = dem::preparation_inputs(bed_parameters(b)) + " | ranks=" + std::to_string(ranks.per_member) + " | format=2";
     char key[17];
     std::snprintf(key, sizeof key, "%016llx", static_cast<unsigned long long>(fnv1a(inputs)));
     return std::make_pair(cache_dir / ("bed-" + std::string(key)), inputs);

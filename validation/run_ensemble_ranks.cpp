@@ -37,7 +37,7 @@ struct Timed {
 Timed run(const std::string& prefix, const fs::path& prm, const fs::path& out) {
   fs::remove_all(out);
   const fs::path o = out.string() + ".json", e = out.string() + ".err";
-  const std::string cmd = prefix + RQ_EXE + std::string(" run --preset ci --no-figures --json --parameters ") + prm.string() +
+  const std::string cmd = prefix + RQ_EXE + std::string(" run --preset ci --no-figures --no-bed-cache --json --parameters ") + prm.string() +
                           " --out " + out.string() + " >" + o.string() + " 2>" + e.string();
   Timed t;
   t.load_before = load1();

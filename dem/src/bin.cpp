@@ -97,11 +97,18 @@ struct Bin::Impl {
         "units si\n"
         "atom_style sphere\n"
         "atom_modify map array\n"
-        "boundary p p f\n"
+        "boundary p p fs\n"
         "comm_modify vel yes\n"
         "newton off\n");
     lmp->command("processors * * 1");  // split x/y only: the bed is flat (stack notes: 2.1x vs none)
   }
+  // The box's top follows the highest grain ("fs": fixed bottom below the wall, shrink-wrapped
+  // top).  With a fixed top at 2 x box height + 10 m (410 m for the laptop preset) the finest
+  // collection of the multi neighbor binning had 61 x 61 x 2767 = 1.0e7 bins that every rebuild
+  // swept, 37 % of a laptop run's time (docs/dem.md section 9); the height limit is the driver's
+  // own check (check_state), not the LAMMPS box.  A restart carries its boundary (read_restart
+  // overrides this command, and change_box refuses a restart with contact history), so beds
+  // prepared before this change keep their fixed top and its cost.
 
   std::string contact_args(double kscale) const { return p.contact.lammps_arguments(kscale); }
 

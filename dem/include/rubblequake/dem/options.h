@@ -25,7 +25,7 @@ struct BedSpec {
   /// Height of the box above the bottom wall, m (a grain above it stops the run).  200 m holds the
   /// flight of the paper's Gamma_3 case at g_A: the wall peaks at A w = 0.070 m/s, surface fines
   /// leave at ~0.17 m/s and rise v^2 / (2 g_A) = 170 m (measured on the laptop bed; 30 m stopped it
-  /// at t = 184 s).  The LAMMPS box reaches 2 x this + 10 m; binning a tall empty box costs nothing.
+  /// at t = 184 s).  The driver's limit: the LAMMPS box's top follows the highest grain.
   double box_height = 200.0;
   double insertion_packing = 0.30;  ///< solid fraction of the random insertion column
   unsigned seed = 12345;       ///< seed of sizes and insertion positions
