@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # One command from a fresh Debian 12 machine to a result:
 #   scripts/bootstrap.sh run    install what is missing, build, run the main job (the whole chain,
-#                               docs/pipeline.md) on the built-in default with the ci bin into
-#                               runs/default/ (the laptop bin takes far longer than minutes)
+#                               docs/pipeline.md) on the built-in default, the laptop bin, into
+#                               runs/default/ (8.6 min on 2 idle cores; ~4 min once the bed is cached)
 #   scripts/bootstrap.sh test   install what is missing, build, run the whole test suite (ctest),
 #                               then build build-asan/ (RQ_SANITIZE=ON: AddressSanitizer +
 #                               UndefinedBehaviorSanitizer) and run the suite again there
@@ -19,7 +19,7 @@ jobs=${RQ_JOBS:-2}
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release
 cmake --build build -j"$jobs"
 if [ "$mode" = run ]; then
-  build/bin/rubblequake run --preset ci --out runs/default
+  build/bin/rubblequake run --out runs/default
 else
   ctest --test-dir build --output-on-failure -j"$jobs"
   if [ "${RQ_SANITIZERS:-1}" != 0 ]; then

@@ -31,7 +31,7 @@ while [ $# -gt 0 ]; do
 done
 case "$preset" in ci|laptop|paper) ;; *) echo "run_examples.sh: --preset '$preset' (allowed: ci | laptop | paper)" >&2; exit 2 ;; esac
 case "$jobs" in ''|*[!0-9]*|0) echo "run_examples.sh: --jobs '$jobs' (allowed: an integer >= 1)" >&2; exit 2 ;; esac
-exe=build/bin/rubblequake
+exe=${RQ_EXE:-build/bin/rubblequake}   # RQ_EXE: another build of it
 [ -x "$exe" ] || { echo "run_examples.sh: no $exe (run scripts/bootstrap.sh first)" >&2; exit 2; }
 if [ ${#files[@]} -eq 0 ]; then
   files=(examples/run-beds-ensemble.prm examples/run-histories-ensemble.prm)
@@ -89,7 +89,7 @@ for f in files:
         mean = sum(zs) / len(zs)
         std = (sum((z - mean) ** 2 for z in zs) / (len(zs) - 1)) ** 0.5 if len(zs) > 1 else 0.0
         zstd = f"{std:.4g}"
-        spread = f"{len(members)} members: final z-COM {mean:.4f} ± {std:.4f}, M upper {min(mu)}–{max(mu)}"
+        spread = f"{len(members)} members: final z-COM {mean:.4f} ± {std:.4f}, M upper {min(mu)}–{max(mu)} (the other columns: member 0)"
     g = j["gamma_eq"]
     rows.append("| `{}` | {} ({} events) | {} | {} s ({}) | M {}/{}, L {}/{} | {} → {} | {} | {} | {} |".format(
         name, j["schedule_kind"], j["schedule_events"], fmt(g["value"]), fmt(j["shaken_time_s"]), j["stop_reason"],
