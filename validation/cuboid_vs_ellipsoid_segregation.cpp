@@ -435,27 +435,43 @@ int main(int argc, char** argv) {
     std::ostringstream conv_md, conv_csv;
     conv_csv << "# Gamma_i and schedule energy, table at h against h/2, paper's f\n"
              << "history,impacts,gamma_median_ratio,gamma_p99_abs_change,gamma_max_abs_change,bin2_gamma_max_abs_change,"
-                "gamma_eq_change,energy_change,duration_max_abs_change\n";
-    bool converged = true;
-    double worst_gamma = 0, worst_energy = 0, worst_p99 = 0;
-    conv_md << "| history | impacts | Γ_i(h)/Γ_i(h/2) median | 99th pct of abs(change) | max abs(change), all | max, bin 2 | Γ_eq change | "
-               "schedule energy change | duration max abs(change) |\n|---|---|---|---|---|---|---|---|---|\n";
+                "gamma_eq_change,energy_change,duration_max_abs_change,gamma1_change,fraction_within_1pct\n";
+    // Two readings of "Gamma at the patch converged": the schedule's (Gamma_eq, Gamma_1 = the mean
+    // of Gamma_i, and the energy) and every single impact's Gamma_i.
+    bool converged = true, converged_schedule = true;
+    double worst_gamma = 0, worst_energy = 0, worst_p99 = 0, worst_g1 = 0, worst_geq = 0, least_within = 1;
+    conv_md << "| history | impacts | Γ_i(h)/Γ_i(h/2) median | 99th pct of abs(change) | max abs(change), all | max, bin 2 | "
+               "impacts within 1 % | Γ_1 change | Γ_eq change | schedule energy change | duration max abs(change) |\n"
+               "|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (int i = 0; i < s.histories; ++i) {
       const Case &a = coarse_cases[i], &b = find(i, 2, 0);
       const RatioSummary g = history::ratio_summary(a.gamma, b.gamma);
       const RatioSummary g2 = history::ratio_summary(select(a.gamma, a.bin, 2), select(b.gamma, b.bin, 2));
       const RatioSummary d = history::ratio_summary(a.duration, b.duration);
       const double de = history::relative_change(a.energy, b.energy), dg = history::relative_change(a.gamma_eq, b.gamma_eq);
+      const double dg1 = history::relative_change(a.gamma1, b.gamma1);
+      std::size_t within = 0, pairs = 0;
+      for (std::size_t k = 0; k < a.gamma.size() && k < b.gamma.size(); ++k)
+        if (b.gamma[k] > 0 && std::isfinite(a.gamma[k])) {
+          ++pairs;
+          within += std::fabs(a.gamma[k] / b.gamma[k] - 1.0) < 0.01;
+        }
+      const double fraction = pairs ? static_cast<double>(within) / static_cast<double>(pairs) : 0.0;
       worst_gamma = std::max(worst_gamma, g.max_abs_change);
       worst_p99 = std::max(worst_p99, g.p99_abs_change);
       worst_energy = std::max(worst_energy, std::fabs(de));
+      worst_g1 = std::max(worst_g1, std::fabs(dg1));
+      worst_geq = std::max(worst_geq, std::fabs(dg));
+      least_within = std::min(least_within, fraction);
       converged = converged && g.max_abs_change < 0.01 && std::fabs(de) < 0.01;
+      converged_schedule = converged_schedule && std::fabs(dg) < 0.01 && std::fabs(dg1) < 0.01 && std::fabs(de) < 0.01;
       conv_md << "| " << i << " | " << g.count << " | " << num(g.median, "%.5f") << " | " << num(100 * g.p99_abs_change, "%.3f")
               << " % | " << num(100 * g.max_abs_change, "%.3f") << " % | " << num(100 * g2.max_abs_change, "%.3f") << " % | "
+              << num(100 * fraction, "%.2f") << " % | " << num(100 * dg1, "%+.3f") << " % | "
               << num(100 * dg, "%+.3f") << " % | " << num(100 * de, "%+.3f") << " % | " << num(100 * d.max_abs_change, "%.3f")
               << " % |\n";
       conv_csv << i << "," << g.count << "," << g.median << "," << g.p99_abs_change << "," << g.max_abs_change << ","
-               << g2.max_abs_change << "," << dg << "," << de << "," << d.max_abs_change << "\n";
+               << g2.max_abs_change << "," << dg << "," << de << "," << d.max_abs_change << "," << dg1 << "," << fraction << "\n";
     }
 
     // 5. Per-impact ratios, pooled over the histories.
@@ -681,9 +697,14 @@ int main(int argc, char** argv) {
          << num(t->end_time) << " | " << num(t->wall, "%.1f") << (t->reused ? " (cached)" : "") << " | "
          << num(t->max_slope, "%.2e") << " | " << t->failing << " | " << (t->duplicate_end ? "yes" : "no") << " |\n";
     md << "\n### Convergence, h against h/2 (paper's f), every impact of each history\n\n" << conv_md.str()
-       << "\nAcceptance (abs(change) of Gamma_i of every impact and of the schedule energy < 1 %): **"
+       << "\nConvergence of the schedule's Gamma at the patch (abs(change) of Gamma_eq, of Gamma_1 = the mean of Gamma_i, and "
+          "of the schedule energy < 1 %): **"
+       << (converged_schedule ? "met" : "NOT met") << "** (worst Gamma_eq " << num(100 * worst_geq, "%.3f") << " %, Gamma_1 "
+       << num(100 * worst_g1, "%.3f") << " %, energy " << num(100 * worst_energy, "%.3f") << " %).\n"
+       << "\nConvergence of every single impact (abs(change) of Gamma_i of every impact < 1 %): **"
        << (converged ? "met" : "NOT met") << "** (worst Gamma_i " << num(100 * worst_gamma, "%.3f") << " %, worst 99th "
-       << "percentile " << num(100 * worst_p99, "%.3f") << " %, worst energy " << num(100 * worst_energy, "%.3f") << " %).\n"
+       << "percentile " << num(100 * worst_p99, "%.3f") << " %, at least " << num(100 * least_within, "%.2f")
+       << " % of the impacts of every history within 1 %).\n"
        << "\n## Per-impact ratios against the bounding-box cuboid at the same f (median [5th, 95th percentile], pooled over "
           "the histories)\n\n"
        << ratio_md.str();
