@@ -120,6 +120,34 @@ TEST(RunEnsemble, TwoBedsGiveTheSameMembersOnOneAndTwoRanks) {
   EXPECT_NE(md.find("## Spread across the 2 members"), std::string::npos);
 }
 
+// A member of a beds ensemble is the single run of its seeds (History/Seed, Bed/Seed + b): the
+// examples' run-bed-K.prm files are the members of run-beds-ensemble.prm.  The single run takes
+// the member's bed from the cache the ensemble filled (one entry per bed seed), and agrees with
+// the member to the last digit.
+TEST(RunEnsemble, AMemberIsTheSingleRunOfItsSeeds) {
+  const fs::path cache = dir() / "member_cache";
+  const std::string f = prm("member_beds", 1, 2);
+  const std::string single = (dir() / "member_single.prm").string();
+  {
+    std::ifstream in(prm("member_one", 1, 1));
+    std::ofstream o(single);
+    o << in.rdbuf() << "subsection Regolith bin\n subsection Bed\n  set Seed = 12346\n end\nend\n";
+  }
+  auto go = [&](const std::string& p, const std::string& out) {
+    return parse(run("", "run --preset ci --no-figures --json --cache " + cache.string() + " --parameters " + p + " --out " +
+                             (dir() / out).string()));
+  };
+  const json ens = go(f, "member_ens");
+  ASSERT_EQ(ens["members"].size(), 2u);
+  const json& m = ens["members"][1];
+  ASSERT_EQ(m["bed_seed"].get<long>(), 12346);
+  const json one = go(single, "member_one_run");
+  EXPECT_NE(one["bed_cache"].get<std::string>().find("reused from the cache"), std::string::npos) << one["bed_cache"];
+  EXPECT_EQ(one["boulders_in_upper_layer"], m["boulders_in_upper_layer"]);
+  for (const char* k : {"bed_depth_m", "zcom_medium_initial", "zcom_medium_final", "energy_fraction_delivered", "steps"})
+    EXPECT_EQ(one[k].get<double>(), m[k].get<double>()) << k;
+}
+
 TEST(RunEnsemble, KilledAfterAMemberLeavesATemporaryThatResumeRemovesAndEndsAlike) {
   const std::string f = prm("histories", 2, 1);
   const fs::path ref = dir() / "hist_ref", out = dir() / "hist_killed";
