@@ -97,6 +97,12 @@ std::uint64_t fnv1a(const std::string& s, std::uint64_t h = 1469598103934665603u
   for (unsigned char ch : s) h = (h ^ ch) * 1099511628211ull;
   return h;
 }
+// The key of a cache entry: that hash in 16 hex digits.
+std::string cache_key(std::uint64_t h) {
+  char key[17];
+  std::snprintf(key, sizeof key, "%016llx", static_cast<unsigned long long>(h));
+  return key;
+}
 
 // ---- the ensemble and its groups of ranks (docs/pipeline.md, "Ensembles") ----
 
@@ -201,9 +207,8 @@ std::string cached_transfer_table(const std::string& mesh, const diffusion::Diff
          << " patch=" << patch[0] << "," << patch[1] << "," << patch[2] << " end=" << opt.end_time
          << " spd=" << opt.samples_per_decade << " degree=" << opt.degree << " solver=" << opt.linear_solver
          << " rtol=" << opt.relative_tolerance << " atol=" << opt.absolute_tolerance << " format=1";
-  char key[17];
-  std::snprintf(key, sizeof key, "%016llx", static_cast<unsigned long long>(fnv1a(inputs.str(), fnv1a(read_text(mesh)))));
-  const fs::path file = cache_dir / ("transfer-" + std::string(key) + ".h5");
+  const std::string key = cache_key(fnv1a(inputs.str(), fnv1a(read_text(mesh))));
+  const fs::path file = cache_dir / ("transfer-" + key + ".h5");
   reused = ranks.broadcast(ranks.world_rank == 0 && fs::exists(file) ? 1 : 0) != 0;
   if (reused) {
     log << "transfer table: reusing " << file.string() << " (key " << key << ")\n";
@@ -480,9 +485,7 @@ int run_pipeline(const std::vector<std::string>& args) {
   const fs::path cache_dir = o.str("cache");
   auto bed_cache_entry = [&](int b) {
     const std::string inputs = dem::preparation_inputs(bed_parameters(b)) + " | ranks=" + std::to_string(ranks.per_member) + " | format=2";
-    char key[17];
-    std::snprintf(key, sizeof key, "%016llx", static_cast<unsigned long long>(fnv1a(inputs)));
-    return std::make_pair(cache_dir / ("bed-" + std::string(key)), inputs);
+    return std::make_pair(cache_dir / ("bed-" + cache_key(fnv1a(inputs))), inputs);
   };
   auto copy_bed_files = [](const fs::path& from, const fs::path& to) {
     fs::create_directories(to);
