@@ -206,7 +206,7 @@ std::string cached_transfer_table(const std::string& mesh, const diffusion::Diff
   inputs << "K=" << dp.diffusivity << " f=" << dp.frequency << " Q=" << dp.quality << " sigma=" << dp.source_width
          << " patch=" << patch[0] << "," << patch[1] << "," << patch[2] << " end=" << opt.end_time
          << " spd=" << opt.samples_per_decade << " degree=" << opt.degree << " solver=" << opt.linear_solver
-         << " rtol=" << opt.relative_tolerance << " atol=" << opt.absolute_tolerance << " format=1";
+         << " rtol=" << opt.relative_tolerance << " atol=" << opt.absolute_tolerance << " format=2";  // 2: quadratic tables
   const std::string key = cache_key(fnv1a(inputs.str(), fnv1a(read_text(mesh))));
   const fs::path file = cache_dir / ("transfer-" + key + ".h5");
   reused = ranks.broadcast(ranks.world_rank == 0 && fs::exists(file) ? 1 : 0) != 0;

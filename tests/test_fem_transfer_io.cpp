@@ -57,6 +57,52 @@ TEST(TransferTableIo, RoundTripIsExact) {
   std::filesystem::remove(f);
 }
 
+// A quadratic table keeps its edge midpoints (/edge_sites) through the round trip and answers
+// as before; a file whose /edge_sites names a site that does not exist is refused.
+TEST(TransferTableIo, QuadraticTableRoundTripKeepsTheEdgeMidpoints) {
+  TransferTable t = small_table();
+  // Midpoints of the edges 01, 12, 20 (= the diagonal) of triangle 0, and 02, 23, 30 of triangle 1.
+  for (const Vec3& m : {Vec3{5, 0, 0}, Vec3{10, 5, 0}, Vec3{5, 5, 0}, Vec3{5, 10, 0}, Vec3{0, 5, 0}}) {
+    t.sites.push_back(m);
+    t.values.push_back({0.0, 1.2, 1.05});
+    t.rates.push_back({0.0, -0.12, -0.07});
+  }
+  t.edge_sites = {{4, 5, 6}, {6, 7, 8}};
+  const std::string f = temp("quadratic.h5");
+  save_transfer_table(t, f);
+  const TransferTable u = load_transfer_table(f);
+  EXPECT_TRUE(u.quadratic());
+  EXPECT_EQ(u.edge_sites, t.edge_sites);
+  EXPECT_EQ(u.sites, t.sites);
+  for (double time : {0.5, 1.5})
+    EXPECT_EQ(u.epsilon({3.0, 4.0, 0.5}, time), t.epsilon({3.0, 4.0, 0.5}, time));
+  // A linear table written by the same code has no /edge_sites and loads as linear.
+  const std::string g = temp("linear.h5");
+  save_transfer_table(small_table(), g);
+  EXPECT_FALSE(load_transfer_table(g).quadratic());
+  // Corrupt: an edge midpoint outside the sites.
+  const std::string bad = temp("bad-edges.h5");
+  {
+    Hdf5File h(bad);
+    for (const char* a : {"patch_x", "patch_y", "patch_z", "source_width", "diffusivity", "damping_rate", "n_dofs"})
+      h.attribute("/", a, 1.0);
+    h.dataset("/sites", 3, 3, std::vector<double>{0, 0, 0, 1, 0, 0, 0, 1, 0}, "m", "");
+    h.dataset("/triangles", 1, 3, std::vector<double>{0, 1, 2}, "1", "");
+    h.dataset("/edge_sites", 1, 3, std::vector<double>{0, 1, 7}, "1", "");
+    h.dataset("/times", std::vector<double>{0.0, 1.0}, "s", "");
+    h.dataset("/values", 3, 2, std::vector<double>(6, 0.0), "1", "");
+    h.dataset("/rates", 3, 2, std::vector<double>(6, 0.0), "1/s", "");
+    h.close();
+  }
+  try {
+    load_transfer_table(bad);
+    ADD_FAILURE() << "a bad /edge_sites was accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.parameter(), "transfer table");
+  }
+  for (const std::string& x : {f, g, bad}) std::filesystem::remove(x);
+}
+
 TEST(TransferTableIo, MissingOrCorruptFilesAreInputErrors) {
   auto parameter_of = [](const std::string& file) {
     try {

@@ -4,10 +4,15 @@
 // diffusivity, damping and frame, and its agreement with the cuboid it was tabulated from).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
+#include <map>
 #include <random>
 #include <string>
+#include <utility>
 
 #include "rubblequake/core/errors.h"
 #include "rubblequake/diffusion/patch_signal.h"
@@ -245,4 +250,135 @@ TEST(TransferTable, VolumeRoundTrip) {
   save_transfer_table(t, file);
   EXPECT_EQ(load_transfer_table(file).volume, 1.25e7);
   std::filesystem::remove(file);
+}
+
+namespace {
+
+// Adds the midpoint node of every edge of t's triangles (shared between the two triangles of an
+// edge) and names them in edge_sites: at the straight edge's midpoint (curved = false) or
+// pushed radially onto the ellipsoid x^2/a^2 + y^2/b^2 + z^2/c^2 = 1 (curved = true), as the
+// P2 boundary nodes of a curved finite-element geometry lie on the surface.
+void add_midpoints(TransferTable& t, bool curved) {
+  const Vec3 s{267.5, 147.0, 104.5};
+  std::map<std::pair<std::size_t, std::size_t>, std::size_t> site_of_edge;
+  auto mid = [&](std::size_t a, std::size_t b) {
+    const auto key = std::minmax(a, b);
+    auto it = site_of_edge.find(key);
+    if (it != site_of_edge.end()) return it->second;
+    Vec3 m{0, 0, 0};
+    for (int c = 0; c < 3; ++c) m[c] = 0.5 * (t.sites[a][c] + t.sites[b][c]);
+    if (curved) {
+      const double r = std::sqrt(std::pow(m[0] / s[0], 2) + std::pow(m[1] / s[1], 2) + std::pow(m[2] / s[2], 2));
+      for (int c = 0; c < 3; ++c) m[c] /= r;
+    }
+    t.sites.push_back(m);
+    return site_of_edge.emplace(key, t.sites.size() - 1).first->second;
+  };
+  for (const auto& tr : t.triangles) t.edge_sites.push_back({mid(tr[0], tr[1]), mid(tr[1], tr[2]), mid(tr[2], tr[0])});
+}
+
+// Data f(x) p(s): quadratic in position (a finite-element P2 field's kind), cubic in time.
+double f_quadratic(const Vec3& x) {
+  return 1.0 + 1e-3 * x[0] - 2e-3 * x[2] + 2e-5 * x[0] * x[1] - 3e-5 * x[2] * x[2] + 1e-5 * x[1] * x[1];
+}
+double p_cubic(double s) { return 1.0 + s + s * s - 0.1 * s * s * s; }
+double dp_cubic(double s) { return 1.0 + 2 * s - 0.3 * s * s; }
+void fill_quadratic_data(TransferTable& t) {
+  t.times = {0.0, 0.5, 1.5, 3.0};
+  t.values.clear();
+  t.rates.clear();
+  for (const Vec3& y : t.sites) {
+    std::vector<double> v, r;
+    for (double s : t.times) {
+      v.push_back(p_cubic(s) * f_quadratic(y));
+      r.push_back(dp_cubic(s) * f_quadratic(y));
+    }
+    t.values.push_back(v);
+    t.rates.push_back(r);
+  }
+  t.reindex();
+}
+
+}  // namespace
+
+// A quadratic table (edge_sites) on flat triangles reproduces data quadratic in position
+// exactly (1e-12 relative), where the linear table on the same vertices is off by the
+// curvature of the data (the check that the test can fail: > 1e-4 here).
+TEST(TransferTable, QuadraticInterpolationIsExactForQuadraticData) {
+  TransferTable lin;
+  ellipsoid_surface(lin, 8, 16);
+  TransferTable quad = lin;
+  add_midpoints(quad, false);
+  fill_quadratic_data(quad);
+  fill_quadratic_data(lin);
+  ASSERT_TRUE(quad.quadratic());
+  ASSERT_FALSE(lin.quadratic());
+  double worst_linear = 0.0;
+  for (std::size_t k : {3u, 40u, 77u, 120u}) {
+    const auto& tri = quad.triangles[k];
+    Vec3 q{0, 0, 0};
+    const double w[3] = {0.3, 0.5, 0.2};
+    for (int i = 0; i < 3; ++i)
+      for (int c = 0; c < 3; ++c) q[c] += w[i] * quad.sites[tri[i]][c];
+    const auto sp = quad.locate(q);
+    EXPECT_LT(sp.distance, 1e-9);
+    EXPECT_NEAR(distance(quad.point_of(sp), q), 0.0, 1e-9);
+    for (double s : {0.0, 0.2, 1.1, 3.0}) {
+      const double exact = p_cubic(s) * f_quadratic(q);
+      EXPECT_NEAR(quad.epsilon(q, s), exact, 1e-12 * exact) << k << " " << s;
+      EXPECT_NEAR(quad.rate(q, s), dp_cubic(s) * f_quadratic(q), 1e-11 * std::fabs(dp_cubic(s) * f_quadratic(q)));
+      worst_linear = std::max(worst_linear, std::fabs(lin.epsilon(q, s) / exact - 1.0));
+    }
+  }
+  std::printf("quadratic data on flat triangles: linear table off by up to %.2e\n", worst_linear);
+  EXPECT_GT(worst_linear, 1e-4);
+}
+
+// On a curved (isoparametric) quadratic triangle the lookup inverts the quadratic map: a point
+// x(l) of the curved triangle is found at its own reference coordinates l (to 1e-9) at distance
+// 0, and the value there is sum N_i(l) f(x_i), the P2 field's own value; a point on the true
+// ellipsoid is found within the quadratic surface's O(h^3 / R^2) distance of it, much closer
+// than the flat facets' O(h^2 / R) sagitta.
+TEST(TransferTable, QuadraticLookupInvertsTheCurvedTriangle) {
+  TransferTable t;
+  ellipsoid_surface(t, 8, 16);
+  add_midpoints(t, true);
+  fill_quadratic_data(t);
+  const std::array<std::array<double, 3>, 3> refs{{{0.3, 0.5, 0.2}, {0.1, 0.1, 0.8}, {0.45, 0.1, 0.45}}};
+  for (std::size_t k : {20u, 40u, 77u, 130u})
+    for (const auto& l : refs) {
+      const auto& tri = t.triangles[k];
+      const auto& mid = t.edge_sites[k];
+      const double n[6] = {l[0] * (2 * l[0] - 1), l[1] * (2 * l[1] - 1), l[2] * (2 * l[2] - 1),
+                           4 * l[0] * l[1],       4 * l[1] * l[2],       4 * l[2] * l[0]};
+      const std::size_t node[6] = {tri[0], tri[1], tri[2], mid[0], mid[1], mid[2]};
+      Vec3 x{0, 0, 0};
+      double value = 0.0;
+      for (int i = 0; i < 6; ++i) {
+        for (int c = 0; c < 3; ++c) x[c] += n[i] * t.sites[node[i]][c];
+        value += n[i] * f_quadratic(t.sites[node[i]]);
+      }
+      const auto sp = t.locate(x);
+      EXPECT_EQ(sp.triangle, k);
+      EXPECT_LT(sp.distance, 1e-9);
+      for (int i = 0; i < 3; ++i) EXPECT_NEAR(sp.weights[i], l[i], 1e-9) << k;
+      EXPECT_NEAR(t.epsilon(x, 1.5), p_cubic(1.5) * value, 1e-12 * p_cubic(1.5) * value);
+    }
+  // Points on the ellipsoid itself: the quadratic surface is far closer than the facets.
+  TransferTable flat;
+  ellipsoid_surface(flat, 8, 16);
+  fill_quadratic_data(flat);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  double worst_quadratic = 0.0, worst_flat = 0.0;
+  for (int i = 0; i < 200; ++i) {
+    Vec3 d{u(rng), u(rng), u(rng)};
+    const double r = std::sqrt(std::pow(d[0] / 267.5, 2) + std::pow(d[1] / 147.0, 2) + std::pow(d[2] / 104.5, 2));
+    for (double& c : d) c /= r;
+    worst_quadratic = std::max(worst_quadratic, t.nearest(d).distance);
+    worst_flat = std::max(worst_flat, flat.nearest(d).distance);
+  }
+  std::printf("points on the ellipsoid: farthest from the quadratic surface %.3f m, from the facets %.3f m\n",
+              worst_quadratic, worst_flat);
+  EXPECT_LT(worst_quadratic, 0.25 * worst_flat);
 }

@@ -27,7 +27,8 @@
 //
 // Tables given with --table-h/--table-h2 are used as they are (they must be of the patch, K and
 // the ellipsoid; any damping rate); otherwise they are computed (Gmsh + one FEM solve each) and
-// kept in --cache under a key of their inputs, as are the prepared beds (key: preset and seed).
+// kept in --cache under a key of their inputs, as are the prepared beds (key: every input of
+// the bed's preparation, dem::preparation_inputs).
 // Writes summary.md, cases.csv, outcomes.csv, impacts.csv, convergence.csv and
 // segregation.png into DIR, which appears only when complete.  Progress lines on stderr.
 #include <algorithm>
@@ -102,7 +103,7 @@ struct Settings {
   std::vector<unsigned> beds{12345u, 24690u};
   std::string patch = "X2";
   double sigma = 10.0;
-  double h = 40.0, h0 = 0.0;  // h0 = 0: h/4
+  double h = 40.0, h0 = 0.0;  // h0 = 0: h/8 (5 m at h = 40 m: two cells per sigma = 10 m)
   std::string table_h, table_h2;
   std::string cache = "runs/cache";
   std::string preset = "ci";
@@ -156,12 +157,13 @@ TableInfo table_for(const Settings& s, double h, double h0, const Body& body, co
   const double length = std::max({body.axes[0], body.axes[1], body.axes[2]});
   diffusion::fem::FemOptions o;
   // As `rubblequake run` for fem-table: T = max(200 s, 10 L^2 / K), 20 samples per decade.
+  // v3: quadratic tables (the P2 edge midpoints as sites); v2 tables were linear.
   o.end_time = std::max(200.0, 10.0 * length * length / dp.diffusivity);
   o.samples_per_decade = 20;
   o.curved_axes = body.axes;  // full lengths; the key below keeps its semi-axes (old caches match)
   std::ostringstream in;
   in.precision(17);
-  in << "segregation-table v2 semi=" << semi[0] << "," << semi[1] << "," << semi[2] << " h=" << h << " h0=" << h0
+  in << "segregation-table v3 semi=" << semi[0] << "," << semi[1] << "," << semi[2] << " h=" << h << " h0=" << h0
      << " radius=" << 3 * s.sigma << " patch=" << x[0] << "," << x[1] << "," << x[2] << " K=" << dp.diffusivity
      << " lambda=" << dp.damping_rate() << " sigma=" << dp.source_width << " end=" << o.end_time
      << " spd=" << o.samples_per_decade << " degree=" << o.degree << " solver=" << o.linear_solver
@@ -339,7 +341,7 @@ int main(int argc, char** argv) {
     if (s.beds.empty()) throw InputError("--beds", "no seed", "one or more bed seeds, comma-separated");
     require_positive("--source-width", s.sigma, "m");
     require_positive("--size", s.h, "m");
-    if (s.h0 == 0.0) s.h0 = s.h / 4;
+    if (s.h0 == 0.0) s.h0 = s.h / 8;
     require_positive("--refine-size", s.h0, "m");
     if (s.table_h.empty() != s.table_h2.empty())
       throw InputError("--table-h", "given without its partner", "both --table-h and --table-h2, or neither");
@@ -546,7 +548,11 @@ int main(int argc, char** argv) {
       for (unsigned seed : s.beds) {
         dem::DemParameters dp_bed = dem_base;
         dp_bed.bed.seed = seed;
-        const fs::path bed_dir = fs::path(s.cache) / ("bed-" + s.preset + "-" + std::to_string(seed));
+        // Keyed by every input of the preparation (dem::preparation_inputs, as `rubblequake run`
+        // keys its beds), so a changed bin or preset prepares a new bed.
+        const fs::path bed_dir =
+            fs::path(s.cache) / ("bed-" + s.preset + "-" + std::to_string(seed) + "-" +
+                                 hex_key(dem::preparation_inputs(dp_bed) + " | cuboid_vs_ellipsoid_segregation v1"));
         if (!fs::exists(bed_dir / "bed.json")) {
           progress("bed " + std::to_string(seed) + " (" + s.preset + "): preparing...");
           dem::Bin prep(dp_bed, work);

@@ -192,6 +192,7 @@ int main(int argc, char** argv) {
       }
       double sum_a = 0, sum_f = 0, sum_b = 0, sum_e = 0, pk_f = 0, pk_b = 0, pk_e = 0;
       for (std::size_t k = 0; k < table.sites.size(); ++k) {
+        if (area[k] == 0.0) continue;                             // an edge midpoint node (quadratic table)
         if (distance(table.sites[k], x) < 2 * sigma) continue;  // the source itself
         const SignalMetrics mf = metrics_from_samples(table.times, table.values[k], 1e-4, table.damping_rate);
         const SignalMetrics mb = cuboid_metrics(bb, table.sites[k]), me = cuboid_metrics(ev, table.sites[k]);

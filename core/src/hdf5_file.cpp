@@ -126,6 +126,8 @@ Hdf5Reader::~Hdf5Reader() {
   if (impl_ && impl_->file >= 0) H5Fclose(impl_->file);
 }
 
+bool Hdf5Reader::has(const std::string& path) const { return H5Lexists(impl_->file, path.c_str(), H5P_DEFAULT) > 0; }
+
 std::vector<double> Hdf5Reader::dataset(const std::string& path, std::vector<std::size_t>& dims) const {
   if (H5Lexists(impl_->file, path.c_str(), H5P_DEFAULT) <= 0) impl_->fail("has no dataset " + path);
   const hid_t d = H5Dopen2(impl_->file, path.c_str(), H5P_DEFAULT);

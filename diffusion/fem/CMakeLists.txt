@@ -13,7 +13,7 @@ set_property(GLOBAL APPEND PROPERTY RQ_APP_LIBS rq_diffusion_fem)
 rq_add_test(test_fem_diffusion SOURCES ${PROJECT_SOURCE_DIR}/tests/test_fem_diffusion.cpp
   LIBS rubblequake::diffusion_fem rubblequake::meshes TIMEOUT 120)
 rq_add_test(test_fem_transfer SOURCES ${PROJECT_SOURCE_DIR}/tests/test_fem_transfer.cpp
-  LIBS rubblequake::diffusion_fem TIMEOUT 300)  # 22 s CPU alone; the limit guards a hang, not a timing
+  LIBS rubblequake::diffusion_fem rubblequake::meshes TIMEOUT 300)  # 22 s CPU alone; the limit guards a hang, not a timing
 rq_add_test(test_fem_patch_signal SOURCES ${PROJECT_SOURCE_DIR}/tests/test_fem_patch_signal.cpp
   LIBS rubblequake::diffusion_fem rubblequake::meshes TIMEOUT 120)
 rq_add_test(test_fem_transfer_io SOURCES ${PROJECT_SOURCE_DIR}/tests/test_fem_transfer_io.cpp

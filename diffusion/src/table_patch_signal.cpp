@@ -23,8 +23,8 @@ class TableImpactSignal final : public ImpactSignal {
   double epsilon(double t) const override {
     const double end = t_->times.back();
     if (t <= end) return t_->epsilon_at(sp_, t);
-    double last = 0.0;  // the last sample, then the equilibrated decay exp(-lambda t)
-    for (int i = 0; i < 3; ++i) last += sp_.weights[i] * t_->values[t_->triangles[sp_.triangle][i]].back();
+    // The last sample, then the equilibrated decay exp(-lambda t).
+    const double last = t_->sample_at(sp_, t_->times.size() - 1);
     return last * std::exp(-t_->damping_rate * (t - end));
   }
   double rate(double t) const override {

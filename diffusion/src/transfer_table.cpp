@@ -82,6 +82,34 @@ void check_geometry(const TransferTable& t) {
   for (const auto& tr : t.triangles)
     for (std::size_t v : tr)
       if (v >= t.sites.size()) throw RunError("transfer table: a triangle names a site that does not exist");
+  if (!t.edge_sites.empty() && t.edge_sites.size() != t.triangles.size())
+    throw RunError("transfer table: edge_sites does not have one entry per triangle");
+  for (const auto& tr : t.edge_sites)
+    for (std::size_t v : tr)
+      if (v >= t.sites.size()) throw RunError("transfer table: an edge midpoint names a site that does not exist");
+}
+
+// The six quadratic (P2) shape functions of the triangle at barycentric (l0, l1, l2), in the
+// node order v0 v1 v2 m01 m12 m20, and their derivatives along a = l1 and b = l2 (l0 = 1 - a - b).
+struct P2Shape {
+  std::array<double, 6> n{}, da{}, db{};
+  explicit P2Shape(const std::array<double, 3>& l) {
+    const double l0 = l[0], l1 = l[1], l2 = l[2];
+    n = {l0 * (2 * l0 - 1), l1 * (2 * l1 - 1), l2 * (2 * l2 - 1), 4 * l0 * l1, 4 * l1 * l2, 4 * l2 * l0};
+    da = {-(4 * l0 - 1), 4 * l1 - 1, 0.0, 4 * (l0 - l1), 4 * l2, -4 * l2};
+    db = {-(4 * l0 - 1), 0.0, 4 * l2 - 1, -4 * l1, 4 * l1, 4 * (l0 - l2)};
+  }
+};
+
+// (a, b) clamped onto the reference triangle a, b >= 0, a + b <= 1.
+void clamp_to_triangle(double& a, double& b) {
+  a = std::max(a, 0.0);
+  b = std::max(b, 0.0);
+  const double s = a + b;
+  if (s > 1.0) {
+    a /= s;
+    b /= s;
+  }
 }
 
 }  // namespace
@@ -92,6 +120,7 @@ struct SurfaceIndex {
   // The geometry, copied: the index stays valid for every copy of the table.
   std::vector<Vec3> vertices;
   std::vector<std::array<std::size_t, 3>> triangles;
+  std::vector<std::array<std::size_t, 3>> edge_sites;  // empty: linear table
   std::vector<Vec3> centroids;
   double max_radius = 0.0;  // largest centroid-to-vertex distance of any triangle, m
   double longest_edge = 0.0;
@@ -106,8 +135,9 @@ struct SurfaceIndex {
                                                    std::size_t>;
   std::unique_ptr<Tree> tree;
 
-  SurfaceIndex(const std::vector<Vec3>& v, const std::vector<std::array<std::size_t, 3>>& t)
-      : vertices(v), triangles(t) {
+  SurfaceIndex(const std::vector<Vec3>& v, const std::vector<std::array<std::size_t, 3>>& t,
+               const std::vector<std::array<std::size_t, 3>>& e)
+      : vertices(v), triangles(t), edge_sites(e) {
     centroids.reserve(t.size());
     for (const auto& tr : t) {
       Vec3 c{0, 0, 0};
@@ -134,7 +164,48 @@ struct SurfaceIndex {
     for (int i = 0; i < 3; ++i)
       for (int c = 0; c < 3; ++c) q[c] += sp.weights[i] * vertices[tri[i]][c];
     sp.distance = distance(p, q);
+    if (!edge_sites.empty()) refine_on_quadratic(p, sp);
     return sp;
+  }
+
+  // The image of (l0, l1, l2) on the quadratic triangle k.
+  Vec3 quadratic_point(std::size_t k, const P2Shape& s) const {
+    const auto &tri = triangles[k], &mid = edge_sites[k];
+    const std::array<std::size_t, 6> node{tri[0], tri[1], tri[2], mid[0], mid[1], mid[2]};
+    Vec3 x{0, 0, 0};
+    for (int i = 0; i < 6; ++i)
+      for (int c = 0; c < 3; ++c) x[c] += s.n[i] * vertices[node[i]][c];
+    return x;
+  }
+
+  // Gauss-Newton on min |p - x(a, b)|^2 over the quadratic triangle, from the flat triangle's
+  // barycentric coordinates (a few iterations: x is within O(h^2 / R) of the flat triangle).
+  void refine_on_quadratic(const Vec3& p, TransferTable::SurfacePoint& sp) const {
+    const auto &tri = triangles[sp.triangle], &mid = edge_sites[sp.triangle];
+    const std::array<std::size_t, 6> node{tri[0], tri[1], tri[2], mid[0], mid[1], mid[2]};
+    double a = sp.weights[1], b = sp.weights[2];
+    for (int it = 0; it < 12; ++it) {
+      const P2Shape s({1 - a - b, a, b});
+      Vec3 x{0, 0, 0}, xa{0, 0, 0}, xb{0, 0, 0};
+      for (int i = 0; i < 6; ++i)
+        for (int c = 0; c < 3; ++c) {
+          x[c] += s.n[i] * vertices[node[i]][c];
+          xa[c] += s.da[i] * vertices[node[i]][c];
+          xb[c] += s.db[i] * vertices[node[i]][c];
+        }
+      const V3 r = sub(p, x), ja{xa[0], xa[1], xa[2]}, jb{xb[0], xb[1], xb[2]};
+      const double m00 = dot(ja, ja), m01 = dot(ja, jb), m11 = dot(jb, jb);
+      const double g0 = dot(ja, r), g1 = dot(jb, r), det = m00 * m11 - m01 * m01;
+      if (!(det > 0)) break;
+      const double da = (m11 * g0 - m01 * g1) / det, db = (m00 * g1 - m01 * g0) / det;
+      const double a0 = a, b0 = b;
+      a += da;
+      b += db;
+      clamp_to_triangle(a, b);
+      if (std::fabs(a - a0) + std::fabs(b - b0) < 1e-13) break;
+    }
+    sp.weights = {1 - a - b, a, b};
+    sp.distance = distance(p, quadratic_point(sp.triangle, P2Shape(sp.weights)));
   }
 
   TransferTable::SurfacePoint nearest(const Vec3& p) const {
@@ -166,9 +237,11 @@ struct SurfaceIndex {
 
 std::shared_ptr<const detail::SurfaceIndex> TransferTable::index() const {
   auto idx = std::atomic_load(&index_cache);
-  if (idx && idx->vertices.size() == sites.size() && idx->triangles.size() == triangles.size()) return idx;
+  if (idx && idx->vertices.size() == sites.size() && idx->triangles.size() == triangles.size() &&
+      idx->edge_sites.size() == edge_sites.size())
+    return idx;
   check_geometry(*this);
-  std::shared_ptr<const detail::SurfaceIndex> made = std::make_shared<detail::SurfaceIndex>(sites, triangles);
+  std::shared_ptr<const detail::SurfaceIndex> made = std::make_shared<detail::SurfaceIndex>(sites, triangles, edge_sites);
   std::atomic_store(&index_cache, made);
   return made;
 }
@@ -203,30 +276,69 @@ TransferTable::SurfacePoint TransferTable::locate(const Vec3& site) const {
   return sp;
 }
 
-double TransferTable::epsilon_at(const SurfacePoint& sp, double t) const {
-  double e = 0.0;
-  for (int i = 0; i < 3; ++i) {
-    const std::size_t s = triangles[sp.triangle][i];
-    if (sp.weights[i] != 0.0) e += sp.weights[i] * hermite_interpolate(times, values[s], rates[s], t);
+std::size_t TransferTable::interpolation_nodes(const SurfacePoint& sp, std::array<std::size_t, 6>& node,
+                                               std::array<double, 6>& w) const {
+  const auto& tri = triangles[sp.triangle];
+  if (edge_sites.empty()) {
+    for (int i = 0; i < 3; ++i) {
+      node[i] = tri[i];
+      w[i] = sp.weights[i];
+    }
+    return 3;
   }
+  const auto& mid = edge_sites[sp.triangle];
+  const P2Shape s(sp.weights);
+  for (int i = 0; i < 3; ++i) {
+    node[i] = tri[i];
+    node[3 + i] = mid[i];
+  }
+  w = s.n;
+  return 6;
+}
+
+namespace {
+// sum_i w_i f(site_i) over the interpolation nodes of `sp`.
+template <class F>
+double interpolate(const TransferTable& t, const TransferTable::SurfacePoint& sp, F&& f) {
+  std::array<std::size_t, 6> node{};
+  std::array<double, 6> w{};
+  const std::size_t n = t.interpolation_nodes(sp, node, w);
+  double e = 0.0;
+  for (std::size_t i = 0; i < n; ++i)
+    if (w[i] != 0.0) e += w[i] * f(node[i]);
   return e;
+}
+}  // namespace
+
+double TransferTable::epsilon_at(const SurfacePoint& sp, double t) const {
+  return interpolate(*this, sp, [&](std::size_t s) { return hermite_interpolate(times, values[s], rates[s], t); });
 }
 
 double TransferTable::rate_at(const SurfacePoint& sp, double t) const {
-  double e = 0.0;
-  for (int i = 0; i < 3; ++i) {
-    const std::size_t s = triangles[sp.triangle][i];
-    if (sp.weights[i] != 0.0) e += sp.weights[i] * hermite_derivative(times, values[s], rates[s], t);
-  }
-  return e;
+  return interpolate(*this, sp, [&](std::size_t s) { return hermite_derivative(times, values[s], rates[s], t); });
+}
+
+Vec3 TransferTable::point_of(const SurfacePoint& sp) const {
+  std::array<std::size_t, 6> node{};
+  std::array<double, 6> w{};
+  const std::size_t n = interpolation_nodes(sp, node, w);
+  Vec3 x{0, 0, 0};
+  for (std::size_t i = 0; i < n; ++i)
+    for (int c = 0; c < 3; ++c) x[c] += w[i] * sites[node[i]][c];
+  return x;
+}
+
+double TransferTable::sample_at(const SurfacePoint& sp, std::size_t k) const {
+  return interpolate(*this, sp, [&](std::size_t s) { return values[s][k]; });
 }
 
 std::vector<double> TransferTable::signal_at(const SurfacePoint& sp) const {
+  std::array<std::size_t, 6> node{};
+  std::array<double, 6> w{};
+  const std::size_t n = interpolation_nodes(sp, node, w);
   std::vector<double> out(times.size(), 0.0);
-  for (int i = 0; i < 3; ++i) {
-    const std::size_t s = triangles[sp.triangle][i];
-    for (std::size_t k = 0; k < times.size(); ++k) out[k] += sp.weights[i] * values[s][k];
-  }
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t k = 0; k < times.size(); ++k) out[k] += w[i] * values[node[i]][k];
   return out;
 }
 

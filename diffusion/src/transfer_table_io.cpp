@@ -17,6 +17,10 @@ void save_transfer_table(const TransferTable& t, const std::string& path) {
   for (const Vec3& s : t.sites) sites.insert(sites.end(), s.begin(), s.end());
   for (const auto& tr : t.triangles)
     for (std::size_t v : tr) tris.push_back(static_cast<double>(v));
+  if (!t.edge_sites.empty() && t.edge_sites.size() != m) throw RunError("transfer table: edge_sites do not match the triangles");
+  std::vector<double> edges;
+  for (const auto& tr : t.edge_sites)
+    for (std::size_t v : tr) edges.push_back(static_cast<double>(v));
   for (std::size_t i = 0; i < n; ++i) {
     if (t.values[i].size() != k || t.rates[i].size() != k) throw RunError("transfer table: a site has the wrong sample count");
     values.insert(values.end(), t.values[i].begin(), t.values[i].end());
@@ -36,6 +40,9 @@ void save_transfer_table(const TransferTable& t, const std::string& path) {
     f.attribute("/", "n_dofs", static_cast<double>(t.stats.n_dofs));
     f.dataset("/sites", n, 3, sites, "m", "surface sites (impact points)");
     f.dataset("/triangles", m, 3, tris, "1", "surface triangles, indices into /sites");
+    if (!edges.empty())
+      f.dataset("/edge_sites", m, 3, edges, "1",
+                "quadratic table: the sites of the midpoint nodes of each triangle's edges (t0,t1), (t1,t2), (t2,t0)");
     f.dataset("/times", t.times, "s", "sample times");
     f.dataset("/values", n, k, values, "1", "eps at the patch, mean-normalised, [site][sample]");
     f.dataset("/rates", n, k, rates, "1/s", "d eps / dt, [site][sample]");
@@ -76,14 +83,25 @@ TransferTable load_transfer_table(const std::string& path) {
   for (std::size_t i = 1; i < k; ++i)
     if (!(times[i] > times[i - 1])) bad("/times do not increase");
   for (std::size_t i = 0; i < n; ++i) t.sites.push_back({sites[3 * i], sites[3 * i + 1], sites[3 * i + 2]});
-  for (std::size_t i = 0; i < dt[0]; ++i) {
-    std::array<std::size_t, 3> tr{};
-    for (int c = 0; c < 3; ++c) {
-      const double v = tris[3 * i + c];
-      if (!(v >= 0 && v < static_cast<double>(n)) || v != std::floor(v)) bad("a triangle names a site that does not exist");
-      tr[c] = static_cast<std::size_t>(v);
+  auto read_triples = [&](const std::vector<double>& flat, std::size_t rows, const std::string& what) {
+    std::vector<std::array<std::size_t, 3>> out;
+    for (std::size_t i = 0; i < rows; ++i) {
+      std::array<std::size_t, 3> tr{};
+      for (int c = 0; c < 3; ++c) {
+        const double v = flat[3 * i + c];
+        if (!(v >= 0 && v < static_cast<double>(n)) || v != std::floor(v)) bad(what + " names a site that does not exist");
+        tr[c] = static_cast<std::size_t>(v);
+      }
+      out.push_back(tr);
     }
-    t.triangles.push_back(tr);
+    return out;
+  };
+  t.triangles = read_triples(tris, dt[0], "a triangle");
+  if (r.has("/edge_sites")) {  // quadratic table; older and linear tables have none
+    std::vector<std::size_t> de;
+    const auto edges = r.dataset("/edge_sites", de);
+    if (de.size() != 2 || de[1] != 3 || de[0] != dt[0]) bad("/edge_sites is not m x 3 with one row per triangle");
+    t.edge_sites = read_triples(edges, de[0], "an edge midpoint");
   }
   t.times = times;
   t.values.assign(n, {});

@@ -83,7 +83,7 @@ class DiffusionSolver final : public SolverInterface {
   dealii::Triangulation<3>& triangulation() override { return *triangulation_; }
   FemSurface surface() const override {
     std::vector<dealii::types::global_dof_index> site_dofs;
-    return extract_surface(dof_handler_, site_dofs);
+    return extract_surface(dof_handler_, *mapping_, site_dofs);
   }
   double volume() const override { return volume_; }
   std::size_t n_dofs() const override { return dof_handler_.n_dofs(); }
@@ -317,9 +317,10 @@ class DiffusionSolver final : public SolverInterface {
     table.diffusivity = params_.diffusivity;
     table.damping_rate = gamma;
     std::vector<dealii::types::global_dof_index> site_dofs;
-    FemSurface surface = extract_surface(dof_handler_, site_dofs);
+    FemSurface surface = extract_surface(dof_handler_, *mapping_, site_dofs);
     table.sites = std::move(surface.sites);
     table.triangles = std::move(surface.triangles);
+    table.edge_sites = std::move(surface.edge_sites);
     table.values.assign(site_dofs.size(), {});
     table.rates.assign(site_dofs.size(), {});
     std::vector<double> values(2 * site_dofs.size());

@@ -4,7 +4,9 @@
 #include <deal.II/fe/fe_values.h>
 #include <deal.II/grid/grid_tools.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "rubblequake/core/errors.h"
 
@@ -38,6 +40,44 @@ PointWeights locate_point(const Triangulation<3>& triangulation, const Mapping<3
                      "point (" + format_number(point[0]) + ", " + format_number(point[1]) + ", " +
                          format_number(point[2]) + ") m is not in the mesh",
                      "a point inside the body or on its surface");
+  // deal.II 9.4 accepts a cell when the unit point lies in the unit cube, also for tetrahedra:
+  // a point of a curved (or any) tetrahedral mesh can come back in a neighbour cell, its unit
+  // point outside the reference tetrahedron (x + y + z > 1) where the cell's map, extrapolated,
+  // also reaches it, and the value there is an extrapolation.  Check with the reference cell
+  // and, if it fails, take the cell that does contain the point among those near it.
+  if (!found.first->reference_cell().contains_point(found.second, 1e-10)) {
+    double best = std::numeric_limits<double>::infinity();
+    auto best_cell = found;
+    for (const auto& cell : dof_handler.active_cell_iterators()) {
+      const auto box = cell->bounding_box();
+      const double margin = 0.25 * cell->diameter();  // a curved face bulges past its vertices' box
+      bool near = true;
+      for (int d = 0; d < 3; ++d)
+        near = near && q[d] >= box.lower_bound(d) - margin && q[d] <= box.upper_bound(d) + margin;
+      if (!near) continue;
+      Point<3> u;
+      try {
+        u = mapping.transform_real_to_unit_cell(cell, q);
+      } catch (...) {
+        continue;
+      }
+      if (mapping.transform_unit_to_real_cell(cell, u).distance(q) > 1e-9 * cell->diameter()) continue;
+      // How far u lies outside the reference cell (0 inside), in unit coordinates.
+      double outside = 0.0;
+      if (cell->reference_cell().is_simplex()) {
+        outside = std::max(0.0, u[0] + u[1] + u[2] - 1.0);
+        for (int d = 0; d < 3; ++d) outside = std::max(outside, -u[d]);
+      } else {
+        for (int d = 0; d < 3; ++d) outside = std::max({outside, -u[d], u[d] - 1.0});
+      }
+      if (outside < best) {
+        best = outside;
+        best_cell = {cell, u};
+      }
+      if (outside == 0.0) break;
+    }
+    found = best_cell;
+  }
   PointWeights w;
   w.offset = p.distance(q);
   w.owner = found.first->subdomain_id();

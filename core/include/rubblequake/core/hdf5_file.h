@@ -43,6 +43,8 @@ class Hdf5Reader {
   Hdf5Reader(const Hdf5Reader&) = delete;
   Hdf5Reader& operator=(const Hdf5Reader&) = delete;
 
+  /// Whether the file has an object (dataset or group) at `path`.
+  bool has(const std::string& path) const;
   /// A dataset of doubles and its dimensions (1 or 2 of them).
   std::vector<double> dataset(const std::string& path, std::vector<std::size_t>& dims) const;
   double attribute_double(const std::string& object_path, const std::string& name) const;

@@ -5,7 +5,16 @@
 // Plain data and plain C++: reading, querying, saving and loading a table needs
 // rubblequake::diffusion only (no deal.II; HDF5 is a private dependency of the library).
 //
-// Frame: the sites are the mesh's boundary vertices, in the mesh's frame; the meshes of
+// Interpolation in space: linear on the surface triangles (P1 elements: the sites are the mesh's
+// boundary vertices), or, for P2 elements, quadratic on the six-node triangles the boundary faces
+// of the solve are made of (the sites are then the boundary vertices followed by the midpoint
+// nodes of the boundary edges; edge_sites names them per triangle).  The quadratic table is
+// isoparametric: the point's reference coordinates in its triangle are those whose quadratic
+// image of the six node positions is nearest to it (Gauss-Newton from the flat triangle's
+// barycentric coordinates), so on a mesh whose geometry is itself quadratic (CurvedGeometry) the
+// table returns the finite-element solution's own trace at the point, not an interpolant of it.
+//
+// Frame: the sites are the mesh's boundary nodes, in the mesh's frame; the meshes of
 // `rubblequake mesh --shape ellipsoid` are centred at the body's centre with the axes along the
 // principal axes, i.e. the BODY frame of patch_signal.h.
 //
@@ -51,7 +60,8 @@ struct SurfaceIndex;  // k-d tree over the triangle centroids (transfer_table.cp
 }
 
 /// Reciprocity table of one patch X: eps(y_i, t_k) at the surface sites y_i, interpolated
-/// linearly on the surface triangles (barycentric) and by cubic Hermite polynomials in time.
+/// on the surface triangles (linear, or quadratic where edge_sites is given) and by cubic
+/// Hermite polynomials in time.
 struct TransferTable {
   Vec3 patch{0, 0, 0};       ///< X, the point whose signal the table gives, m
   double source_width = 0.0; ///< sigma of the Gaussian used, m
@@ -59,17 +69,33 @@ struct TransferTable {
   double damping_rate = 0.0; ///< 2 pi f / Q, 1/s
   double volume = 0.0;       ///< V of the mesh (the eps normalisation), m^3; 0: not recorded
   std::vector<Vec3> sites;   ///< surface sites y_i, m
-  std::vector<std::array<std::size_t, 3>> triangles;  ///< surface triangles (site indices)
+  std::vector<std::array<std::size_t, 3>> triangles;  ///< surface triangles (site indices of their vertices)
+  /// Quadratic tables: per triangle, the sites of the midpoint nodes of its edges (t0,t1),
+  /// (t1,t2), (t2,t0), aligned with `triangles`; empty: linear interpolation on the vertices.
+  std::vector<std::array<std::size_t, 3>> edge_sites;
   std::vector<double> times;                     ///< s, increasing, times[0] = 0
   std::vector<std::vector<double>> values;       ///< [site][sample] eps
   std::vector<std::vector<double>> rates;        ///< [site][sample] d eps / dt, 1/s
   FemRunStats stats;
 
+  /// True when the table interpolates quadratically (edge_sites given).
+  bool quadratic() const { return !edge_sites.empty(); }
+
   struct SurfacePoint {
     std::size_t triangle = 0;
-    std::array<double, 3> weights{1, 0, 0};  ///< barycentric, >= 0, sum 1
+    /// Reference (barycentric) coordinates in the triangle, >= 0, sum 1: of the nearest point of
+    /// the flat triangle (linear tables) or of the quadratic triangle (quadratic tables).
+    std::array<double, 3> weights{1, 0, 0};
     double distance = 0.0;                    ///< from the query point to the surface, m
   };
+  /// The sites and interpolation weights that make up a value at `at`: 3 (linear) or 6
+  /// (quadratic: vertices, then edge midpoints; weights sum to 1, some may be negative).
+  std::size_t interpolation_nodes(const SurfacePoint& at, std::array<std::size_t, 6>& sites_out,
+                                  std::array<double, 6>& weights_out) const;
+  /// The surface point `at` stands for: its image on the flat (linear) or quadratic triangle, m.
+  Vec3 point_of(const SurfacePoint& at) const;
+  /// eps at `at` at sample k of `times` (no time interpolation).
+  double sample_at(const SurfacePoint& at, std::size_t k) const;
   /// The nearest point of the surface triangulation to `p` (k-d tree; any distance).
   SurfacePoint nearest(const Vec3& p) const;
   /// The same by a scan over every triangle (reference for tests; O(triangles)).
@@ -105,12 +131,14 @@ struct TransferTable {
 };
 
 /// Saves a table as HDF5, so that one finite-element solve per patch serves any number of later
-/// history runs.  Layout: /sites (n x 3, m), /triangles (m x 3, site indices), /times (s),
+/// history runs.  Layout: /sites (n x 3, m), /triangles (m x 3, site indices), /edge_sites
+/// (m x 3, site indices; quadratic tables only), /times (s),
 /// /values and /rates (n x samples), attributes patch_x/y/z, source_width, diffusivity,
 /// damping_rate, volume, n_dofs.  Written to a temporary name and renamed when complete.
 void save_transfer_table(const TransferTable& table, const std::string& path);
 /// InputError("transfer table", ...) for a missing, corrupt or inconsistent file.  Files
-/// written before the volume attribute existed load with volume = 0.
+/// written before the volume attribute existed load with volume = 0; files without
+/// /edge_sites load as linear tables.
 TransferTable load_transfer_table(const std::string& path);
 
 }  // namespace rubblequake::diffusion

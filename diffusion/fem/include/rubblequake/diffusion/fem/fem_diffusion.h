@@ -87,12 +87,15 @@ struct FemSolution : FemRunStats {
   SignalMetrics metrics(std::size_t receiver, double fall_off_fraction = 1e-4) const;
 };
 
-/// The surface of the mesh: its boundary vertices (the transfer table's sites; values there are
+/// The surface of the mesh: its boundary nodes (the transfer table's sites; values there are
 /// DoF values) and its boundary faces as triangles of site indices (quadrilaterals split in
-/// two), in the mesh's frame.
+/// two), in the mesh's frame.  The sites are the boundary vertices, then, for degree-2
+/// elements, the midpoint nodes of the triangles' edges (edge_sites, one triple per triangle:
+/// edges (t0,t1), (t1,t2), (t2,t0); a quadrilateral's diagonal has its centre node).
 struct FemSurface {
   std::vector<Vec3> sites;                            ///< m
-  std::vector<std::array<std::size_t, 3>> triangles;  ///< site indices
+  std::vector<std::array<std::size_t, 3>> triangles;  ///< site indices of the vertices
+  std::vector<std::array<std::size_t, 3>> edge_sites; ///< degree 2 only: site indices of the edge midpoints
 };
 
 /// The solver on one mesh: set up once (mesh, DoFs, mass and stiffness matrices), then solve for
@@ -118,7 +121,7 @@ class FemDiffusion {
   /// One solve with the source at `patch` (a surface point), recorded at every surface site.
   TransferTable transfer_table(const Vec3& patch) const;
 
-  /// The mesh's boundary vertices and triangles (the sites and triangles of transfer_table()).
+  /// The mesh's boundary nodes and triangles (the sites, triangles and edge_sites of transfer_table()).
   FemSurface surface() const;
 
   double volume() const;        ///< volume of the mesh, m^3 (the V of the normalisation)
