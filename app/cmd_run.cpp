@@ -785,6 +785,17 @@ int run_pipeline(const std::vector<std::string>& args) {
   wall[5] = seconds_since(t0);
   const double total_wall = seconds_since(t_run);
 
+  // Shaking/Amplitude cap: what the bin played of the schedule (history 0's, for an ensemble).
+  long events_capped = 0;
+  const double energy_kept = schedule.total_energy() > 0
+                                 ? dem::cap_amplitudes(schedule, dp.shake, events_capped).total_energy() / schedule.total_energy()
+                                 : 1.0;
+  const std::string cap_note =
+      dp.shake.amplitude_cap > 0
+          ? "; amplitude cap " + format_number(dp.shake.amplitude_cap) + " m: " + std::to_string(events_capped) +
+                " events capped, energy played " + format_number(energy_kept) + " of the schedule's"
+          : "";
+
   Json stage_wall;
   for (int i = 0; i < kStageCount; ++i) stage_wall.num(kStages[i], wall[i]);
   std::string resumed_json = "[";
@@ -803,6 +814,8 @@ int run_pipeline(const std::vector<std::string>& args) {
                               .num("value", hist["gamma_eq"].get<double>()))
       .str("schedule_kind", schedule.kind).num("schedule_events", static_cast<double>(schedule.events.size()))
       .num("schedule_duration_s", schedule.total_duration())
+      .num("amplitude_cap_m", dp.shake.amplitude_cap).num("events_capped", static_cast<double>(events_capped))
+      .num("schedule_energy_played_fraction", energy_kept)
       .raw("grains", "{\"S\": " + std::to_string(bed.counts[0]) + ", \"M\": " + std::to_string(bed.counts[1]) +
                          ", \"L\": " + std::to_string(bed.counts[2]) + "}")
       .num("bed_depth_m", bed.surface)
@@ -876,7 +889,7 @@ int run_pipeline(const std::vector<std::string>& args) {
      << "; Gamma_eq " << format_number(hist["gamma_eq"].get<double>()) << " (" << hist["gamma_eq_choice"].get<std::string>() << ")"
      << (n_hist > 1 ? " (history 0)" : "") << " | " << format_number(wall[2]) << " |\n"
      << "| schedule | " << schedule.kind << ", " << schedule.events.size() << " events, " << format_number(schedule.total_duration())
-     << " s" << (n_hist > 1 ? " (history 0)" : "") << " | (in history) |\n"
+     << " s" << cap_note << (n_hist > 1 ? " (history 0)" : "") << " | (in history) |\n"
      << "| bed | depth " << format_number(bed.surface) << " m" << (ensemble ? " (member 0)" : ", packing " + format_number(bed.packing_core) + " (core)")
      << (bed_note.empty() ? "" : "; " + bed_note) << " | " << format_number(wall[3]) << " |\n"
      << "| shake | " << format_number(sr.shaken_time) << " s shaken (" << sr.stop_reason << "), " << sr.steps

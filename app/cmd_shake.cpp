@@ -358,7 +358,8 @@ int run_shake(const std::vector<std::string>& in_args) {
   }
   j.array("time_s", t).array("zcom_medium_normalized", zc).array("bed_depth_m", depth)
       .num("energy_fraction_delivered", r.energy_fraction).num("energy_delivered_J_per_kg", r.energy_delivered)
-      .num("energy_total_J_per_kg", r.energy_total).str("stop_reason", r.stop_reason)
+      .num("energy_total_J_per_kg", r.energy_total).num("events_capped", static_cast<double>(r.events_capped))
+      .num("energy_capped_J_per_kg", r.energy_capped).str("stop_reason", r.stop_reason)
       .num("shaken_time_s", r.shaken_time).num("events_done", static_cast<double>(r.events_done))
       .num("events_total", static_cast<double>(r.events_total))
       .raw("grains", "{\"S\": " + std::to_string(bed.counts[0]) + ", \"M\": " + std::to_string(bed.counts[1]) +
@@ -381,6 +382,10 @@ int run_shake(const std::vector<std::string>& in_args) {
        << "- bed depth " << bed.surface << " m, packing " << bed.packing_core << " (core), " << bed.packing_bulk
        << " (bulk)\n- stopped: " << r.stop_reason << " after " << r.shaken_time << " s of shaking (" << r.steps
        << " steps of " << r.timestep << " s)\n- energy delivered: " << r.energy_fraction << " of the schedule's\n"
+       << (r.events_capped > 0 ? "- amplitude cap " + format_number(p.shake.amplitude_cap) + " m: " +
+                                     std::to_string(r.events_capped) + " events capped, the schedule's energy " +
+                                     format_number(r.energy_capped / r.energy_total) + " of it as given\n"
+                               : "")
        << "- upper layer (" << p.shake.upper_layer << " m): M " << last.medium_upper << "/" << r.medium_total << ", L "
        << last.large_upper << "/" << r.large_total << "\n- z-COM(M)/depth: " << r.series.front().zcom_medium << " -> "
        << last.zcom_medium << "\n";

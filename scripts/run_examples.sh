@@ -4,8 +4,8 @@
 #
 #   scripts/run_examples.sh [--preset laptop] [--jobs 2] [--out runs/examples] [FILE.prm ...]
 #
-# Runs every examples/run-*.prm and the Itokawa and Ryugu history files (tab:noofimpacts) as
-# they are, into OUT/PRESET/NAME/, at most JOBS at once (each one rank), with one cache of beds
+# Runs every examples/run-*.prm (the Itokawa and Ryugu bodies of tab:noofimpacts included:
+# run-noofimpacts-*.prm, their history files with the bin's Amplitude cap) as they are, into OUT/PRESET/NAME/, at most JOBS at once (each one rank), with one cache of beds
 # and transfer tables (OUT/cache), so that every file with the same bed shares its preparation.
 # The two ensembles start first (they take longest and prepare the beds seeded 1..5 that
 # run-bed-*.prm and run-history-*.prm reuse).  A file that failed is listed with its exit status
@@ -38,7 +38,6 @@ if [ ${#files[@]} -eq 0 ]; then
   for f in examples/run-*.prm; do
     case "$f" in *ensemble*) ;; *) files+=("$f") ;; esac
   done
-  files+=(examples/history-noofimpacts-itokawa.prm examples/history-noofimpacts-ryugu.prm)
 fi
 for f in "${files[@]}"; do
   [ -f "$f" ] || { echo "run_examples.sh: no parameter file '$f'" >&2; exit 2; }

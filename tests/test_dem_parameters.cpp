@@ -101,5 +101,29 @@ TEST(DemParameters, PreparationInputsNameEveryInputOfThePreparationAndNoneOfTheS
   shaking.shake.between_events = "immediate";
   shaking.shake.gravity = 1e-4;
   shaking.shake.checkpoint_interval = 7;
+  shaking.shake.amplitude_cap = 3;
   EXPECT_EQ(preparation_inputs(shaking), key);
+}
+
+// Shaking/Amplitude cap: read from the file; beyond the box's 4 m (or negative) it is refused,
+// by the file's pattern and by validate(), naming the parameter.
+TEST(DemParameters, AmplitudeCapIsReadAndBoundedByTheBox) {
+  const DemParameters p = read_parameters_file(
+      write("f.prm", "subsection Regolith bin\n subsection Shaking\n  set Amplitude cap = 2.5\n end\nend\n"), preset("ci"));
+  EXPECT_DOUBLE_EQ(p.shake.amplitude_cap, 2.5);
+  EXPECT_DOUBLE_EQ(preset("ci").shake.amplitude_cap, 0.0);  // off unless asked for
+  EXPECT_THROW(read_parameters_file(
+                   write("g.prm", "subsection Regolith bin\n subsection Shaking\n  set Amplitude cap = 5\n end\nend\n"),
+                   preset("ci")),
+               InputError);
+  DemParameters q = preset("ci");
+  q.shake.amplitude_cap = max_wall_amplitude * 1.01;
+  try {
+    q.validate();
+    ADD_FAILURE() << "a cap beyond the box was accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.parameter(), "amplitude cap");
+  }
+  q.shake.amplitude_cap = -1;
+  EXPECT_THROW(q.validate(), InputError);
 }

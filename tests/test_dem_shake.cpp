@@ -179,6 +179,98 @@ TEST(DemShake, BackgroundIsSuperimposedAndCountsItsEnergy) {
   EXPECT_NEAR(r.energy_fraction, 0.75, 2e-3);
 }
 
+// Shaking/Amplitude cap: cap_amplitudes lowers each foreground event to cap minus the SEE
+// background, scaling its Gamma by the same factor and its energy by its square, and leaves the
+// rest; a cap the background alone fills is refused.  In the bin, a capped run is the run of the
+// schedule capped by hand, to the last digit (LAMMPS is deterministic on one rank), and its
+// energy fraction is against the schedule as given.
+TEST(DemShake, AmplitudeCapPlaysTheScheduleCappedAndCountsTheEnergyRemoved) {
+  ShakeSpec cap;
+  cap.amplitude_cap = 0.004;
+  ShakingSchedule s;
+  ShakingEvent bg;
+  bg.duration = 100;
+  bg.frequency = 0.3;
+  bg.amplitude = 0.001;
+  bg.gamma = 0.4;
+  bg.energy = 5.0;
+  bg.background = true;
+  s.events.push_back(bg);
+  for (double a : {0.002, 0.01}) {
+    ShakingEvent e;
+    e.start = a * 1000;
+    e.duration = 5;
+    e.frequency = 0.2;
+    e.amplitude = a;
+    e.gamma = a * 1e4;
+    e.energy = a * a * 1e6;
+    s.events.push_back(e);
+  }
+  long n = -1;
+  const ShakingSchedule c = cap_amplitudes(s, cap, n);
+  EXPECT_EQ(n, 1);
+  EXPECT_DOUBLE_EQ(c.events[0].amplitude, 0.001);  // background untouched
+  EXPECT_DOUBLE_EQ(c.events[1].amplitude, 0.002);  // below the room of 0.003 m
+  EXPECT_DOUBLE_EQ(c.events[2].amplitude, 0.003);
+  EXPECT_NEAR(c.events[2].gamma, 100.0 * 0.3, 1e-12);
+  EXPECT_NEAR(c.events[2].energy, 100.0 * 0.09, 1e-12);
+  EXPECT_DOUBLE_EQ(c.events[2].frequency, 0.2);
+  EXPECT_DOUBLE_EQ(c.events[2].duration, 5.0);
+  ShakeSpec none;
+  EXPECT_EQ(cap_amplitudes(s, none, n).events[2].amplitude, 0.01);
+  EXPECT_EQ(n, 0);
+  ShakeSpec tight;
+  tight.amplitude_cap = 0.001;  // the background alone
+  try {
+    cap_amplitudes(s, tight, n);
+    ADD_FAILURE() << "a cap filled by the background was accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.parameter(), "amplitude cap");
+  }
+
+  // The bin: the two-event schedule (A = 2 and 4 mm, energies 1 and 4 J/kg) capped at 3 mm.
+  DemParameters p = small_bed();
+  p.shake.amplitude_cap = 0.003;
+  const ShakingSchedule given = read_schedule_file(write_schedule(tmp("sched-cap")));
+  Bin capped_bin(p, tmp("cap").string());
+  capped_bin.load_bed(prepared().string());
+  std::vector<std::string> log;
+  Hooks hooks;
+  hooks.log = [&](const std::string& l) { log.push_back(l); };
+  const ShakeResult r = capped_bin.shake(given, hooks);
+  EXPECT_EQ(r.events_capped, 1);
+  EXPECT_NEAR(r.energy_total, 5.0, 1e-12);
+  EXPECT_NEAR(r.energy_capped, 1.0 + 4.0 * 0.75 * 0.75, 1e-12);
+  EXPECT_NEAR(r.energy_fraction, 3.25 / 5.0, 1e-3);  // both events played whole
+  bool logged = false;
+  for (const auto& l : log) logged = logged || l.find("amplitude cap 0.003 m: 1 of 2 events capped") != std::string::npos;
+  EXPECT_TRUE(logged);
+  ShakingSchedule by_hand = given;
+  by_hand.events[1].amplitude = 0.003;
+  by_hand.events[1].gamma *= 0.75;
+  by_hand.events[1].energy *= 0.75 * 0.75;
+  DemParameters q = small_bed();
+  Bin hand_bin(q, tmp("cap-by-hand").string());
+  hand_bin.load_bed(prepared().string());
+  const ShakeResult h = hand_bin.shake(by_hand);
+  EXPECT_EQ(h.events_capped, 0);
+  ASSERT_EQ(r.series.size(), h.series.size());
+  EXPECT_EQ(r.series.back().zcom_medium, h.series.back().zcom_medium);
+  EXPECT_EQ(r.series.back().kinetic, h.series.back().kinetic);
+  EXPECT_EQ(r.wall_work, h.wall_work);
+  EXPECT_NEAR(h.energy_fraction, 1.0, 1e-3);
+  // The schedule the bin refuses uncapped (A = 10 m) passes the box check once capped.
+  EXPECT_EQ(cap_amplitudes([] {
+              ShakingSchedule big;
+              ShakingEvent e;
+              e.duration = 1;
+              e.frequency = 1;
+              e.amplitude = 10;
+              big.events.push_back(e);
+              return big;
+            }(), p.shake, n).events[0].amplitude, 0.003);
+}
+
 TEST(DemShake, InterruptedRunResumedFromItsCheckpointEndsInTheSameState) {
   DemParameters p = small_bed();
   p.shake.checkpoint_interval = 2.0;

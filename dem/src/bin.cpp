@@ -849,12 +849,14 @@ ShakeState from_json(const json& j) {
 }
 }  // namespace
 
-ShakeResult Bin::shake(const ShakingSchedule& schedule, const Hooks& hooks, const std::string& checkpoint_dir,
+ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const std::string& checkpoint_dir,
                        bool resume) {
   Impl& s = *impl_;
   const DemParameters& p = s.p;
   if (!s.have_box) throw RunError("shake: no bed (prepare or load one first)");
-  schedule.validate();
+  given.validate();
+  long events_capped = 0;
+  const ShakingSchedule schedule = cap_amplitudes(given, p.shake, events_capped);
   const auto wall_start = std::chrono::steady_clock::now();
   auto wall_elapsed = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
@@ -886,9 +888,17 @@ ShakeResult Bin::shake(const ShakingSchedule& schedule, const Hooks& hooks, cons
               " m/s; grains thrown at 2.5 times that rise " + format_number(apex) + " m at g = " +
               format_number(p.shake.gravity) + " m/s^2, above the box height " + format_number(p.bed.box_height) +
               " m: a long run may stop with 'launched beyond the box top' (raise 'Box height')");
-  if (amax > 0.8 * -kWallLow)
-    throw InputError("schedule", "amplitude " + format_number(amax) + " m (events plus background) moves the wall below the box bottom",
-                     "<= " + format_number(0.8 * -kWallLow) + " m");
+  static_assert(max_wall_amplitude <= 0.8 * -kWallLow, "the wall must stay inside the box bottom");
+  if (amax > max_wall_amplitude * (1 + 1e-12))
+    throw InputError("schedule",
+                     "amplitude " + format_number(amax) +
+                         " m (events plus background) moves the wall below the box bottom (Shaking/Amplitude cap plays "
+                         "such events capped)",
+                     "<= " + format_number(max_wall_amplitude) + " m");
+  if (hooks.log && events_capped > 0)
+    hooks.log("amplitude cap " + format_number(p.shake.amplitude_cap) + " m: " + std::to_string(events_capped) +
+              " of " + std::to_string(fg.size()) + " events capped; the schedule's energy " +
+              format_number(given.total_energy()) + " J/kg becomes " + format_number(schedule.total_energy()) + " J/kg");
   const double dt = p.shake.timestep > 0 ? p.shake.timestep : s.auto_timestep(1.0, vmax);
   s.dt = dt;
   s.lmp->command("timestep " + num(dt));
@@ -939,7 +949,8 @@ ShakeResult Bin::shake(const ShakingSchedule& schedule, const Hooks& hooks, cons
     st.next_checkpoint = p.shake.checkpoint_interval;
   }
 
-  const double total_energy = schedule.total_energy();
+  // The energy fraction is against the schedule as given: a cap shows as energy not delivered.
+  const double total_energy = given.total_energy();
   auto delivered_now = [&] {
     double e = 0.0;
     for (size_t i = 0; i < schedule.events.size(); ++i) {
@@ -1154,6 +1165,8 @@ ShakeResult Bin::shake(const ShakingSchedule& schedule, const Hooks& hooks, cons
   ShakeResult r;
   r.series = st.series;
   r.energy_total = total_energy;
+  r.events_capped = events_capped;
+  r.energy_capped = schedule.total_energy();
   r.energy_delivered = delivered_now();
   r.energy_fraction = total_energy > 0 ? r.energy_delivered / total_energy : 0.0;
   r.shaken_time = st.shaken;
@@ -1179,6 +1192,36 @@ ShakeResult Bin::shake(const ShakingSchedule& schedule, const Hooks& hooks, cons
               std::to_string(r.steps) + " steps; energy delivered " + format_number(r.energy_fraction) +
               " of the schedule's");
   return r;
+}
+
+ShakingSchedule cap_amplitudes(const ShakingSchedule& schedule, const ShakeSpec& shake, long& capped) {
+  capped = 0;
+  if (!(shake.amplitude_cap > 0)) return schedule;
+  ShakingSchedule out = schedule;
+  // The background superimposed on every foreground event (SEE), unless it is played alone.
+  bool any_foreground = false;
+  double background = 0.0;
+  for (const ShakingEvent& e : out.events) {
+    any_foreground = any_foreground || !e.background;
+    if (e.background && shake.background) background += e.amplitude;
+  }
+  if (!any_foreground) background = 0.0;
+  const double room = shake.amplitude_cap - background;
+  if (!(room > 0))
+    throw InputError("amplitude cap",
+                     format_number(shake.amplitude_cap) + " m leaves no room above the background's " +
+                         format_number(background) + " m",
+                     "> " + format_number(background) + " m (and <= " + format_number(max_wall_amplitude) + " m)");
+  for (ShakingEvent& e : out.events) {
+    if (e.background && any_foreground) continue;
+    if (e.amplitude <= room) continue;
+    const double k = room / e.amplitude;
+    e.amplitude = room;
+    e.gamma *= k;
+    e.energy *= k * k;
+    ++capped;
+  }
+  return out;
 }
 
 ShakingSchedule paper_gamma3_schedule(double g) {

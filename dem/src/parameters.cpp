@@ -94,6 +94,10 @@ void declare_parameters(dealii::ParameterHandler& prm, const DemParameters& d) {
                       "Amplitude A(t) ~ sqrt(eps(t)) from each event's envelope, where it has one.");
     prm.declare_entry("Background", d.shake.background ? "true" : "false", P::Bool(),
                       "Superimpose background (SEE) events on the others.");
+    prm.declare_entry("Amplitude cap", num(d.shake.amplitude_cap), P::Double(0, max_wall_amplitude),
+                      "Largest amplitude an event is played with, m (0: none; a schedule beyond the box's 4 m is "
+                      "then refused). Capped events keep their frequency and duration; the run reports how many "
+                      "and the energy removed.");
     prm.declare_entry("Budget time", num(d.shake.budget_time), P::Double(0),
                       "Stop after this much schedule time shaken, s (0: none).");
     prm.declare_entry("Budget wall", num(d.shake.budget_wall), P::Double(0),
@@ -159,6 +163,7 @@ DemParameters parse_parameters(dealii::ParameterHandler& prm, const DemParameter
   p.shake.settle_max_time = prm.get_double("Settle max time");
   p.shake.follow_envelope = prm.get_bool("Follow envelope");
   p.shake.background = prm.get_bool("Background");
+  p.shake.amplitude_cap = prm.get_double("Amplitude cap");
   p.shake.budget_time = prm.get_double("Budget time");
   p.shake.budget_wall = prm.get_double("Budget wall");
   p.shake.plateau_window = prm.get_double("Plateau window");

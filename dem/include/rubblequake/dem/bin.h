@@ -63,7 +63,9 @@ struct ContactEnergy {
 struct ShakeResult {
   std::vector<Metrics> series;
   long medium_total = 0, large_total = 0;
-  double energy_total = 0;      ///< the schedule's energy, J/kg
+  double energy_total = 0;      ///< the schedule's energy, J/kg (as given, before any amplitude cap)
+  long events_capped = 0;       ///< foreground events whose amplitude ShakeSpec::amplitude_cap lowered
+  double energy_capped = 0;     ///< the schedule's energy with the cap applied, J/kg (= energy_total without one)
   double energy_delivered = 0;  ///< energy of the events in proportion to the time they ran, J/kg
   double energy_fraction = 0;
   double shaken_time = 0;       ///< schedule time covered, s
@@ -137,6 +139,13 @@ class Bin {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+/// The schedule as the bin plays it under shake.amplitude_cap (> 0): each foreground event's
+/// amplitude lowered to cap minus the background's (SEE background events superimposed on it),
+/// its Gamma and energy scaled with it (energy ~ A^2), frequency and duration kept; `capped`
+/// counts the events lowered.  Without a cap, the schedule unchanged.  InputError("amplitude cap")
+/// when the background alone reaches the cap.
+ShakingSchedule cap_amplitudes(const ShakingSchedule& schedule, const ShakeSpec& shake, long& capped);
 
 /// The paper's Gamma_3 EE case (meanimpact): Gamma = 101.35, f = 0.0197 Hz at g_A, A = Gamma g /
 /// omega^2 = 0.562 m (A/d = 2.25), duration 26.15 years, energy 4 pi^2 A^2 f^3 Delta t.

@@ -85,8 +85,17 @@ struct PreparationSpec {
   void validate() const;
 };
 
+/// Largest wall amplitude (events plus background) the bin can play, m: 0.8 of the 5 m room
+/// between the wall's rest position and the box bottom.
+inline constexpr double max_wall_amplitude = 4.0;
+
 struct ShakeSpec {
   double gravity = 8.5e-5;              ///< g_A at the patch, m/s^2
+  /// Largest amplitude an event is played with, m (0: none: a schedule whose events plus
+  /// background exceed max_wall_amplitude is refused).  With a cap, each foreground event's
+  /// amplitude is min(A, cap - the background's), at its own frequency and duration (so its
+  /// Gamma and energy drop); ShakeResult counts the events capped and the energy removed.
+  double amplitude_cap = 0.0;
   std::string between_events = "settle";  ///< "settle" (to the KE threshold) or "immediate" (the paper)
   double settle_ke_threshold = 1e-4;    ///< as PreparationSpec::ke_threshold, at g_A
   double settle_max_time = 600.0;       ///< cap of one settling phase, s (logged when reached)
