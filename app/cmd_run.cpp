@@ -33,6 +33,7 @@
 #include "rubblequake/gravity/gravity.h"
 #include "rubblequake/history/ellipsoid.h"
 #include "rubblequake/history/history.h"
+#include "rubblequake/meshes/meshes.h"
 #include "rubblequake/output/zcom_compare.h"
 
 namespace fs = std::filesystem;
@@ -193,9 +194,10 @@ double std_of(const std::vector<double>& v) {
 // Under mpirun the solve is distributed over MPI_COMM_WORLD (every rank takes part); rank 0
 // decides whether the cache has the table and alone writes it.
 std::string cached_transfer_table(const std::string& mesh, const diffusion::DiffusionParameters& dp, const Vec3& patch,
-                                  double body_length, const fs::path& cache_dir, bool& reused, std::ostream& log,
-                                  const Ranks& ranks) {
+                                  double body_length, const std::optional<Vec3>& curved_axes, const fs::path& cache_dir,
+                                  bool& reused, std::ostream& log, const Ranks& ranks) {
   diffusion::fem::FemOptions opt;
+  opt.curved_axes = curved_axes;  // the built-in ellipsoid: its quadratic (curved) boundary
   // The table must end on the plateau eps = exp(-lambda t) (the loading model checks it): the
   // slowest diffusive mode across the body's longest axis L decays as exp(-pi^2 K t / L^2), so
   // T = 10 L^2 / K leaves it at exp(-99); at least 200 s (as test_transfer_cli's small body).
@@ -207,6 +209,7 @@ std::string cached_transfer_table(const std::string& mesh, const diffusion::Diff
          << " patch=" << patch[0] << "," << patch[1] << "," << patch[2] << " end=" << opt.end_time
          << " spd=" << opt.samples_per_decade << " degree=" << opt.degree << " solver=" << opt.linear_solver
          << " rtol=" << opt.relative_tolerance << " atol=" << opt.absolute_tolerance << " format=2";  // 2: quadratic tables
+  if (curved_axes) inputs << " curved=" << (*curved_axes)[0] << "," << (*curved_axes)[1] << "," << (*curved_axes)[2];
   const std::string key = cache_key(fnv1a(inputs.str(), fnv1a(read_text(mesh))));
   const fs::path file = cache_dir / ("transfer-" + key + ".h5");
   reused = ranks.broadcast(ranks.world_rank == 0 && fs::exists(file) ? 1 : 0) != 0;
@@ -224,6 +227,53 @@ std::string cached_transfer_table(const std::string& mesh, const diffusion::Diff
     diffusion::fem::save_transfer_table(table, tmp);
     fs::rename(tmp, file);
     write_file_atomically(file.string() + ".inputs", "mesh=" + mesh + " " + inputs.str() + "\n");
+  }
+  ranks.barrier();
+  return file.string();
+}
+
+// History/Loading = fem-table:ellipsoid[:H]: the built-in ellipsoid of Body/Axes, meshed at size H
+// (default 40 m) and H/8 within 3 sigma of the patch (as cuboid_vs_ellipsoid_segregation, whose
+// tables converge there to 0.36 % impact by impact from H = 40 m to 20 m; docs/fem-diffusion.md
+// section 7c).  The size, or nothing if `loading` names a mesh file.
+std::optional<double> builtin_ellipsoid_size(const std::string& loading) {
+  const std::string name = "fem-table:ellipsoid";
+  if (loading.rfind(name, 0) != 0 || (loading.size() > name.size() && loading[name.size()] != ':')) return std::nullopt;
+  if (loading.size() == name.size()) return 40.0;
+  const std::string v = loading.substr(name.size() + 1);
+  char* end = nullptr;
+  const double h = std::strtod(v.c_str(), &end);
+  if (v.empty() || *end != '\0' || !(h > 0) || !std::isfinite(h))
+    throw InputError("History/Loading", "'" + loading + "'", "fem-table:ellipsoid or fem-table:ellipsoid:H with a mesh size H > 0 m");
+  return h;
+}
+
+// The mesh of the built-in ellipsoid, generated once into the cache under the hash of its inputs.
+std::string cached_ellipsoid_mesh(const Vec3& axes, double h, double sigma, const Vec3& patch, const fs::path& cache_dir,
+                                  std::ostream& log, const Ranks& ranks) {
+  meshes::MeshSpec spec;
+  spec.shape = meshes::Shape::Ellipsoid;
+  spec.axes = axes;
+  spec.size = h;
+  meshes::LocalRefinement r;
+  r.centre = patch;
+  r.size = h / 8;
+  r.radius = 3 * sigma;
+  spec.refinement = r;
+  std::ostringstream in;
+  in.precision(17);
+  in << "ellipsoid axes=" << axes[0] << "," << axes[1] << "," << axes[2] << " h=" << h << " h0=" << r.size
+     << " radius=" << r.radius << " near=" << patch[0] << "," << patch[1] << "," << patch[2] << " format=1";
+  const fs::path file = cache_dir / ("ellipsoid-" + cache_key(fnv1a(in.str())) + ".msh");
+  if (ranks.world_rank == 0 && !fs::exists(file)) {
+    fs::create_directories(cache_dir);
+    const fs::path tmp = cache_dir / ("ellipsoid-" + cache_key(fnv1a(in.str())) + ".tmp-" + std::to_string(::getpid()) + ".msh");
+    const meshes::MeshInfo info = meshes::generate_mesh(spec, tmp.string());
+    fs::rename(tmp, file);
+    write_file_atomically(file.string() + ".inputs", in.str() + "\n");
+    log << "built-in ellipsoid: meshed " << file.string() << " (" << info.n_tetrahedra << " tetrahedra)\n";
+  } else if (ranks.world_rank == 0) {
+    log << "built-in ellipsoid: reusing " << file.string() << "\n";
   }
   ranks.barrier();
   return file.string();
@@ -282,8 +332,14 @@ int run_pipeline(const std::vector<std::string>& args) {
     }
     if (c.loading.rfind("table:", 0) == 0 && !fs::is_regular_file(c.loading.substr(6)))
       throw InputError("History/Loading", "no transfer table '" + c.loading.substr(6) + "'", "table:FILE.h5 of an existing file");
-    if (c.loading.rfind("fem-table:", 0) == 0 && !fs::is_regular_file(c.loading.substr(10)))
-      throw InputError("History/Loading", "no mesh file '" + c.loading.substr(10) + "'", "fem-table:MESH.msh of an existing mesh");
+    if (c.loading.rfind("fem-table:", 0) == 0) {
+      if (!builtin_ellipsoid_size(c.loading) && !fs::is_regular_file(c.loading.substr(10)))
+        throw InputError("History/Loading", "no mesh file '" + c.loading.substr(10) + "'",
+                         "fem-table:MESH.msh of an existing mesh, or fem-table:ellipsoid[:H]");
+      if (!(p.diffusion_parameters().source_width > 0))
+        throw InputError("Source/Width", "0 with the loading " + c.loading,
+                         "> 0 m: the transfer table's finite-element solve needs a Gaussian source");
+    }
   }
   const int n_hist = p.history.histories, n_beds = p.beds, n_members = n_hist * n_beds;
   const bool ensemble = n_members > 1;
@@ -380,8 +436,14 @@ int run_pipeline(const std::vector<std::string>& args) {
     bool reused = false;
     std::ostringstream tlog;
     const Vec3 x = history::parse_surface_point("History/Patch", c.patch, history::Ellipsoid::from_full_axes(c.body.axes));
-    c.loading = "table:" + cached_transfer_table(c.loading.substr(10), p.diffusion_parameters(), x,
-                                                    std::max({c.body.axes[0], c.body.axes[1], c.body.axes[2]}),
+    std::string mesh = c.loading.substr(10);
+    std::optional<Vec3> curved;
+    if (const auto h = builtin_ellipsoid_size(c.loading)) {
+      mesh = cached_ellipsoid_mesh(c.body.axes, *h, p.diffusion_parameters().source_width, x, o.str("cache"), tlog, ranks);
+      curved = c.body.axes;
+    }
+    c.loading = "table:" + cached_transfer_table(mesh, p.diffusion_parameters(), x,
+                                                    std::max({c.body.axes[0], c.body.axes[1], c.body.axes[2]}), curved,
                                                     o.str("cache"), reused, tlog, ranks);
     if (root) runlog << tlog.str();
     cache_note = reused ? "transfer table reused from the cache" : "transfer table computed and cached";

@@ -9,6 +9,10 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <tuple>
 #include <nlohmann/json.hpp>
 
 #include "cli_runner.h"
@@ -190,6 +194,61 @@ TEST(Pipeline, TransferTableIsCachedByItsInputs) {
     if (fs::exists(dir() / d)) {
       EXPECT_TRUE(fs::exists(dir() / d / "summary.md")) << d;
     }
+}
+
+// History/Loading = fem-table:ellipsoid[:H]: the run meshes the built-in ellipsoid of Body/Axes
+// itself (size H, H/8 within 3 sigma of the patch), solves on its curved (P2) boundary and caches
+// mesh and table by their inputs; the second run reuses both.  The curved boundary shows in the
+// loading model's volume: within 1e-3 of pi/6 ABC (O(h^3); measured 0.99963), where the faceted
+// mesh of the same size falls short by O(h^2) (0.951 for this mesh).  A bad size and a zero source width are one-line
+// input errors (exit 2) naming the parameter.
+TEST(Pipeline, BuiltInEllipsoidTableIsMeshedSolvedAndCached) {
+  const fs::path cache = dir() / "cache_builtin";
+  auto prm = [&](const std::string& loading, double width) {
+    const std::string f = (dir() / ("builtin" + std::to_string(static_cast<int>(width)) + ".prm")).string();
+    std::ofstream(f) << "subsection Body\n  set Axes = 100, 60, 40\nend\n"
+                        "subsection Seismic properties\n  set Diffusivity = 500\nend\n"
+                        "subsection Source\n  set Width = " << width << "\nend\n"
+                        "subsection History\n  set Loading = " << loading << "\n  set Collision radius = 30\nend\n"
+                     << "subsection Regolith bin\n subsection Bed\n  set Fines S count = 150\n  set Medium M count = 2\n"
+                        "  set Large L count = 0\n  set Box x = 1.6\n  set Box y = 1.6\n  set Box height = 12\n end\n"
+                        " subsection Shaking\n  set Budget time = 1\n end\nend\n";
+    return f;
+  };
+  auto go = [&](const std::string& p, const std::string& out) {
+    return run_rubblequake("run --preset ci --no-figures --no-bed-cache --json --parameters " + p + " --cache " +
+                           cache.string() + " --out " + (dir() / out).string());
+  };
+  const auto a = go(prm("fem-table:ellipsoid:20", 3), "builtin_a");
+  ASSERT_EQ(a.status, 0) << a.err;
+  EXPECT_NE(a.err.find("transfer table computed and cached"), std::string::npos) << a.err;
+  int meshes = 0;
+  for (const auto& e : fs::directory_iterator(cache)) meshes += e.path().extension() == ".msh";
+  EXPECT_EQ(meshes, 1);
+  const json ja = json::parse(a.out);
+  EXPECT_EQ(ja["loading"].get<std::string>().rfind("table:", 0), 0u) << ja["loading"];
+  // The loading model's volume, from its log line "..., volume V m^3".
+  const std::size_t v = a.err.find(", volume ");
+  ASSERT_NE(v, std::string::npos) << a.err;
+  const double volume = std::stod(a.err.substr(v + 9));
+  const double exact = M_PI / 6.0 * 100 * 60 * 40;
+  std::printf("built-in ellipsoid: table volume / (pi/6 ABC) = %.6f\n", volume / exact);
+  EXPECT_NEAR(volume / exact, 1.0, 1e-3);
+  const auto b = go(prm("fem-table:ellipsoid:20", 3), "builtin_b");
+  ASSERT_EQ(b.status, 0) << b.err;
+  EXPECT_NE(b.err.find("transfer table reused from the cache"), std::string::npos) << b.err;
+  EXPECT_EQ(json::parse(b.out)["zcom_medium_final"], ja["zcom_medium_final"]);
+  for (const auto& [loading, width, parameter] :
+       {std::tuple<std::string, double, std::string>{"fem-table:ellipsoid:-3", 3, "History/Loading"},
+        {"fem-table:ellipsoid:x", 3, "History/Loading"},
+        {"fem-table:ellipsoid", 0, "Source/Width"}}) {
+    const auto r = go(prm(loading, width), "builtin_bad");
+    EXPECT_EQ(r.status, 2) << loading;
+    EXPECT_NE(r.err.find(parameter), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_FALSE(fs::exists(dir() / "builtin_bad"));
+    EXPECT_FALSE(fs::exists(dir() / "builtin_bad.partial"));
+  }
 }
 
 // The prepared bed is cached under the hash of every input of its preparation: a second run of

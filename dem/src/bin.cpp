@@ -1051,6 +1051,14 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
     s.interactions(p.shake.gravity, 1.0, dt);
   };
 
+  // The progress over the schedule time to shake (or the budget), also while settling.
+  auto report_progress = [&] {
+    if (!hooks.progress) return;
+    const double end = p.shake.budget_time > 0 ? std::min(p.shake.budget_time, schedule.total_duration())
+                                               : schedule.total_duration();
+    hooks.progress({static_cast<long>(st.event), static_cast<long>(fg.size()), st.shaken, end,
+                    end > 0 ? std::min(1.0, st.shaken / end) : 0.0, wall_elapsed()});
+  };
   auto stop_for_budget = [&]() -> bool {
     if (p.shake.budget_time > 0 && st.shaken >= p.shake.budget_time - 1e-9) {
       st.stop_reason = "budget time";
@@ -1100,8 +1108,7 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
       }
       record();
       checkpoint();
-      if (hooks.progress)
-        hooks.progress({static_cast<long>(st.event), static_cast<long>(fg.size()), st.shaken, 0.0, 0.0, wall_elapsed()});
+      report_progress();  // settling: the schedule time shaken stays where the event left it
       continue;
     }
     if (stop_for_budget()) break;
@@ -1150,12 +1157,7 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
     }
     record();
     checkpoint();
-    if (hooks.progress) {
-      const double end = p.shake.budget_time > 0 ? std::min(p.shake.budget_time, schedule.total_duration())
-                                                 : schedule.total_duration();
-      hooks.progress({static_cast<long>(st.event), static_cast<long>(fg.size()), st.shaken, end, end > 0 ? st.shaken / end : 0.0,
-                      wall_elapsed()});
-    }
+    report_progress();
   }
   // The contacts' energy with the wall where the last forces were computed (the end of the last
   // chunk: its rest position unless a budget stopped an event midway), before it is reset.
