@@ -251,19 +251,11 @@ std::optional<double> builtin_ellipsoid_size(const std::string& loading) {
 // The mesh of the built-in ellipsoid, generated once into the cache under the hash of its inputs.
 std::string cached_ellipsoid_mesh(const Vec3& axes, double h, double sigma, const Vec3& patch, const fs::path& cache_dir,
                                   std::ostream& log, const Ranks& ranks) {
-  meshes::MeshSpec spec;
-  spec.shape = meshes::Shape::Ellipsoid;
-  spec.axes = axes;
-  spec.size = h;
-  meshes::LocalRefinement r;
-  r.centre = patch;
-  r.size = h / 8;
-  r.radius = 3 * sigma;
-  spec.refinement = r;
+  const meshes::MeshSpec spec = meshes::ellipsoid_refined_near(axes, h, patch, h / 8, 3 * sigma);
   std::ostringstream in;
   in.precision(17);
-  in << "ellipsoid axes=" << axes[0] << "," << axes[1] << "," << axes[2] << " h=" << h << " h0=" << r.size
-     << " radius=" << r.radius << " near=" << patch[0] << "," << patch[1] << "," << patch[2] << " format=1";
+  in << "ellipsoid axes=" << axes[0] << "," << axes[1] << "," << axes[2] << " h=" << h << " h0=" << h / 8
+     << " radius=" << 3 * sigma << " near=" << patch[0] << "," << patch[1] << "," << patch[2] << " format=1";
   const fs::path file = cache_dir / ("ellipsoid-" + cache_key(fnv1a(in.str())) + ".msh");
   if (ranks.world_rank == 0 && !fs::exists(file)) {
     fs::create_directories(cache_dir);

@@ -187,25 +187,22 @@ TEST(DemShake, BackgroundIsSuperimposedAndCountsItsEnergy) {
 TEST(DemShake, AmplitudeCapPlaysTheScheduleCappedAndCountsTheEnergyRemoved) {
   ShakeSpec cap;
   cap.amplitude_cap = 0.004;
-  ShakingSchedule s;
-  ShakingEvent bg;
-  bg.duration = 100;
-  bg.frequency = 0.3;
-  bg.amplitude = 0.001;
-  bg.gamma = 0.4;
-  bg.energy = 5.0;
-  bg.background = true;
-  s.events.push_back(bg);
-  for (double a : {0.002, 0.01}) {
+  // {start, duration, frequency, amplitude, gamma, energy, background}: one SEE background event
+  // and two foreground events of Gamma = 1e4 A and energy 1e6 A^2.
+  auto event = [](double start, double duration, double f, double a, double gamma, double energy, bool background) {
     ShakingEvent e;
-    e.start = a * 1000;
-    e.duration = 5;
-    e.frequency = 0.2;
+    e.start = start;
+    e.duration = duration;
+    e.frequency = f;
     e.amplitude = a;
-    e.gamma = a * 1e4;
-    e.energy = a * a * 1e6;
-    s.events.push_back(e);
-  }
+    e.gamma = gamma;
+    e.energy = energy;
+    e.background = background;
+    return e;
+  };
+  ShakingSchedule s;
+  s.events = {event(0, 100, 0.3, 0.001, 0.4, 5.0, true), event(2, 5, 0.2, 0.002, 20, 4, false),
+              event(10, 5, 0.2, 0.01, 100, 100, false)};
   long n = -1;
   const ShakingSchedule c = cap_amplitudes(s, cap, n);
   EXPECT_EQ(n, 1);
@@ -260,15 +257,9 @@ TEST(DemShake, AmplitudeCapPlaysTheScheduleCappedAndCountsTheEnergyRemoved) {
   EXPECT_EQ(r.wall_work, h.wall_work);
   EXPECT_NEAR(h.energy_fraction, 1.0, 1e-3);
   // The schedule the bin refuses uncapped (A = 10 m) passes the box check once capped.
-  EXPECT_EQ(cap_amplitudes([] {
-              ShakingSchedule big;
-              ShakingEvent e;
-              e.duration = 1;
-              e.frequency = 1;
-              e.amplitude = 10;
-              big.events.push_back(e);
-              return big;
-            }(), p.shake, n).events[0].amplitude, 0.003);
+  ShakingSchedule big;
+  big.events = {event(0, 1, 1, 10, 4e5, 1e8, false)};
+  EXPECT_EQ(cap_amplitudes(big, p.shake, n).events[0].amplitude, 0.003);
 }
 
 TEST(DemShake, InterruptedRunResumedFromItsCheckpointEndsInTheSameState) {

@@ -93,16 +93,9 @@ int main(int argc, char** argv) {
 
     if (mkdir(out.c_str(), 0755) != 0 && errno != EEXIST)
       throw InputError("--out", "cannot create directory '" + out + "'", "a writable path");
-    meshes::MeshSpec spec;
-    spec.shape = meshes::Shape::Ellipsoid;
-    spec.axes = axes;
-    spec.size = h;
-    meshes::LocalRefinement r;
-    r.centre = s_ell;
-    r.size = h0;
-    r.radius = 2.0 * sigma + offset;  // resolve the source and the path to the receiver
-    r.grading_length = 2.0 * (h - h0);
-    spec.refinement = r;
+    // Resolve the source and the path to the receiver.
+    const meshes::MeshSpec spec =
+        meshes::ellipsoid_refined_near(axes, h, s_ell, h0, 2.0 * sigma + offset, 2.0 * (h - h0));
     const std::string mesh = out + "/ellipsoid.msh";
     const meshes::MeshInfo info = meshes::generate_mesh(spec, mesh);
     std::cout << "ellipsoid mesh: " << info.n_tetrahedra << " tetrahedra, volume " << format_number(info.volume)

@@ -179,15 +179,7 @@ TableInfo table_for(const Settings& s, double h, double h0, const Body& body, co
     progress("table h = " + num(h) + " m: reusing " + info.file + " (" + std::to_string(info.dofs) + " DoFs)");
     return info;
   }
-  meshes::MeshSpec spec;
-  spec.shape = meshes::Shape::Ellipsoid;
-  spec.axes = body.axes;
-  spec.size = h;
-  meshes::LocalRefinement r;
-  r.centre = x;
-  r.size = h0;
-  r.radius = 3 * s.sigma;
-  spec.refinement = r;
+  const meshes::MeshSpec spec = meshes::ellipsoid_refined_near(body.axes, h, x, h0, 3 * s.sigma);
   const std::string mesh = (fs::path(s.cache) / ("ellipsoid-" + key + ".msh")).string();
   meshes::generate_mesh(spec, mesh);
   const diffusion::fem::FemDiffusion solver(mesh, dp, o);

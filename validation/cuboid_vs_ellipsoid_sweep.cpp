@@ -131,15 +131,7 @@ int main(int argc, char** argv) {
       if (i < 0 || i > 2) throw InputError("--patches", std::string("'") + pc + "'", "digits 1, 2, 3");
       Vec3 x{0, 0, 0};
       x[i] = semi[i];
-      meshes::MeshSpec spec;
-      spec.shape = meshes::Shape::Ellipsoid;
-      spec.axes = axes;
-      spec.size = h;
-      meshes::LocalRefinement r;
-      r.centre = x;
-      r.size = sigma / 2;
-      r.radius = 3 * sigma;
-      spec.refinement = r;
+      const meshes::MeshSpec spec = meshes::ellipsoid_refined_near(axes, h, x, sigma / 2, 3 * sigma);
       const std::string mesh = dir.path("ellipsoid_X" + std::string(1, pc) + ".msh");
       meshes::generate_mesh(spec, mesh);
       std::cerr << "X" << pc << ": solving on the ellipsoid...\n";

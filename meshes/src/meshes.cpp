@@ -197,6 +197,21 @@ void set_size_field(double h, const std::optional<LocalRefinement>& refinement) 
 }
 }  // namespace
 
+MeshSpec ellipsoid_refined_near(const Vec3& axes, double h, const Vec3& near, double h0, double radius,
+                                double grading_length) {
+  MeshSpec spec;
+  spec.shape = Shape::Ellipsoid;
+  spec.axes = axes;
+  spec.size = h;
+  LocalRefinement r;
+  r.centre = near;
+  r.size = h0;
+  r.radius = radius;
+  r.grading_length = grading_length;
+  spec.refinement = r;
+  return spec;
+}
+
 MeshInfo generate_mesh(const MeshSpec& spec, const std::string& out_path) {
   spec.validate();
   if (out_path.empty()) throw InputError("out", "no output file given", "a path ending in .msh");

@@ -53,6 +53,12 @@ struct MeshSpec {
   void validate() const;
 };
 
+/// The ellipsoid of full axes `axes` at element size h, refined to h0 within `radius` of `near`
+/// (grading over `grading_length`, 0: the LocalRefinement default): the meshes the transfer tables
+/// of `rubblequake run` and of the cuboid-vs-ellipsoid validation programs are solved on.
+MeshSpec ellipsoid_refined_near(const Vec3& axes, double h, const Vec3& near, double h0, double radius,
+                                double grading_length = 0.0);
+
 /// What a volume mesh contains.
 struct MeshInfo {
   std::string path;
