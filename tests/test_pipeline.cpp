@@ -159,7 +159,7 @@ TEST(Pipeline, ResumeAfterAStageEndsWithTheSameResult) {
 // plateau check, docs/pipeline.md).
 TEST(Pipeline, TransferTableIsCachedByItsInputs) {
   const fs::path mesh = dir() / "small.msh", cache = dir() / "cache";
-  ASSERT_EQ(run_rubblequake("mesh --shape ellipsoid --axes 100,60,40 --size 6.5 --out " + mesh.string()).status, 0);
+  ASSERT_EQ(run_rubblequake("mesh --shape ellipsoid --axes 100,60,40 --size 10 --out " + mesh.string()).status, 0);
   auto prm = [&](double q) {
     const std::string f = (dir() / ("fem" + std::to_string(static_cast<int>(q)) + ".prm")).string();
     std::ofstream(f) << "subsection Body\n  set Axes = 100, 60, 40\nend\n"
