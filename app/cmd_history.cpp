@@ -13,6 +13,7 @@
 #include "parameters.h"
 #include "rubblequake/core/constants.h"
 #include "rubblequake/core/errors.h"
+#include "rubblequake/core/physical_ranges.h"
 #include "rubblequake/core/schedule_hdf5.h"
 #include "rubblequake/history/history.h"
 
@@ -201,7 +202,8 @@ void write_report(const HistoryConfig& c, const HistoryResult& r, const RunParam
      << "## meanimpact (Gamma_eq, A_E, Delta t_E)\n\n"
      << "| Gamma_eq | value | A_E (m) | A_E/d (d = 0.25 m) | Delta t_E, dissipated (yr) | Delta t_E, literal (yr) |\n"
         "|---|---|---|---|---|---|\n";
-  for (const auto& [name, gamma] : std::vector<std::pair<std::string, double>>{{"Gamma_1", r.gamma1}, {"Gamma_2", r.gamma2}, {"Gamma_3", r.gamma3}}) {
+  for (const auto& [name, gamma] : std::vector<std::pair<std::string, double>>{{"Gamma_1", r.gamma1}, {"Gamma_2", r.gamma2}, {"Gamma_3", r.gamma3}, {"Gamma_3 (bin-2 mode)", r.gamma3_bin2}}) {
+    if (!(gamma > 0)) continue;  // no bin-2 impact in a history: no bin-2 mode
     const EquivalentShaking e = equivalent_shaking(gamma, e_dis, c.seismic.frequency, r.schedule.gravity);
     md << "| " << name << " | " << f(gamma) << " | " << f(e.amplitude) << " | " << f(e.amplitude / 0.25) << " | "
        << f(dt_years(gamma, e_dis)) << " | " << f(dt_years(gamma, e_lit)) << " |\n";
@@ -264,7 +266,7 @@ int run_history_cmd(const std::vector<std::string>& args) {
   Options o("history",
             "history [--parameters FILE] [--patch X2|x,y,z] [--loading cuboid|table:FILE] [--d-min m]\n"
             "                   [--d-cut m] [--d-max m] [--lifetime yr] [--histories n] [--seed s]\n"
-            "                   [--schedule ee|see|li] [--gamma-eq gamma1|gamma2|gamma3]\n"
+            "                   [--schedule ee|see|li] [--gamma-eq gamma1|gamma2|gamma3|gamma3-bin2]\n"
             "                   [--gravity constant|constant:VALUE|local|local:no-spin]\n"
             "                   [--duration eq-3.16|transient|lift-off|fixed] [--impacts-csv FILE]\n"
             "                   [--out FILE.h5] [--threads n] [--compare MODEL] [--report DIR] [--json]",
@@ -285,7 +287,7 @@ int run_history_cmd(const std::vector<std::string>& args) {
       .value("histories", "n", "histories in the ensemble (>= 1)")
       .value("seed", "s", "seed of the ensemble (>= 0)")
       .value("schedule", "KIND", "ee | see | li")
-      .value("gamma-eq", "CHOICE", "gamma1 | gamma2 | gamma3")
+      .value("gamma-eq", "CHOICE", "gamma1 | gamma2 | gamma3 | gamma3-bin2")
       .value("duration", "MODEL", "eq-3.16 | transient | lift-off | fixed")
       .value("gravity", "G", "g at the patch for Gamma, A and D_min: constant (Body/Surface gravity) | constant:VALUE "
                              "(m/s^2) | local (|g_eff| of the body's ellipsoid there) | local:no-spin (|g|); default: "
@@ -321,7 +323,7 @@ int run_history_cmd(const std::vector<std::string>& args) {
   }
   if (o.given("lifetime")) {
     const double yr = o.number("lifetime");
-    if (!(yr > 0) || !std::isfinite(yr)) throw InputError("--lifetime", "got " + o.str("lifetime"), "> 0 years");
+    physical::require("--lifetime (History/Lifetime)", yr, physical::lifetime_years);
     c.lifetime = yr * constants::seconds_per_year;
   }
   if (o.given("histories")) c.histories = static_cast<int>(integer("histories", 1));
@@ -375,7 +377,7 @@ int run_history_cmd(const std::vector<std::string>& args) {
         .num("d_min", r.bins.d_min)
         .num("d_cut", r.bins.d_cut)
         .num("d_max", r.bins.d_max)
-        .object("gamma_eq", Json().num("gamma1", r.gamma1).num("gamma2", r.gamma2).num("gamma3", r.gamma3).str("used", to_string(c.gamma_eq)).num("value", r.gamma_eq))
+        .object("gamma_eq", Json().num("gamma1", r.gamma1).num("gamma2", r.gamma2).num("gamma3", r.gamma3).num("gamma3_bin2", r.gamma3_bin2).str("used", to_string(c.gamma_eq)).num("value", r.gamma_eq))
         .array("energy_received", lit ? std::vector<double>{t.energy_literal[0], t.energy_literal[1]}
                                       : std::vector<double>{t.energy_dissipated[0], t.energy_dissipated[1]})
         .str("energy_units", lit ? "J s/kg" : "J/kg")
@@ -419,6 +421,7 @@ int run_history_cmd(const std::vector<std::string>& args) {
               << "; sampled " << t.impacts[0] << ", " << t.impacts[1] << "\n";
     if (!r.no_impacts)
       std::cout << "  Gamma_1 " << f(r.gamma1) << ", Gamma_2 " << f(r.gamma2) << ", Gamma_3 " << f(r.gamma3)
+                << " (bin-2 mode " << f(r.gamma3_bin2) << ")"
                 << "; energy received " << f(lit ? t.energy_literal[0] : t.energy_dissipated[0]) << ", "
                 << f(lit ? t.energy_literal[1] : t.energy_dissipated[1]) << (lit ? " J s/kg" : " J/kg") << "; d_I "
                 << f(t.d_i) << " m\n  schedule " << r.schedule.kind << ": " << r.schedule.events.size() << " events\n";

@@ -9,11 +9,14 @@
 #include <fstream>
 #include <functional>
 #include <map>
+#include <optional>
+#include <regex>
 #include <sstream>
 #include <vector>
 
 #include "rubblequake/core/errors.h"
 #include "rubblequake/core/parameters.h"
+#include "rubblequake/core/physical_ranges.h"
 #include "rubblequake/gravity/parameters.h"
 #include "rubblequake/history/parameters.h"
 #include "rubblequake/modal/seismic_frequency.h"
@@ -79,6 +82,39 @@ void print_handler(ParameterHandler& h, std::ostream& out, const std::map<std::s
 
 void declare_all(ParameterHandler& h) { declare_all_parameters(h); }
 
+// deal.II refuses a value outside its entry's pattern (the physical ranges, for instance) with
+// "Line <N> of file <F>: The entry value V for the entry named E does not match the given
+// pattern: P".  This names the entry as everywhere else, "Subsection/Entry" (the subsections
+// open at line N of the file), so that the error is the same whichever check caught the value.
+std::optional<InputError> pattern_error(const std::string& one_line, const std::string& file) {
+  static const std::regex re(
+      R"(Line <(\d+)> of file <[^>]*>: The entry value (.*) for the entry named (.*) does not match the given pattern: (.*))");
+  std::smatch m;
+  if (!std::regex_search(one_line, m, re)) return std::nullopt;
+  const long line_no = std::stol(m[1]);
+  std::ifstream in(file);
+  std::vector<std::string> path;
+  std::string line;
+  for (long n = 1; n < line_no && std::getline(in, line); ++n) {
+    const auto hash = line.find('#');
+    std::string t = hash == std::string::npos ? line : line.substr(0, hash);
+    const auto a = t.find_first_not_of(" \t");
+    if (a == std::string::npos) continue;
+    t = t.substr(a, t.find_last_not_of(" \t") - a + 1);
+    if (t.rfind("subsection ", 0) == 0) {
+      std::string name = t.substr(11);
+      name = name.substr(name.find_first_not_of(" \t"));
+      path.push_back(name);
+    } else if (t == "end" && !path.empty()) {
+      path.pop_back();
+    }
+  }
+  std::string entry;
+  for (const auto& s : path) entry += s + "/";
+  entry += m[3].str();
+  return InputError(entry, "got " + m[2].str() + " (line " + m[1].str() + " of '" + file + "')", m[4].str());
+}
+
 }  // namespace
 
 bool register_stage_parameters(const StageParameters& s) {
@@ -110,7 +146,7 @@ void declare_run_parameters(ParameterHandler& h) {
   h.enter_subsection("Signal");
   h.declare_entry("Receiver", d.receiver, P::Anything(),
                   "Receiver: X1, X2, X3 (patch centres on the cuboid's faces) or x,y,z in m in the cuboid frame.");
-  h.declare_entry("Impact offset", prm::number(d.impact_offset), P::Double(0),
+  h.declare_entry("Impact offset", prm::number(d.impact_offset), P::Double(physical::source_width.lo, physical::source_width.hi),
                   "Distance of the impact east (+x) of the receiver, m (fig:signature: 50 m).");
   h.leave_subsection();
   h.enter_subsection("Output");
@@ -188,8 +224,9 @@ RunParameters read_parameters(const std::string& file, const HandlerFn& declare_
     try {
       h.parse_input(in, file);
     } catch (const std::exception& e) {
-      throw InputError("parameter file", "'" + file + "': " + first_useful_line(e.what()),
-                       "entries listed by rubblequake --print-parameters");
+      const std::string what = first_useful_line(e.what());
+      if (const auto named = pattern_error(what, file)) throw *named;
+      throw InputError("parameter file", "'" + file + "': " + what, "entries listed by rubblequake --print-parameters");
     }
   }
   RunParameters p;

@@ -57,7 +57,7 @@ void expect_same(const RunParameters& a, const RunParameters& b) {
 // back bit for bit, through the same handler that declares the entries.
 TEST(Parameters, WrittenFileReadsBackToTheSameValues) {
   RunParameters p;
-  p.body.axes = {500.5, 300.25, 1.0 / 3.0};
+  p.body.axes = {500.5, 300.25, 100.0 / 3.0};
   p.body.bulk_density = 2100.0;
   p.body.surface_gravity = 9.1e-5;
   p.seismic.impact_velocity = 5000.0;

@@ -1,4 +1,5 @@
 #include "rubblequake/core/errors.h"
+#include "rubblequake/core/physical_ranges.h"
 
 #include <cmath>
 #include <cstdio>
@@ -38,3 +39,15 @@ void require_in_range(const std::string& parameter, double value, double lo, dou
 }
 
 }  // namespace rubblequake
+
+namespace rubblequake::physical {
+
+std::string describe(const Range& r) {
+  return "[" + format_number(r.lo) + ", " + format_number(r.hi) + "] " + r.unit + " (" + r.reason + ")";
+}
+
+void require(const std::string& parameter, double value, const Range& r) {
+  if (!(value >= r.lo && value <= r.hi)) throw InputError(parameter, "got " + format_number(value), describe(r));
+}
+
+}  // namespace rubblequake::physical

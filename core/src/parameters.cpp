@@ -10,10 +10,16 @@
 #include <vector>
 
 #include "rubblequake/core/errors.h"
+#include "rubblequake/core/physical_ranges.h"
 
 namespace rubblequake {
 namespace P = dealii::Patterns;
 using dealii::ParameterHandler;
+
+namespace {
+// The deal.II pattern of a physical range, so that --print-parameters shows it as "allowed".
+P::Double ranged(const physical::Range& r) { return P::Double(r.lo, r.hi); }
+}  // namespace
 
 namespace prm {
 
@@ -55,34 +61,34 @@ void declare_parameters(ParameterHandler& h) {
   const SeismicProperties s;
   const Impactor i;
   h.enter_subsection("Body");
-  h.declare_entry("Axes", prm::vec3(b.axes), P::List(P::Double(0), 3, 3),
+  h.declare_entry("Axes", prm::vec3(b.axes), P::List(ranged(physical::body_length), 3, 3),
                   "FULL lengths of the ellipsoid's principal axes along x, y, z, m (Itokawa-like: 535, 294, "
                   "209; the semi-axes are half of these).");
-  h.declare_entry("Bulk density", prm::number(b.bulk_density), P::Double(0),
+  h.declare_entry("Bulk density", prm::number(b.bulk_density), ranged(physical::density),
                   "Bulk density of the body, kg/m^3 (Itokawa: 1900; sec:slope).  Passed to the modal frequency "
                   "choices (the frequencies do not depend on it at fixed P-wave speed and Poisson ratio).");
-  h.declare_entry("Surface gravity", prm::number(b.surface_gravity), P::Double(0),
+  h.declare_entry("Surface gravity", prm::number(b.surface_gravity), ranged(physical::gravity),
                   "Gravitational acceleration g_a at the patch, m/s^2 (eq. 2.6; 8.5e-5 at X).");
   h.leave_subsection();
 
   h.enter_subsection("Seismic properties");
-  h.declare_entry("Impact velocity", prm::number(s.impact_velocity), P::Double(0),
+  h.declare_entry("Impact velocity", prm::number(s.impact_velocity), ranged(physical::impact_speed),
                   "Impact speed v_i, m/s (tab:properties: 10 km/s).");
   h.declare_entry("Quality factor", prm::number(s.quality), P::Anything(),
                   "Seismic quality factor Q > 0 (eq. 2.1, 2.7), or inf for no viscous damping.");
-  h.declare_entry("Diffusivity", prm::number(s.diffusivity), P::Double(0),
+  h.declare_entry("Diffusivity", prm::number(s.diffusivity), ranged(physical::diffusivity),
                   "Seismic diffusivity K_s, m^2/s (tab:properties: 0.002 km^2/s = 2000 m^2/s).");
   h.declare_entry("Seismic efficiency", prm::number(s.efficiency), P::Double(0, 1),
                   "Fraction eta of the impact's kinetic energy that becomes seismic energy (eq. 2.10).");
-  h.declare_entry("P-wave speed", prm::number(s.p_wave_speed), P::Double(0),
+  h.declare_entry("P-wave speed", prm::number(s.p_wave_speed), ranged(physical::wave_speed),
                   "P-wave speed v_p, m/s (fig:pwave: 8 m/s); used by the modal frequency choices.");
-  h.declare_entry("Seismic frequency", prm::number(s.frequency), P::Double(0),
+  h.declare_entry("Seismic frequency", prm::number(s.frequency), ranged(physical::frequency),
                   "Seismic frequency f, Hz (eq. 2.14: 0.0197 Hz); in a run, used when Frequency choice = paper.");
   h.leave_subsection();
 
   h.enter_subsection("Impactor");
-  h.declare_entry("Diameter", prm::number(i.diameter), P::Double(0), "Impactor diameter D, m.");
-  h.declare_entry("Density", prm::number(i.density), P::Double(0), "Impactor density, kg/m^3.");
+  h.declare_entry("Diameter", prm::number(i.diameter), ranged(physical::impactor_diameter), "Impactor diameter D, m.");
+  h.declare_entry("Density", prm::number(i.density), ranged(physical::density), "Impactor density, kg/m^3.");
   h.leave_subsection();
 }
 
@@ -106,6 +112,17 @@ CoreParameters parse_parameters(ParameterHandler& h) {
   p.impactor.density = h.get_double("Density");
   p.impactor.velocity = p.seismic.impact_velocity;
   h.leave_subsection();
+  // The entries' own names in the errors (the patterns above already refuse a file's values
+  // outside these ranges; values set by a program through the handler pass here too).
+  for (int k = 0; k < 3; ++k) physical::require("Body/Axes", p.body.axes[k], physical::body_length);
+  physical::require("Body/Bulk density", p.body.bulk_density, physical::density);
+  physical::require("Body/Surface gravity", p.body.surface_gravity, physical::gravity);
+  physical::require("Seismic properties/Impact velocity", p.seismic.impact_velocity, physical::impact_speed);
+  physical::require("Seismic properties/Diffusivity", p.seismic.diffusivity, physical::diffusivity);
+  physical::require("Seismic properties/P-wave speed", p.seismic.p_wave_speed, physical::wave_speed);
+  physical::require("Seismic properties/Seismic frequency", p.seismic.frequency, physical::frequency);
+  physical::require("Impactor/Diameter", p.impactor.diameter, physical::impactor_diameter);
+  physical::require("Impactor/Density", p.impactor.density, physical::density);
   p.body.validate();
   p.seismic.validate();
   p.impactor.validate();

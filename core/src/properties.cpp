@@ -5,6 +5,7 @@
 
 #include "rubblequake/core/constants.h"
 #include "rubblequake/core/errors.h"
+#include "rubblequake/core/physical_ranges.h"
 
 namespace rubblequake {
 
@@ -14,14 +15,14 @@ double SeismicProperties::damping_rate() const {
 }
 
 void SeismicProperties::validate() const {
-  require_positive("impact-velocity", impact_velocity, "m/s");
+  physical::require("impact-velocity", impact_velocity, physical::impact_speed);
   if (!(quality > 0.0)) throw InputError("quality", "got " + format_number(quality), "> 0, or inf for no damping");
-  require_positive("diffusivity", diffusivity, "m^2/s");
+  physical::require("diffusivity", diffusivity, physical::diffusivity);
   require_in_range("efficiency", efficiency, std::numeric_limits<double>::min(), 1.0, "");
-  require_positive("p-wave-speed", p_wave_speed, "m/s");
-  require_positive("frequency", frequency, "Hz");
-  require_positive("young-modulus", young_modulus, "Pa");
-  require_positive("grain-density", grain_density, "kg/m^3");
+  physical::require("p-wave-speed", p_wave_speed, physical::wave_speed);
+  physical::require("frequency", frequency, physical::frequency);
+  physical::require("young-modulus", young_modulus, physical::young_modulus);
+  physical::require("grain-density", grain_density, physical::density);
 }
 
 double Body::ellipsoid_volume() const {
@@ -29,10 +30,10 @@ double Body::ellipsoid_volume() const {
 }
 
 void Body::validate() const {
-  for (int i = 0; i < 3; ++i) require_positive("axes", axes[i], "m");
-  require_positive("bulk-density", bulk_density, "kg/m^3");
+  for (int i = 0; i < 3; ++i) physical::require("axes", axes[i], physical::body_length);
+  physical::require("bulk-density", bulk_density, physical::density);
   require_positive("spin-period", spin_period, "s");
-  require_positive("surface-gravity", surface_gravity, "m/s^2");
+  physical::require("surface-gravity", surface_gravity, physical::gravity);
 }
 
 double Impactor::mass() const {
@@ -44,9 +45,9 @@ double Impactor::kinetic_energy() const { return 0.5 * mass() * velocity * veloc
 double Impactor::seismic_energy(double efficiency) const { return efficiency * kinetic_energy(); }
 
 void Impactor::validate() const {
-  require_positive("impactor-diameter", diameter, "m");
-  require_positive("impactor-density", density, "kg/m^3");
-  require_positive("impact-velocity", velocity, "m/s");
+  physical::require("impactor-diameter", diameter, physical::impactor_diameter);
+  physical::require("impactor-density", density, physical::density);
+  physical::require("impact-velocity", velocity, physical::impact_speed);
 }
 
 }  // namespace rubblequake

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "rubblequake/core/errors.h"
+#include "rubblequake/core/physical_ranges.h"
 
 namespace rubblequake::dem {
 
@@ -19,6 +20,8 @@ std::string num(double v) {
   s << v;
   return s.str();
 }
+// The deal.II pattern of a physical range (--print-parameters shows it as "allowed").
+P::Double ranged(const physical::Range& r) { return P::Double(r.lo, r.hi); }
 const char* kClass[3] = {"Fines S", "Medium M", "Large L"};
 }  // namespace
 
@@ -27,17 +30,17 @@ void declare_parameters(dealii::ParameterHandler& prm, const DemParameters& d) {
   {
     prm.enter_subsection("Bed");
     for (int c = 0; c < 3; ++c) {
-      prm.declare_entry(std::string(kClass[c]) + " diameter", num(d.bed.classes[c].diameter), P::Double(0),
+      prm.declare_entry(std::string(kClass[c]) + " diameter", num(d.bed.classes[c].diameter), ranged(physical::grain_diameter),
                         "Mean diameter of the class, m (tab-gs: 0.25, 0.75, 1.5).");
       prm.declare_entry(std::string(kClass[c]) + " count", std::to_string(d.bed.classes[c].count), P::Integer(0),
                         "Number of grains of the class (tab-gs: 50000, 50, 5).");
     }
     prm.declare_entry("Size spread", num(d.bed.size_spread), P::Double(0, 0.5),
                       "Diameters uniform within +- this fraction of the mean (tab-gs: 0.1).");
-    prm.declare_entry("Density", num(d.bed.density), P::Double(0), "Grain density, kg/m^3 (3200).");
-    prm.declare_entry("Box x", num(d.bed.box_x), P::Double(0), "Periodic box length along x, m (20).");
-    prm.declare_entry("Box y", num(d.bed.box_y), P::Double(0), "Periodic box length along y, m (20).");
-    prm.declare_entry("Box height", num(d.bed.box_height), P::Double(0),
+    prm.declare_entry("Density", num(d.bed.density), ranged(physical::density), "Grain density, kg/m^3 (3200).");
+    prm.declare_entry("Box x", num(d.bed.box_x), ranged(physical::bin_length), "Periodic box length along x, m (20).");
+    prm.declare_entry("Box y", num(d.bed.box_y), ranged(physical::bin_length), "Periodic box length along y, m (20).");
+    prm.declare_entry("Box height", num(d.bed.box_height), ranged(physical::bin_length),
                       "Height above the wall a grain may reach, m (paper: 50); beyond it the run fails.");
     prm.declare_entry("Insertion packing", num(d.bed.insertion_packing), P::Double(0.01, 0.4),
                       "Solid fraction of the random insertion column.");
@@ -51,7 +54,7 @@ void declare_parameters(dealii::ParameterHandler& prm, const DemParameters& d) {
     prm.declare_entry("Hertz mapping", d.contact.hertz_mapping, P::Selection("equal-overlap|literal"),
                       "k_n -> Hertz K: equal-overlap (same energy at the same maximum overlap in the reference "
                       "collision) or literal (K = k_n in Pa).");
-    prm.declare_entry("Reference velocity", num(d.contact.reference_velocity), P::Double(0),
+    prm.declare_entry("Reference velocity", num(d.contact.reference_velocity), ranged(physical::speed),
                       "Impact speed of the reference collision of the mapping, m/s (0.07 = A omega of Gamma_3).");
     prm.declare_entry("Restitution", num(d.contact.restitution), P::Double(0.16, 1.0),
                       "Normal coefficient of restitution e (0.5), every pair and the wall; 0.16 to 0.99 "
@@ -68,27 +71,27 @@ void declare_parameters(dealii::ParameterHandler& prm, const DemParameters& d) {
   }
   {
     prm.enter_subsection("Preparation");
-    prm.declare_entry("Gravity", num(d.prep.gravity), P::Double(0), "g while settling, m/s^2 (Earth: 9.81).");
+    prm.declare_entry("Gravity", num(d.prep.gravity), ranged(physical::bin_gravity), "g while settling, m/s^2 (Earth: 9.81).");
     prm.declare_entry("Stiffness factor", num(d.prep.stiffness_factor), P::Double(0),
                       "Contacts stiffened by this factor while settling under the preparation gravity.");
     prm.declare_entry("KE threshold", num(d.prep.ke_threshold), P::Double(0),
                       "Settled when the mean kinetic energy per grain < this * m_S g d_S.");
-    prm.declare_entry("Max time", num(d.prep.max_time), P::Double(0), "Cap of one settling phase, s.");
+    prm.declare_entry("Max time", num(d.prep.max_time), ranged(physical::duration), "Cap of one settling phase, s.");
     prm.declare_entry("Rotate", d.prep.rotate ? "true" : "false", P::Bool(),
                       "The randomising rotation about y and the resettling.");
-    prm.declare_entry("Final gravity", num(d.prep.final_gravity), P::Double(0), "g_A left on the bed, m/s^2.");
-    prm.declare_entry("Final relax time", num(d.prep.final_relax_time), P::Double(0),
+    prm.declare_entry("Final gravity", num(d.prep.final_gravity), ranged(physical::bin_gravity), "g_A left on the bed, m/s^2.");
+    prm.declare_entry("Final relax time", num(d.prep.final_relax_time), ranged(physical::duration),
                       "Cap of the stepwise descent to g_A with the working contacts, s.");
     prm.leave_subsection();
   }
   {
     prm.enter_subsection("Shaking");
-    prm.declare_entry("Gravity", num(d.shake.gravity), P::Double(0), "g_A at the patch, m/s^2 (8.5e-5).");
+    prm.declare_entry("Gravity", num(d.shake.gravity), ranged(physical::bin_gravity), "g_A at the patch, m/s^2 (8.5e-5).");
     prm.declare_entry("Between events", d.shake.between_events, P::Selection("settle|immediate"),
                       "settle: to the KE threshold before the next event; immediate: as in the paper.");
     prm.declare_entry("Settle KE threshold", num(d.shake.settle_ke_threshold), P::Double(0),
                       "As the preparation's, at g_A.");
-    prm.declare_entry("Settle max time", num(d.shake.settle_max_time), P::Double(0),
+    prm.declare_entry("Settle max time", num(d.shake.settle_max_time), ranged(physical::duration),
                       "Cap of one settling phase between events, s.");
     prm.declare_entry("Follow envelope", d.shake.follow_envelope ? "true" : "false", P::Bool(),
                       "Amplitude A(t) ~ sqrt(eps(t)) from each event's envelope, where it has one.");
@@ -98,22 +101,22 @@ void declare_parameters(dealii::ParameterHandler& prm, const DemParameters& d) {
                       "Largest amplitude an event is played with, m (0: none; a schedule beyond the box's 4 m is "
                       "then refused). Capped events keep their frequency and duration; the run reports how many "
                       "and the energy removed.");
-    prm.declare_entry("Budget time", num(d.shake.budget_time), P::Double(0),
+    prm.declare_entry("Budget time", num(d.shake.budget_time), ranged(physical::duration),
                       "Stop after this much schedule time shaken, s (0: none).");
-    prm.declare_entry("Budget wall", num(d.shake.budget_wall), P::Double(0),
+    prm.declare_entry("Budget wall", num(d.shake.budget_wall), ranged(physical::duration),
                       "Stop after this much wall-clock time, s (0: none).");
-    prm.declare_entry("Plateau window", num(d.shake.plateau_window), P::Double(0),
+    prm.declare_entry("Plateau window", num(d.shake.plateau_window), ranged(physical::duration),
                       "Stop when z-COM(M) changed by less than the tolerance over this window, s (0: off).");
     prm.declare_entry("Plateau tolerance", num(d.shake.plateau_tolerance), P::Double(0), "See Plateau window.");
-    prm.declare_entry("Upper layer", num(d.shake.upper_layer), P::Double(0),
+    prm.declare_entry("Upper layer", num(d.shake.upper_layer), ranged(physical::bin_length),
                       "Upper-layer thickness below the measured surface, m.");
-    prm.declare_entry("Output interval", num(d.shake.output_interval), P::Double(0),
+    prm.declare_entry("Output interval", num(d.shake.output_interval), ranged(physical::duration),
                       "Metrics every this many s (0: 1/8 of the shortest period).");
-    prm.declare_entry("Checkpoint interval", num(d.shake.checkpoint_interval), P::Double(0),
+    prm.declare_entry("Checkpoint interval", num(d.shake.checkpoint_interval), ranged(physical::duration),
                       "Restart + state every this many s of simulated time (0: none).");
-    prm.declare_entry("Dump interval", num(d.shake.dump_interval), P::Double(0),
+    prm.declare_entry("Dump interval", num(d.shake.dump_interval), ranged(physical::duration),
                       "OVITO dumps every this many s (0: start and end).");
-    prm.declare_entry("Timestep", num(d.shake.timestep), P::Double(0),
+    prm.declare_entry("Timestep", num(d.shake.timestep), ranged(physical::duration),
                       "s (0: contact time of two small fines / steps per contact).");
     prm.declare_entry("Steps per contact", num(d.shake.steps_per_contact), P::Double(5, 1e4), "See Timestep.");
     prm.leave_subsection();

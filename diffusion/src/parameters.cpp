@@ -5,6 +5,7 @@
 
 #include "rubblequake/core/errors.h"
 #include "rubblequake/core/parameters.h"
+#include "rubblequake/core/physical_ranges.h"
 
 namespace rubblequake::diffusion {
 namespace P = dealii::Patterns;
@@ -18,12 +19,12 @@ void declare_parameters(ParameterHandler& h) {
                   "equal-volume (same aspect ratios, the ellipsoid's volume).");
   h.leave_subsection();
   h.enter_subsection("Source");
-  h.declare_entry("Width", prm::number(d.source_width), P::Double(0),
+  h.declare_entry("Width", prm::number(d.source_width), P::Double(physical::source_width.lo, physical::source_width.hi),
                   "Standard deviation sigma of the Gaussian source, m (0: the delta source of eq. 2.2).");
   h.declare_entry("Energy normalisation", to_string(d.normalisation), P::Selection("conserving|paper-implied"),
                   "How eps maps to energy: conserving (E_i spread over the cuboid's volume) or "
                   "paper-implied (scaled so that D_min = 0.015 m gives Gamma = 1 at the farthest point).");
-  h.declare_entry("Surface density", prm::number(d.surface_density), P::Double(0),
+  h.declare_entry("Surface density", prm::number(d.surface_density), P::Double(physical::density.lo, physical::density.hi),
                   "Local surface density rho_a of eq. 2.5, kg/m^3.");
   h.leave_subsection();
   h.enter_subsection("Signal");

@@ -10,6 +10,7 @@
 
 #include "rubblequake/core/constants.h"
 #include "rubblequake/core/errors.h"
+#include "rubblequake/core/physical_ranges.h"
 
 namespace rubblequake::history {
 
@@ -23,14 +24,14 @@ std::string to_string(LimitsChoice c) { return c == LimitsChoice::Given ? "given
 void HistoryConfig::validate() const {
   body.validate();
   seismic.validate();
-  require_positive("impactor density", impactor_density, "kg/m^3");
-  require_non_negative("source width", source_width, "m");
-  require_positive("surface density", surface_density, "kg/m^3");
+  physical::require("impactor density", impactor_density, physical::density);
+  physical::require("source width", source_width, physical::source_width);
+  physical::require("surface density", surface_density, physical::density);
   require_positive("paper d-min", paper_d_min, "m");
   require_non_negative("normalisation factor", normalisation_factor, "(0 = from the normalisation choice)");
   population.validate();
-  require_positive("collision radius", collision_radius, "m");
-  require_positive("lifetime", lifetime, "s (> 0 yr on the command line)");
+  physical::require("lifetime", lifetime / constants::seconds_per_year, physical::lifetime_years);
+  physical::require("collision radius", collision_radius, physical::body_length);
   if (limits == LimitsChoice::Given) bins.validate();
   require_in_range("Q* fraction", qstar.fraction, 1e-300, 1.0, "");
   if (histories < 1) throw InputError("histories", "got " + std::to_string(histories), ">= 1");
@@ -207,6 +208,7 @@ ShakingSchedule schedule_of(const HistoryConfig& c, const HistoryResult& r, cons
   s.attributes["gamma1"] = format_number(r.gamma1);
   s.attributes["gamma2"] = format_number(r.gamma2);
   s.attributes["gamma3"] = format_number(r.gamma3);
+  s.attributes["gamma3_bin2"] = format_number(r.gamma3_bin2);
   s.attributes["history_seed"] = std::to_string(seed);
   return s;
 }
@@ -303,10 +305,16 @@ HistoryResult run_history(const HistoryConfig& c, const ProgressFn& progress) {
   const HistoryTotals& t0 = r.ensemble[0].totals;
   r.gamma1 = t0.gamma_mean;
   r.gamma2 = t0.gamma_mid;
-  double sum_mode = 0.0;
-  for (const auto& m : r.ensemble) sum_mode += m.totals.gamma_mode;
+  double sum_mode = 0.0, sum_mode_bin2 = 0.0;
+  for (const auto& m : r.ensemble) sum_mode += m.totals.gamma_mode, sum_mode_bin2 += m.totals.gamma_mode_bin2;
   r.gamma3 = sum_mode / r.ensemble.size();
-  r.gamma_eq = c.gamma_eq == GammaEq::Gamma1 ? r.gamma1 : c.gamma_eq == GammaEq::Gamma2 ? r.gamma2 : r.gamma3;
+  r.gamma3_bin2 = sum_mode_bin2 / r.ensemble.size();
+  switch (c.gamma_eq) {
+    case GammaEq::Gamma1: r.gamma_eq = r.gamma1; break;
+    case GammaEq::Gamma2: r.gamma_eq = r.gamma2; break;
+    case GammaEq::Gamma3: r.gamma_eq = r.gamma3; break;
+    case GammaEq::Gamma3Bin2: r.gamma_eq = r.gamma3_bin2; break;
+  }
 
   r.schedule = schedule_of(c, r, r.impacts, r.loads, r.ensemble[0].seed);
   return r;

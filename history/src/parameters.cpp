@@ -8,10 +8,14 @@
 
 #include "rubblequake/core/constants.h"
 #include "rubblequake/core/errors.h"
+#include "rubblequake/core/physical_ranges.h"
 
 namespace rubblequake::history {
 namespace {
 namespace P = dealii::Patterns;
+
+// The deal.II pattern of a physical range (--print-parameters shows it as "allowed").
+std::unique_ptr<P::Double> ranged(const physical::Range& r) { return std::make_unique<P::Double>(r.lo, r.hi); }
 
 std::string num(double v) {
   if (std::isinf(v)) return "inf";
@@ -42,9 +46,9 @@ std::vector<Entry> entries() {
       "(a transfer table written by rubblequake transfer-table for this patch, body and diffusivity); "
       "rubblequake run also takes fem-table:MESH.msh (the table of that mesh, computed and cached) and "
       "fem-table:ellipsoid[:H] (the built-in ellipsoid of Body/Axes meshed at size H, default 40 m).");
-  add("Lifetime", num(d.lifetime / yr), std::make_unique<P::Double>(0),
+  add("Lifetime", num(d.lifetime / yr), ranged(physical::lifetime_years),
       "Lifetime t of eq. 3.15, in YEARS (converted to s internally; 10 Myr for an NEA).");
-  add("Collision radius", num(d.collision_radius), std::make_unique<P::Double>(0),
+  add("Collision radius", num(d.collision_radius), ranged(physical::body_length),
       "Mean radius R of eq. 3.15, m (tab:noofimpacts: 0.313 km / 2 for Itokawa).");
   add("Population C_d", num(d.population.c_d), std::make_unique<P::Double>(0),
       "C_d of eq. 3.14, N(>d) = C_d d^-s with d in km.");
@@ -54,15 +58,15 @@ std::vector<Entry> entries() {
   add("Limits", to_string(d.limits), std::make_unique<P::Selection>("given|computed"),
       "given: the bin edges below; computed: D_min, D_max (and D_c if Source/Width > 0) from the loading model, "
       "the normalisation and Q*.");
-  add("Minimum diameter", num(d.bins.d_min), std::make_unique<P::Double>(0), "D_min, m (sec:limits: 0.015).");
-  add("Cut diameter", num(d.bins.d_cut), std::make_unique<P::Double>(0), "D_c between bin 1 and bin 2, m (0.1).");
-  add("Maximum diameter", num(d.bins.d_max), std::make_unique<P::Double>(0), "D_max, m (1.43).");
+  add("Minimum diameter", num(d.bins.d_min), ranged(physical::impactor_diameter), "D_min, m (sec:limits: 0.015).");
+  add("Cut diameter", num(d.bins.d_cut), ranged(physical::impactor_diameter), "D_c between bin 1 and bin 2, m (0.1).");
+  add("Maximum diameter", num(d.bins.d_max), ranged(physical::impactor_diameter), "D_max, m (1.43).");
   add("Q* velocity law", to_string(d.qstar.law), std::make_unique<P::Selection>("fit-5|fit-3|power-law"),
       "Benz & Asphaug (1999) basalt Q*_D: the 5 km/s fit, the 3 km/s fit, or the power law in v through both "
       "(evaluated at Seismic properties/Impact velocity).");
   add("Q* fraction", num(d.qstar.fraction), std::make_unique<P::Double>(0, 1),
       "Fraction of Q*_D that defines D_max (sec:limits: 1/1000, mass loss within 1 %).");
-  add("Paper D_min", num(d.paper_d_min), std::make_unique<P::Double>(0),
+  add("Paper D_min", num(d.paper_d_min), ranged(physical::impactor_diameter),
       "D_min that defines the paper-implied energy normalisation N (Source/Energy normalisation = paper-implied), m.");
   add("Normalisation factor", num(d.normalisation_factor), std::make_unique<P::Double>(0),
       "If > 0, this N replaces the one of Source/Energy normalisation (e.g. the Itokawa N for another body).");
@@ -85,14 +89,17 @@ std::vector<Entry> entries() {
   add("Duration", to_string(d.load.duration), std::make_unique<P::Selection>("eq-3.16|transient|lift-off|fixed"),
       "Duration model of each impact's shaking (docs/history.md): eq-3.16 literal, transient, lift-off, fixed.");
   add("Gamma min", num(d.load.gamma_min), std::make_unique<P::Double>(0), "Lift-off threshold Gamma_min.");
-  add("Fixed duration", num(d.load.fixed_duration), std::make_unique<P::Double>(0), "Duration of every impact for 'fixed', s.");
+  add("Fixed duration", num(d.load.fixed_duration), ranged(physical::duration), "Duration of every impact for 'fixed', s.");
   add("Schedule", to_string(d.schedule), std::make_unique<P::Selection>("ee|see|li"), "Shaking schedule kind.");
-  add("Gamma eq", to_string(d.gamma_eq), std::make_unique<P::Selection>("gamma1|gamma2|gamma3"),
-      "Gamma_eq of EE/SEE equivalent shaking (meanimpact): mean, mid-range, ensemble mean of the modal Gamma.");
+  add("Gamma eq", to_string(d.gamma_eq), std::make_unique<P::Selection>("gamma1|gamma2|gamma3|gamma3-bin2"),
+      "Gamma_eq of EE/SEE equivalent shaking (meanimpact): gamma1 the mean, gamma2 the mid-range, gamma3 the "
+      "ensemble mean of the modal Gamma over all impacts, gamma3-bin2 the ensemble mean of the modal Gamma over "
+      "the bin-2 impacts (the paper calls Gamma = 100 at D_c's impact point 'the modal value'; docs/history.md).");
   add("Energy reading", to_string(d.reading), std::make_unique<P::Selection>("literal|dissipated"),
       "Reading of eq. 4.22b: literal (sum of int eps_s dt, J s/kg) or dissipated (lambda times that, J/kg).");
   add("Gamma bins per decade", std::to_string(d.gamma_bins_per_decade), std::make_unique<P::Integer>(1),
-      "Histogram resolution that defines the modal Gamma.");
+      "Histogram resolution that defines the modal Gamma (gamma3, gamma3-bin2): log10 bins of width 1/n decades, "
+      "and the mode is the centre of the fullest bin.");
   return e;
 }
 }  // namespace
@@ -150,6 +157,14 @@ void parse_parameters(dealii::ParameterHandler& prm, HistoryConfig& c) {
   c.reading = parse_energy_reading(prm.get("Energy reading"));
   c.gamma_bins_per_decade = static_cast<int>(prm.get_integer("Gamma bins per decade"));
   prm.leave_subsection();
+  // The entries' own names in the errors (the patterns refuse a file's values outside these).
+  physical::require("Lifetime", c.lifetime / constants::seconds_per_year, physical::lifetime_years);
+  physical::require("Collision radius", c.collision_radius, physical::body_length);
+  physical::require("Minimum diameter", c.bins.d_min, physical::impactor_diameter);
+  physical::require("Cut diameter", c.bins.d_cut, physical::impactor_diameter);
+  physical::require("Maximum diameter", c.bins.d_max, physical::impactor_diameter);
+  physical::require("Paper D_min", c.paper_d_min, physical::impactor_diameter);
+  physical::require("Fixed duration", c.load.fixed_duration, physical::duration);
 }
 
 void print_parameters(std::ostream& out) {

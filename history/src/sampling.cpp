@@ -155,9 +155,16 @@ Vec3 SiteModel::sample(Rng& rng, const Ellipsoid& e) const {
 void HistorySpec::validate() const {
   bins.validate();
   require_positive("lifetime", lifetime, "s");
+  // The expected counts are P_i R^2 t N(D_lo..D_hi) (eq. 3.15): an overflow, or a history too
+  // large to hold in memory, is an input error of those entries, not an empty history (a Poisson
+  // draw of 1e288 used to return 0 impacts and the run then failed with "no event").
   for (int i = 0; i < 2; ++i)
-    if (!(expected[i] >= 0.0) || !std::isfinite(expected[i]))
-      throw InputError("expected impacts", "bin " + std::to_string(i + 1) + ": " + format_number(expected[i]), ">= 0");
+    if (!(expected[i] >= 0.0) || !std::isfinite(expected[i]) || expected[i] > kMaxImpactsPerHistory)
+      throw InputError("History/Lifetime, Collision radius, Population C_d, Intrinsic collision probability",
+                       "they give " + format_number(expected[i]) + " expected impacts in bin " + std::to_string(i + 1),
+                       "at most " + format_number(kMaxImpactsPerHistory) +
+                           " impacts per history (about 150 bytes each with its load): lower one of them, or raise "
+                           "the bin's lower diameter");
   if (sites.distribution == SiteDistribution::GridVertices && sites.grid_latitudes < 2)
     throw InputError("grid latitudes", "got " + std::to_string(sites.grid_latitudes), ">= 2");
   if (sizes.exponential_rate < 0.0)

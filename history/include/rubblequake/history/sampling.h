@@ -73,6 +73,9 @@ struct Impact {
   int bin = 0;            ///< 1 or 2
 };
 
+/// The most impacts one history may hold (per bin, expected): about 7.5 GB with their loads.
+inline constexpr double kMaxImpactsPerHistory = 5.0e7;
+
 struct HistorySpec {
   Ellipsoid body;
   BinEdges bins;
