@@ -201,3 +201,45 @@ TEST(MeshSpecification, RejectsBadInput) {
   EXPECT_THROW(spec.validate(), InputError);
   EXPECT_THROW(generate_mesh(MeshSpec{Shape::Cuboid, {1, 1, 1}, 0.5, std::nullopt}, temp_path("x.vtk")), InputError);
 }
+
+// The size guard's element-count estimate (estimate_cost) against what Gmsh makes: uniform, and
+// refined near a surface point as the run's built-in ellipsoid is (h = 40 m, h0 = 5 m within
+// 30 m of X2).  Within 30 %: the guard refuses meshes that are orders of magnitude too large
+// (the calibration meshes of docs/meshes.md are within 5 %; a refined region adds the error of
+// the radial quadrature and of Gmsh's grading).
+TEST(MeshCost, EstimateFollowsGmshWithinThirtyPercent) {
+  MeshSpec uniform;
+  uniform.shape = Shape::Ellipsoid;
+  uniform.axes = {535.0, 294.0, 209.0};
+  uniform.size = 25.0;
+  const MeshSpec refined = ellipsoid_refined_near({535.0, 294.0, 209.0}, 40.0, {0.0, 147.0, 0.0}, 5.0, 30.0);
+  MeshSpec cuboid;
+  cuboid.shape = Shape::Cuboid;
+  cuboid.axes = {100.0, 80.0, 60.0};
+  cuboid.size = 8.0;
+  for (const MeshSpec& spec : {uniform, refined, cuboid}) {
+    const std::string path = temp_path("cost.msh");
+    const MeshInfo info = generate_mesh(spec, path);
+    std::remove(path.c_str());
+    const MeshCost c = estimate_cost(spec);
+    EXPECT_NEAR(c.tetrahedra / static_cast<double>(info.n_tetrahedra), 1.0, 0.3)
+        << to_string(spec.shape) << " h " << spec.size << ": estimate " << c.tetrahedra << ", Gmsh " << info.n_tetrahedra;
+    EXPECT_GT(c.fem_bytes, c.mesh_bytes);
+  }
+  // Refinement can only add elements; the count grows as 1/h^3.
+  MeshSpec half = uniform;
+  half.size = uniform.size / 2;
+  EXPECT_NEAR(estimate_cost(half).tetrahedra / estimate_cost(uniform).tetrahedra, 8.0, 1e-9);
+  EXPECT_GT(estimate_cost(refined).tetrahedra, 4.6 * refined.exact_volume() / std::pow(40.0, 3));
+  // A size the machine cannot hold is refused before Gmsh starts, naming the parameter.
+  MeshSpec huge = uniform;
+  huge.size = 0.05;
+  try {
+    require_fits_in_memory(huge, "size", false);
+    FAIL() << "0.05 m on the ellipsoid must not fit";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.parameter(), "size");
+    EXPECT_NE(std::string(e.what()).find("GiB"), std::string::npos) << e.what();
+  }
+  EXPECT_NO_THROW(require_fits_in_memory(uniform, "size", true));
+}

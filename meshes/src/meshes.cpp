@@ -8,7 +8,9 @@
 #include <fstream>
 #include <limits>
 #include <sstream>
+#include <unistd.h>
 #include <unordered_map>
+#include <vector>
 
 #include "gmsh_session.h"
 #include "rubblequake/core/constants.h"
@@ -91,6 +93,93 @@ void MeshSpec::validate() const {
     for (double c : r.centre)
       if (!std::isfinite(c)) throw InputError("refine-near", "coordinates must be finite", "x,y,z in m");
   }
+}
+
+namespace {
+
+// Tetrahedra per h^3 that Gmsh's Delaunay mesher makes, and the peak memory of Gmsh and of the
+// P2 FEM solve (transfer table), measured on the default 535 x 294 x 209 m ellipsoid
+// (docs/meshes.md, "Size limits"): 4.79, 4.58 and 4.48 tetrahedra per h^3 at h = 20, 10, 5 m;
+// peak RSS 198, 220 and 517 MB (about 200 MB of libraries, then ~520 bytes per tetrahedron);
+// the transfer-table solve on the 20 m mesh (10,296 tetrahedra, 15,900 DoFs) 220 MB, ~3 kB per
+// tetrahedron above the libraries, taken as 10 kB for the direct solver's fill-in on larger
+// meshes.
+constexpr double kTetrahedraPerCubicSize = 4.6;
+constexpr double kBaseBytes = 2.0e8;
+constexpr double kMeshBytesPerTetrahedron = 600.0;
+constexpr double kFemBytesPerTetrahedron = 1.0e4;
+
+bool inside(const MeshSpec& spec, const Vec3& x) {
+  const Vec3 s = semi_axes(spec);
+  switch (spec.shape) {
+    case Shape::Cuboid:
+      return x[0] >= 0 && x[1] >= 0 && x[2] >= 0 && x[0] <= spec.axes[0] && x[1] <= spec.axes[1] && x[2] <= spec.axes[2];
+    case Shape::Ellipsoid:
+      return (x[0] / s[0]) * (x[0] / s[0]) + (x[1] / s[1]) * (x[1] / s[1]) + (x[2] / s[2]) * (x[2] / s[2]) <= 1.0;
+    case Shape::Sphere:
+      return x[0] * x[0] + x[1] * x[1] + x[2] * x[2] <= s[0] * s[0];
+  }
+  return false;
+}
+
+std::string gib(double bytes) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g GiB", bytes / 1073741824.0);
+  return buf;
+}
+}  // namespace
+
+MeshCost estimate_cost(const MeshSpec& spec) {
+  const double h = spec.size;
+  // The integral of 1/h(x)^3 over the body: V/h^3 everywhere, plus what the refinement adds in
+  // spherical shells around its centre, each weighted by the fraction of the shell inside the
+  // body (256 Fibonacci directions; 400 midpoint shells out to radius + grading length).
+  double integral = spec.exact_volume() / (h * h * h);
+  if (spec.refinement) {
+    const LocalRefinement& r = *spec.refinement;
+    const double h0 = r.size;
+    const double radius = r.radius > 0.0 ? r.radius : 4.0 * h0;
+    const double grading = r.grading_length > 0.0 ? r.grading_length : std::max(4.0 * (h - h0), 1e-12 * h);
+    const int n_dir = 256, n_shell = 400;
+    std::vector<Vec3> dirs(n_dir);
+    const double golden = constants::pi * (3.0 - std::sqrt(5.0));
+    for (int k = 0; k < n_dir; ++k) {
+      const double z = 1.0 - 2.0 * (k + 0.5) / n_dir, rho = std::sqrt(1.0 - z * z);
+      dirs[k] = {rho * std::cos(golden * k), rho * std::sin(golden * k), z};
+    }
+    const double outer = radius + grading, ds = outer / n_shell;
+    for (int i = 0; i < n_shell; ++i) {
+      const double s = (i + 0.5) * ds;
+      const double hs = s <= radius ? h0 : h0 + (h - h0) * (s - radius) / grading;
+      int in = 0;
+      for (const Vec3& u : dirs)
+        if (inside(spec, {r.centre[0] + s * u[0], r.centre[1] + s * u[1], r.centre[2] + s * u[2]})) ++in;
+      integral += 4.0 * constants::pi * s * s * ds * (static_cast<double>(in) / n_dir) * (1.0 / (hs * hs * hs) - 1.0 / (h * h * h));
+    }
+  }
+  MeshCost c;
+  c.tetrahedra = kTetrahedraPerCubicSize * integral;
+  c.mesh_bytes = kBaseBytes + kMeshBytesPerTetrahedron * c.tetrahedra;
+  c.fem_bytes = kBaseBytes + kFemBytesPerTetrahedron * c.tetrahedra;
+  return c;
+}
+
+double physical_memory_bytes() {
+  const long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGE_SIZE);
+  return pages > 0 && page > 0 ? static_cast<double>(pages) * static_cast<double>(page) : INFINITY;
+}
+
+void require_fits_in_memory(const MeshSpec& spec, const std::string& parameter, bool fem_solve) {
+  const MeshCost c = estimate_cost(spec);
+  const double need = fem_solve ? std::max(c.mesh_bytes, c.fem_bytes) : c.mesh_bytes;
+  const double have = physical_memory_bytes();
+  if (need > have)
+    throw InputError(parameter,
+                     "size " + format_number(spec.size) + " m" +
+                         (spec.refinement ? " (" + format_number(spec.refinement->size) + " m near the refinement centre)" : "") +
+                         " gives about " + format_number(c.tetrahedra) + " tetrahedra, which need about " + gib(need) +
+                         (fem_solve ? " to mesh and solve" : " to mesh") + "; this machine has " + gib(have),
+                     "a mesh that fits in memory: a larger size (the element count grows as 1/size^3)");
 }
 
 namespace {
@@ -214,6 +303,7 @@ MeshSpec ellipsoid_refined_near(const Vec3& axes, double h, const Vec3& near, do
 
 MeshInfo generate_mesh(const MeshSpec& spec, const std::string& out_path) {
   spec.validate();
+  require_fits_in_memory(spec, "size", false);
   if (out_path.empty()) throw InputError("out", "no output file given", "a path ending in .msh");
   if (out_path.size() < 4 || out_path.substr(out_path.size() - 4) != ".msh")
     throw InputError("out", "'" + out_path + "' does not end in .msh", "a path ending in .msh");

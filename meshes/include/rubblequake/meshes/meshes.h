@@ -53,6 +53,23 @@ struct MeshSpec {
   void validate() const;
 };
 
+/// What meshing a MeshSpec, and solving the FEM diffusion on it, would take: estimated from the
+/// sizes alone, before Gmsh runs, so that a size that cannot fit in memory is refused at once
+/// (docs/meshes.md, "Size limits", gives the measurements behind the constants).
+struct MeshCost {
+  double tetrahedra = 0.0;  ///< expected linear tetrahedra: c_tet times the integral of 1/h(x)^3 over the body
+  double mesh_bytes = 0.0;  ///< peak memory of Gmsh generating the mesh
+  double fem_bytes = 0.0;   ///< peak memory of the P2 FEM diffusion solve on it (a transfer table)
+};
+MeshCost estimate_cost(const MeshSpec& spec);
+
+/// The physical memory of this machine, bytes.
+double physical_memory_bytes();
+
+/// InputError naming `parameter` when meshing `spec` (and, with fem_solve, the FEM solve on the
+/// mesh) would need more than this machine's physical memory; the message gives the estimate.
+void require_fits_in_memory(const MeshSpec& spec, const std::string& parameter, bool fem_solve);
+
 /// The ellipsoid of full axes `axes` at element size h, refined to h0 within `radius` of `near`
 /// (grading over `grading_length`, 0: the LocalRefinement default): the meshes the transfer tables
 /// of `rubblequake run` and of the cuboid-vs-ellipsoid validation programs are solved on.
