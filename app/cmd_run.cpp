@@ -16,6 +16,7 @@
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <regex>
 #include <sstream>
 #include <unistd.h>
 
@@ -65,32 +66,87 @@ void maybe_abort_after(const std::string& stage) {
   }
 }
 
-// "set Name = value" lines of a .prm text, with their subsection path, for the HDF5 attributes.
-std::vector<std::pair<std::string, std::string>> prm_entries(const std::string& text) {
-  std::vector<std::pair<std::string, std::string>> out;
+// The unit of a parameter, read from its documentation as print_handler writes it ("..., m (..."
+// or "... in m"); "" for a dimensionless number, a count or an unstated unit.
+std::string unit_from_doc(const std::string& doc) {
+  static const std::regex unit(
+      R"((?:,|\bin|\bIn)\s+(m\^2/s|m/s\^2|kg/m\^3|kg/s|J/kg|J s/kg|N/m|m/s|km\^-2 yr\^-1|1/m|1/s|Hz|Pa|YEARS|years|deg|s|m|J|kg)(?=[\s,.;:()]|$))");
+  std::smatch m;
+  if (!std::regex_search(doc, m, unit)) return "";
+  const std::string u = m[1];
+  return u == "YEARS" || u == "years" ? "yr" : u;
+}
+
+// run.h5's /parameters: one group per subsection, each entry an attribute of it (a number as a
+// double, a list of numbers as a double array, anything else as a string) and its unit as the
+// string attribute "<Entry> units" where the documentation names one; the whole parameters.prm
+// as the root attribute "parameters.prm".  h5py reads them without parsing
+// (docs/schedule-format.md, "run.h5").
+void write_parameters_hdf5(Hdf5File& h5, const std::string& prm_text) {
+  h5.attribute("/", "parameters.prm", prm_text);
+  h5.group("/parameters");
   std::vector<std::string> path;
-  std::istringstream in(text);
+  std::string doc;
+  std::istringstream in(prm_text);
   std::string line;
-  auto trim = [](std::string s) {
-    const auto a = s.find_first_not_of(" \t");
+  auto trim = [](std::string t) {
+    const auto a = t.find_first_not_of(" \t");
     if (a == std::string::npos) return std::string();
-    return s.substr(a, s.find_last_not_of(" \t") - a + 1);
+    return t.substr(a, t.find_last_not_of(" \t") - a + 1);
   };
+  auto as_numbers = [](const std::string& v, std::vector<double>& out) {
+    out.clear();
+    std::stringstream ss(v);
+    std::string item;
+    while (std::getline(ss, item, ',')) {
+      const auto a = item.find_first_not_of(" \t");
+      if (a == std::string::npos) return false;
+      item = item.substr(a);
+      char* end = nullptr;
+      const double x = std::strtod(item.c_str(), &end);
+      while (end && (*end == ' ' || *end == '\t')) ++end;
+      if (end == item.c_str() || *end != '\0') return false;
+      out.push_back(x);
+    }
+    return !out.empty();
+  };
+  std::vector<std::string> made;
   while (std::getline(in, line)) {
-    const auto hash = line.find('#');
-    line = trim(hash == std::string::npos ? line : line.substr(0, hash));
-    if (line.rfind("subsection ", 0) == 0) {
-      path.push_back(trim(line.substr(11)));
-    } else if (line == "end") {
+    const std::string t = trim(line);
+    if (t.rfind("# ", 0) == 0 && t.rfind("#   ", 0) != 0) {
+      doc = t.substr(2);
+      continue;
+    }
+    if (t.rfind("#", 0) == 0) continue;
+    const auto hash = t.find('#');
+    const std::string body = trim(hash == std::string::npos ? t : t.substr(0, hash));
+    if (body.rfind("subsection ", 0) == 0) {
+      path.push_back(trim(body.substr(11)));
+    } else if (body == "end") {
       if (!path.empty()) path.pop_back();
-    } else if (line.rfind("set ", 0) == 0 && line.find('=') != std::string::npos) {
-      std::string name;
-      for (const auto& s : path) name += s + "/";
-      name += trim(line.substr(4, line.find('=') - 4));
-      out.emplace_back(name, trim(line.substr(line.find('=') + 1)));
+    } else if (body.rfind("set ", 0) == 0 && body.find('=') != std::string::npos) {
+      std::string group = "/parameters";
+      for (const auto& part : path) group += "/" + part;
+      if (std::find(made.begin(), made.end(), group) == made.end()) {
+        h5.group(group);
+        made.push_back(group);
+      }
+      const std::string name = trim(body.substr(4, body.find('=') - 4));
+      const std::string value = trim(body.substr(body.find('=') + 1));
+      std::vector<double> numbers;
+      if (as_numbers(value, numbers)) {
+        if (numbers.size() == 1 && value.find(',') == std::string::npos)
+          h5.attribute(group, name, numbers[0]);
+        else
+          h5.attribute(group, name, numbers);
+        const std::string u = unit_from_doc(doc);
+        if (!u.empty()) h5.attribute(group, name + " units", u);
+      } else {
+        h5.attribute(group, name, value);
+      }
+      doc.clear();
     }
   }
-  return out;
 }
 
 // FNV-1a, 64 bit: the cache key of a transfer table (stable across runs and machines).
@@ -193,7 +249,7 @@ double std_of(const std::vector<double>& v) {
 // Returns the table's path; `reused` says whether the cache had it.
 // Under mpirun the solve is distributed over MPI_COMM_WORLD (every rank takes part); rank 0
 // decides whether the cache has the table and alone writes it.
-std::string cached_transfer_table(const std::string& mesh, const diffusion::DiffusionParameters& dp, const Vec3& patch,
+std::string cached_transfer_table(const std::string& mesh, const diffusion::DiffusionParameters& diffusion_params, const Vec3& patch,
                                   double body_length, const std::optional<Vec3>& curved_axes, const fs::path& cache_dir,
                                   bool& reused, std::ostream& log, const Ranks& ranks) {
   diffusion::fem::FemOptions opt;
@@ -201,11 +257,11 @@ std::string cached_transfer_table(const std::string& mesh, const diffusion::Diff
   // The table must end on the plateau eps = exp(-lambda t) (the loading model checks it): the
   // slowest diffusive mode across the body's longest axis L decays as exp(-pi^2 K t / L^2), so
   // T = 10 L^2 / K leaves it at exp(-99); at least 200 s (as test_transfer_cli's small body).
-  opt.end_time = std::max(200.0, 10.0 * body_length * body_length / dp.diffusivity);
+  opt.end_time = std::max(200.0, 10.0 * body_length * body_length / diffusion_params.diffusivity);
   opt.samples_per_decade = 20;
   std::ostringstream inputs;
   inputs.precision(17);
-  inputs << "K=" << dp.diffusivity << " f=" << dp.frequency << " Q=" << dp.quality << " sigma=" << dp.source_width
+  inputs << "K=" << diffusion_params.diffusivity << " f=" << diffusion_params.frequency << " Q=" << diffusion_params.quality << " sigma=" << diffusion_params.source_width
          << " patch=" << patch[0] << "," << patch[1] << "," << patch[2] << " end=" << opt.end_time
          << " spd=" << opt.samples_per_decade << " degree=" << opt.degree << " solver=" << opt.linear_solver
          << " rtol=" << opt.relative_tolerance << " atol=" << opt.absolute_tolerance << " format=2";  // 2: quadratic tables
@@ -218,7 +274,7 @@ std::string cached_transfer_table(const std::string& mesh, const diffusion::Diff
     return file.string();
   }
   if (ranks.world_rank == 0) fs::create_directories(cache_dir);
-  const diffusion::fem::FemDiffusion solver(mesh, dp, opt);
+  const diffusion::fem::FemDiffusion solver(mesh, diffusion_params, opt);
   log << "transfer table: solving on " << solver.n_dofs() << " DoFs (key " << key << ")\n";
   diffusion::fem::TransferTable table = solver.transfer_table(patch);
   table.volume = solver.volume();
@@ -303,14 +359,14 @@ int run_pipeline(const std::vector<std::string>& args) {
 
   // ---- inputs: every check before anything is written (every rank checks alike) ----
   const dem::DemParameters dem_defaults = dem::preset(o.str("preset"));
-  dem::DemParameters dp = dem_defaults;
+  dem::DemParameters dem_params = dem_defaults;
   RunParameters p = read_parameters(
       o.given("parameters") ? o.str("parameters") : "",
       [&](dealii::ParameterHandler& h) { dem::declare_parameters(h, dem_defaults); },
-      [&](dealii::ParameterHandler& h) { dp = dem::parse_parameters(h, dem_defaults); });
+      [&](dealii::ParameterHandler& h) { dem_params = dem::parse_parameters(h, dem_defaults); });
   if (o.given("out")) p.output_directory = o.str("out");
   if (o.is_set("no-figures")) p.figures = false;
-  dp.validate();
+  dem_params.validate();
   const int per_member = static_cast<int>(o.integer("ranks-per-member", 1, 1 << 20));
   const Ranks ranks = split_ranks(per_member);
   const bool root = ranks.world_rank == 0;
@@ -328,6 +384,19 @@ int run_pipeline(const std::vector<std::string>& args) {
       if (!builtin_ellipsoid_size(c.loading) && !fs::is_regular_file(c.loading.substr(10)))
         throw InputError("History/Loading", "no mesh file '" + c.loading.substr(10) + "'",
                          "fem-table:MESH.msh of an existing mesh, or fem-table:ellipsoid[:H]");
+      // The built-in ellipsoid's mesh size first: a size the machine cannot mesh and solve is the
+      // problem to report, whatever the source width.
+      if (const auto h = builtin_ellipsoid_size(c.loading)) {
+        const Vec3 x = history::parse_surface_point("History/Patch", c.patch, history::Ellipsoid::from_full_axes(c.body.axes));
+        const meshes::MeshSpec spec =
+            meshes::ellipsoid_refined_near(c.body.axes, *h, x, *h / 8, 3 * p.diffusion_parameters().source_width);
+        try {
+          spec.validate();
+        } catch (const InputError& e) {
+          throw InputError("History/Loading", "'" + c.loading + "': mesh " + e.parameter() + " " + e.problem(), e.allowed());
+        }
+        meshes::require_fits_in_memory(spec, "History/Loading ('" + c.loading + "')", true);
+      }
       if (!(p.diffusion_parameters().source_width > 0))
         throw InputError("Source/Width", "0 with the loading " + c.loading,
                          "> 0 m: the transfer table's finite-element solve needs a Gaussian source");
@@ -338,7 +407,7 @@ int run_pipeline(const std::vector<std::string>& args) {
   // The parameters as given (before the frequency is resolved) identify the run for --resume.
   std::ostringstream given_prm;
   write_parameters(p, given_prm);
-  dem::print_parameters(given_prm, dp);
+  dem::print_parameters(given_prm, dem_params);
   const fs::path partial = out + ".partial";
   const bool resume = o.is_set("resume");
   if (resume) {
@@ -479,6 +548,7 @@ int run_pipeline(const std::vector<std::string>& args) {
             {"gamma1", r.gamma1},
             {"gamma2", r.gamma2},
             {"gamma3", r.gamma3},
+            {"gamma3_bin2", r.gamma3_bin2},
             {"gamma_eq", r.gamma_eq},
             {"gamma_eq_choice", history::to_string(c.gamma_eq)},
             {"schedule_kind", r.schedule.kind},
@@ -500,8 +570,8 @@ int run_pipeline(const std::vector<std::string>& args) {
   // The bin's g_A follows the one gravity choice (docs/gravity.md): under Gravity/Model = local
   // it is the effective gravity at the patch, the g the schedule's Gamma was computed with.
   if (p.gravity.model == gravity::GravityModel::Local) {
-    dp.shake.gravity = schedule.gravity;
-    dp.prep.final_gravity = schedule.gravity;
+    dem_params.shake.gravity = schedule.gravity;
+    dem_params.prep.final_gravity = schedule.gravity;
   }
   wall[2] = seconds_since(t0);
   log("history: impacts " + std::to_string(hist["sampled_impacts"][0].get<long>()) + " (bin 1), " +
@@ -517,9 +587,14 @@ int run_pipeline(const std::vector<std::string>& args) {
   t0 = Clock::now();
   auto bed_dir = [&](int b) { return partial / (n_beds == 1 ? std::string("bed") : "bed-" + std::to_string(b)); };
   auto bed_parameters = [&](int b) {
-    dem::DemParameters d = dp;
-    d.bed.seed = dp.bed.seed + static_cast<unsigned>(b);
-    return d;
+    dem::DemParameters bed_params = dem_params;
+    bed_params.bed.seed = dem_params.bed.seed + static_cast<unsigned>(b);
+    return bed_params;
+  };
+  // The bin's log and progress hooks for one bed or member, with the progress bar they drive.
+  struct BinHooks {
+    dem::Hooks hooks;
+    std::shared_ptr<Progress> bar;
   };
   auto hooks_for = [&](std::ofstream* file, const std::string& bar_label) {
     auto bar = std::make_shared<Progress>(bar_label, 1000);
@@ -528,7 +603,7 @@ int run_pipeline(const std::vector<std::string>& args) {
       if (file && file->is_open()) *file << line << "\n" << std::flush;
     };
     h.progress = [bar](const dem::ShakeProgress& pr) { bar->update(static_cast<long>(1000.0 * std::min(1.0, pr.fraction))); };
-    return std::make_pair(h, bar);
+    return BinHooks{h, bar};
   };
   // Prepared beds are cached like transfer tables (docs/pipeline.md, "Caches"): bed b goes to
   // CACHE/bed-KEY/ (bed.json + bed.restart), KEY the FNV-1a hash of every input of the preparation
@@ -575,9 +650,9 @@ int run_pipeline(const std::vector<std::string>& args) {
       fs::create_directories(prep_work);
       prep_log.open((fs::path(prep_work) / "prep.log").string());
     }
-    auto hb = hooks_for(ensemble ? &prep_log : (root ? &runlog : nullptr), "bed " + std::to_string(b));
+    auto bin_hooks = hooks_for(ensemble ? &prep_log : (root ? &runlog : nullptr), "bed " + std::to_string(b));
     dem::Bin prep(bed_parameters(b), prep_work, ranks.fortran_comm);
-    prep.prepare(hb.first);
+    prep.prepare(bin_hooks.hooks);
     prep.save_bed(bed_dir(b).string());
     ++beds_prepared;
     if (bed_cache && ranks.group_rank == 0) {
@@ -634,7 +709,7 @@ int run_pipeline(const std::vector<std::string>& args) {
     const Clock::time_point tm = Clock::now();
     std::ofstream member_log;
     if (ensemble && ranks.group_rank == 0) member_log.open((mdir / "run.log").string());
-    auto hb = hooks_for(ensemble ? &member_log : (root ? &runlog : nullptr),
+    auto bin_hooks = hooks_for(ensemble ? &member_log : (root ? &runlog : nullptr),
                         ensemble ? "bin " + member_name(m, n_members) : std::string("bin"));
     const ShakingSchedule& sch = schedules[static_cast<std::size_t>(h)];
     dem::Bin bin(bed_parameters(b), mdir.string(), ranks.fortran_comm);
@@ -646,8 +721,8 @@ int run_pipeline(const std::vector<std::string>& args) {
     if (ranks.mpi) MPI_Barrier(ranks.comm);
     const bool bin_resume = resume && fs::exists(ckpt / "current" / "state.json");
     if (bin_resume) resumed.push_back(ensemble ? "shake " + member_name(m, n_members) + " (checkpoint)" : "shake (checkpoint)");
-    const dem::ShakeResult msr = bin.shake(sch, hb.first, ckpt.string(), bin_resume);
-    hb.second->finish();
+    const dem::ShakeResult msr = bin.shake(sch, bin_hooks.hooks, ckpt.string(), bin_resume);
+    bin_hooks.bar->finish();
     bin.dump((mdir / "final.dump").string());
     bin.write_deck((mdir / "in.lammps").string());
     if (!ensemble) {
@@ -749,7 +824,7 @@ int run_pipeline(const std::vector<std::string>& args) {
   }
   std::ostringstream used;
   write_parameters(p, used);
-  dem::print_parameters(used, dp);
+  dem::print_parameters(used, dem_params);
   write_file_atomically(rd->path("parameters.prm"), used.str());
 
   // The member table and the spread across members.
@@ -842,11 +917,11 @@ int run_pipeline(const std::vector<std::string>& args) {
   // Shaking/Amplitude cap: what the bin played of the schedule (history 0's, for an ensemble).
   long events_capped = 0;
   const double energy_kept = schedule.total_energy() > 0
-                                 ? dem::cap_amplitudes(schedule, dp.shake, events_capped).total_energy() / schedule.total_energy()
+                                 ? dem::cap_amplitudes(schedule, dem_params.shake, events_capped).total_energy() / schedule.total_energy()
                                  : 1.0;
   const std::string cap_note =
-      dp.shake.amplitude_cap > 0
-          ? "; amplitude cap " + format_number(dp.shake.amplitude_cap) + " m: " + std::to_string(events_capped) +
+      dem_params.shake.amplitude_cap > 0
+          ? "; amplitude cap " + format_number(dem_params.shake.amplitude_cap) + " m: " + std::to_string(events_capped) +
                 " events capped, energy played " + format_number(energy_kept) + " of the schedule's"
           : "";
 
@@ -856,7 +931,7 @@ int run_pipeline(const std::vector<std::string>& args) {
   for (std::size_t i = 0; i < resumed.size(); ++i) resumed_json += (i ? ", " : "") + json_string(resumed[i]);
   resumed_json += "]";
   Json j;
-  j.str("output", out).str("preset", dp.preset)
+  j.str("output", out).str("preset", dem_params.preset)
       .num("frequency_hz", p.seismic.frequency).str("frequency_choice", frequency_from)
       .str("loading", loading_name).str("patch", c.patch).str("transfer_table_cache", cache_note).str("bed_cache", bed_note)
       .num("d_min_m", hist["d_min_m"].get<double>()).num("d_cut_m", hist["d_cut_m"].get<double>())
@@ -864,18 +939,19 @@ int run_pipeline(const std::vector<std::string>& args) {
       .array("impacts_per_bin", {hist["sampled_impacts"][0].get<double>(), hist["sampled_impacts"][1].get<double>()})
       .array("expected_impacts_per_bin", {hist["expected_impacts"][0].get<double>(), hist["expected_impacts"][1].get<double>()})
       .object("gamma_eq", Json().num("gamma1", hist["gamma1"].get<double>()).num("gamma2", hist["gamma2"].get<double>())
-                              .num("gamma3", hist["gamma3"].get<double>()).str("used", hist["gamma_eq_choice"].get<std::string>())
+                              .num("gamma3", hist["gamma3"].get<double>())
+                              .num("gamma3_bin2", hist.value("gamma3_bin2", 0.0)).str("used", hist["gamma_eq_choice"].get<std::string>())
                               .num("value", hist["gamma_eq"].get<double>()))
       .str("schedule_kind", schedule.kind).num("schedule_events", static_cast<double>(schedule.events.size()))
       .num("schedule_duration_s", schedule.total_duration())
-      .num("amplitude_cap_m", dp.shake.amplitude_cap).num("events_capped", static_cast<double>(events_capped))
+      .num("amplitude_cap_m", dem_params.shake.amplitude_cap).num("events_capped", static_cast<double>(events_capped))
       .num("schedule_energy_played_fraction", energy_kept)
       .raw("grains", "{\"S\": " + std::to_string(bed.counts[0]) + ", \"M\": " + std::to_string(bed.counts[1]) +
                          ", \"L\": " + std::to_string(bed.counts[2]) + "}")
       .num("bed_depth_m", bed.surface)
       .raw("boulders_in_upper_layer", "{\"M\": " + std::to_string(last.medium_upper) + ", \"L\": " + std::to_string(last.large_upper) + "}")
       .raw("boulders_total", "{\"M\": " + std::to_string(sr.medium_total) + ", \"L\": " + std::to_string(sr.large_total) + "}")
-      .num("upper_layer_m", dp.shake.upper_layer)
+      .num("upper_layer_m", dem_params.shake.upper_layer)
       .num("zcom_medium_initial", first.zcom_medium).num("zcom_medium_final", last.zcom_medium)
       .num("zcom_large_final", last.zcom_large)
       .num("energy_fraction_delivered", sr.energy_fraction).num("shaken_time_s", sr.shaken_time)
@@ -895,18 +971,17 @@ int run_pipeline(const std::vector<std::string>& args) {
 
   {  // run.h5: the outcome with units, every parameter as an attribute of /parameters
     Hdf5File h5(rd->path("run.h5"));
-    h5.group("/parameters");
-    for (const auto& [name, value] : prm_entries(used.str())) h5.attribute("/parameters", name, value);
-    h5.attribute("/", "frequency_hz", p.seismic.frequency);
-    h5.attribute("/", "d_min_m", hist["d_min_m"].get<double>());
-    h5.attribute("/", "d_cut_m", hist["d_cut_m"].get<double>());
-    h5.attribute("/", "d_max_m", hist["d_max_m"].get<double>());
-    h5.attribute("/", "gamma_eq", hist["gamma_eq"].get<double>());
-    h5.attribute("/", "medium_in_upper_layer", static_cast<double>(last.medium_upper));
-    h5.attribute("/", "large_in_upper_layer", static_cast<double>(last.large_upper));
-    h5.attribute("/", "zcom_medium_final", last.zcom_medium);
+    write_parameters_hdf5(h5, used.str());
+    h5.scalar("/frequency", p.seismic.frequency, "Hz", "seismic frequency f used by the run");
+    h5.scalar("/d_min", hist["d_min_m"].get<double>(), "m", "smallest impactor diameter of bin 1");
+    h5.scalar("/d_cut", hist["d_cut_m"].get<double>(), "m", "diameter between bin 1 and bin 2");
+    h5.scalar("/d_max", hist["d_max_m"].get<double>(), "m", "largest impactor diameter of bin 2");
+    h5.scalar("/gamma_eq", hist["gamma_eq"].get<double>(), "1", "Gamma_eq of the schedule (History/Gamma eq)");
+    h5.scalar("/medium_in_upper_layer", static_cast<double>(last.medium_upper), "1", "M boulders in the upper layer at the end");
+    h5.scalar("/large_in_upper_layer", static_cast<double>(last.large_upper), "1", "L boulders in the upper layer at the end");
+    h5.scalar("/zcom_medium_final", last.zcom_medium, "1", "z-COM of the M boulders / bed depth at the end");
     std::vector<double> w(wall.begin(), wall.end());
-    h5.dataset("/stage_wall_s", w, "s", "wall time of the stages frequency, loading, history, bed, shake, outputs");
+    h5.dataset("/stage_wall", w, "s", "wall time of the stages frequency, loading, history, bed, shake, outputs");
     if (ensemble) {
       h5.group("/members");
       const char* const kUnits[15] = {"1", "1", "1", "1", "1", "1", "1", "1", "1", "1", "1", "1", "s", "1", "s"};
@@ -924,10 +999,10 @@ int run_pipeline(const std::vector<std::string>& args) {
      << "- K_s = " << format_number(p.seismic.diffusivity) << " m^2/s, Q = " << format_number(p.seismic.quality)
      << ", v_p = " << format_number(p.seismic.p_wave_speed) << " m/s\n"
      << "- patch " << c.patch << ", loading " << loading_name << ", seed " << c.seed << ", " << c.histories << " histories\n"
-     << "- bin preset " << dp.preset << ": " << bed.counts[0] << " S, " << bed.counts[1] << " M, " << bed.counts[2]
+     << "- bin preset " << dem_params.preset << ": " << bed.counts[0] << " S, " << bed.counts[1] << " M, " << bed.counts[2]
      << " L in " << format_number(bed.box_x) << " m x " << format_number(bed.box_y) << " m\n"
      << (ensemble ? "- ensemble: " + std::to_string(n_hist) + " histories x " + std::to_string(n_beds) + " beds (bed seeds " +
-                        std::to_string(dp.bed.seed) + ".." + std::to_string(dp.bed.seed + n_beds - 1) + ") = " +
+                        std::to_string(dem_params.bed.seed) + ".." + std::to_string(dem_params.bed.seed + n_beds - 1) + ") = " +
                         std::to_string(n_members) + " members, on " + std::to_string(ranks.world_size) + " rank(s) in " +
                         std::to_string(ranks.groups) + " group(s) of " + std::to_string(ranks.per_member) + "\n"
                   : std::string())
@@ -952,7 +1027,7 @@ int run_pipeline(const std::vector<std::string>& args) {
      << "| outputs | | " << format_number(wall[5]) << " |\n";
   if (!ensemble) {
     md << "\n## Outcome\n\n"
-       << "- boulders in the upper layer (" << format_number(dp.shake.upper_layer) << " m): M " << last.medium_upper << "/"
+       << "- boulders in the upper layer (" << format_number(dem_params.shake.upper_layer) << " m): M " << last.medium_upper << "/"
        << sr.medium_total << ", L " << last.large_upper << "/" << sr.large_total << "\n"
        << "- z-COM of M / depth: " << format_number(first.zcom_medium) << " -> " << format_number(last.zcom_medium) << "\n";
   } else {
@@ -966,7 +1041,7 @@ int run_pipeline(const std::vector<std::string>& args) {
     md << "\n## Spread across the " << n_members << " members (mean, sample std)\n\n";
     for (const auto& s : spread)
       md << "- " << s.what << ": " << format_number(mean_of(s.v)) << " +- " << format_number(std_of(s.v)) << "\n";
-    md << "- upper layer " << format_number(dp.shake.upper_layer) << " m\n";
+    md << "- upper layer " << format_number(dem_params.shake.upper_layer) << " m\n";
   }
   md << "- total wall time " << format_number(total_wall) << " s"
      << (resumed.empty() ? std::string() : " (this invocation; resumed: " + resumed_json + ")") << "\n\n";

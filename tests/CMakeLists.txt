@@ -9,7 +9,7 @@ rq_add_test(test_transfer_table SOURCES test_transfer_table.cpp LIBS rubblequake
 rq_add_test(test_parameters SOURCES test_parameters.cpp LIBS rq_stage_parameters)
 rq_add_test(test_cli SOURCES test_cli.cpp)
 # rubblequake run: the whole pipeline on a small ci bin (docs/pipeline.md).
-rq_add_test(test_pipeline SOURCES test_pipeline.cpp TIMEOUT 300)  # nlohmann/json.hpp: header only
+rq_add_test(test_pipeline SOURCES test_pipeline.cpp LIBS rq_hdf5io TIMEOUT 300)  # nlohmann/json.hpp: header only
 if(TARGET test_pipeline)
   target_compile_definitions(test_pipeline PRIVATE RQ_EXE="$<TARGET_FILE:rubblequake>")
   add_dependencies(test_pipeline rubblequake)

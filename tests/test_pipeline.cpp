@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_runner.h"
+#include "rubblequake/core/hdf5_file.h"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -93,6 +94,23 @@ TEST(Pipeline, ChainRunsAndReportsTheDocumentedKeys) {
                         "initial.dump", "final.dump", "in.lammps", "parameters.prm"})
     EXPECT_TRUE(fs::exists(out / f)) << f;
   EXPECT_FALSE(fs::exists(dir() / "ref.partial"));  // removed once the run is complete
+  {  // run.h5 and metrics.h5 as docs/schedule-format.md lays them out: units as attributes
+    const rubblequake::Hdf5Reader h5((out / "run.h5").string());
+    EXPECT_DOUBLE_EQ(h5.scalar("/frequency"), 0.0197);
+    EXPECT_EQ(h5.attribute_string("/frequency", "units"), "Hz");
+    EXPECT_DOUBLE_EQ(h5.attribute_double("/parameters/Body", "Bulk density"), 1900.0);  // a number, not text
+    EXPECT_EQ(h5.attribute_string("/parameters/Body", "Bulk density units"), "kg/m^3");
+    EXPECT_EQ(h5.attribute_string("/parameters/Body", "Axes units"), "m");
+    EXPECT_EQ(h5.attribute_string("/parameters/History", "Patch"), "X2");
+    EXPECT_EQ(h5.attribute_string("/parameters/History", "Lifetime units"), "yr");
+    EXPECT_NE(h5.attribute_string("/", "parameters.prm").find("subsection Body"), std::string::npos);
+    std::vector<std::size_t> dims;
+    EXPECT_EQ(h5.dataset("/stage_wall", dims).size(), 6u);
+    const rubblequake::Hdf5Reader m((out / "metrics.h5").string());
+    EXPECT_GT(m.scalar("/energy_total"), 0.0);
+    EXPECT_EQ(m.attribute_string("/energy_total", "units"), "J/kg");
+    EXPECT_FALSE(m.has("/energy_total_J_per_kg"));
+  }
   std::ifstream in(out / "summary.md");
   const std::string md((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   for (const char* s : {"## Inputs", "## Stages", "## Outcome", "Gamma_eq", "D_min", "upper layer", "z-COM", "wall time"})

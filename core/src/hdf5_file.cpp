@@ -39,6 +39,18 @@ void Hdf5File::close() {
 }
 
 void Hdf5File::group(const std::string& path) {
+  // An existing group (made as the parent of an earlier one) is kept. H5Lexists is asked about
+  // each link from the root down, since HDF5 1.10 fails on a path with a missing parent.
+  bool exists = true;
+  for (std::size_t at = path.find('/', 1);; at = path.find('/', at + 1)) {
+    const std::string prefix = at == std::string::npos ? path : path.substr(0, at);
+    if (H5Lexists(impl_->file, prefix.c_str(), H5P_DEFAULT) <= 0) {
+      exists = false;
+      break;
+    }
+    if (at == std::string::npos) break;
+  }
+  if (exists) return;
   hid_t lcpl = H5Pcreate(H5P_LINK_CREATE);
   H5Pset_create_intermediate_group(lcpl, 1);
   const hid_t g = H5Gcreate2(impl_->file, path.c_str(), lcpl, H5P_DEFAULT, H5P_DEFAULT);
@@ -69,6 +81,31 @@ void Hdf5File::attribute(const std::string& object, const std::string& name, dou
   check(H5Awrite(a, H5T_NATIVE_DOUBLE, &value), "writing attribute " + name);
   H5Aclose(a);
   H5Sclose(space);
+}
+
+void Hdf5File::attribute(const std::string& object, const std::string& name, const std::vector<double>& values) {
+  const hsize_t n = values.size();
+  const hid_t space = H5Screate_simple(1, &n, nullptr);
+  const hid_t a = check_id(H5Acreate_by_name(impl_->file, object.c_str(), name.c_str(), H5T_NATIVE_DOUBLE, space,
+                                             H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                           "attribute " + name);
+  if (n) check(H5Awrite(a, H5T_NATIVE_DOUBLE, values.data()), "writing attribute " + name);
+  H5Aclose(a);
+  H5Sclose(space);
+}
+
+void Hdf5File::scalar(const std::string& path, double value, const std::string& units, const std::string& description) {
+  const hid_t space = H5Screate(H5S_SCALAR);
+  hid_t lcpl = H5Pcreate(H5P_LINK_CREATE);
+  H5Pset_create_intermediate_group(lcpl, 1);
+  const hid_t d = check_id(H5Dcreate2(impl_->file, path.c_str(), H5T_NATIVE_DOUBLE, space, lcpl, H5P_DEFAULT, H5P_DEFAULT),
+                           "creating dataset " + path);
+  H5Pclose(lcpl);
+  check(H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, &value), "writing dataset " + path);
+  H5Dclose(d);
+  H5Sclose(space);
+  attribute(path, "units", units);
+  attribute(path, "description", description);
 }
 
 void Hdf5File::dataset(const std::string& path, const std::vector<double>& data, const std::string& units,
@@ -150,6 +187,21 @@ std::vector<double> Hdf5Reader::dataset(const std::string& path, std::vector<std
   H5Dclose(d);
   if (st < 0) impl_->fail("cannot read dataset " + path);
   return out;
+}
+
+double Hdf5Reader::scalar(const std::string& path) const {
+  if (H5Lexists(impl_->file, path.c_str(), H5P_DEFAULT) <= 0) impl_->fail("has no dataset " + path);
+  const hid_t d = H5Dopen2(impl_->file, path.c_str(), H5P_DEFAULT);
+  if (d < 0) impl_->fail("cannot open dataset " + path);
+  const hid_t space = H5Dget_space(d);
+  const bool is_scalar = H5Sget_simple_extent_type(space) == H5S_SCALAR;
+  double v = 0.0;
+  const herr_t st = is_scalar ? H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, &v) : -1;
+  H5Sclose(space);
+  H5Dclose(d);
+  if (!is_scalar) impl_->fail("dataset " + path + " is not a scalar");
+  if (st < 0) impl_->fail("cannot read dataset " + path);
+  return v;
 }
 
 double Hdf5Reader::attribute_double(const std::string& object, const std::string& name) const {

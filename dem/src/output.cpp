@@ -53,19 +53,21 @@ void write_series_hdf5(const ShakeResult& r, const BedDescription& bed, const st
     col("zcom_large_normalized", [](const Metrics& m) { return m.zcom_large; }, "1", "z-COM of L / bed depth");
     col("kinetic_energy", [](const Metrics& m) { return m.kinetic; }, "J", "kinetic energy incl. rotation");
     col("energy_fraction", [](const Metrics& m) { return m.energy_fraction; }, "1", "fraction of the schedule energy delivered");
-    f.attribute("/", "energy_fraction_delivered", r.energy_fraction);
-    f.attribute("/", "energy_total_J_per_kg", r.energy_total);
+    // The run's single numbers: scalar datasets with a units attribute, plain names
+    // (docs/schedule-format.md, "metrics.h5").
     f.attribute("/", "stop_reason", r.stop_reason);
-    f.attribute("/", "timestep_s", r.timestep);
-    f.attribute("/", "steps", static_cast<double>(r.steps));
-    f.attribute("/", "bed_depth_m", bed.surface);
-    f.attribute("/", "bed_packing_core", bed.packing_core);
-    f.attribute("/", "wall_work_J", r.wall_work);
-    f.attribute("/", "kinetic_change_J", r.kinetic_change);
-    f.attribute("/", "potential_change_J", r.potential_change);
-    f.attribute("/", "elastic_change_J", r.elastic_change);
-    f.attribute("/", "dissipated_J", r.dissipated());
-    f.attribute("/", "tangential_energy_bound_J", r.tangential_bound);
+    f.scalar("/energy_fraction_delivered", r.energy_fraction, "1", "fraction of the schedule's energy delivered");
+    f.scalar("/energy_total", r.energy_total, "J/kg", "specific energy of the whole schedule");
+    f.scalar("/timestep", r.timestep, "s", "DEM time step");
+    f.scalar("/steps", static_cast<double>(r.steps), "1", "DEM steps of the shaking");
+    f.scalar("/bed_depth", bed.surface, "m", "depth of the prepared bed (measured surface above the wall)");
+    f.scalar("/bed_packing_core", bed.packing_core, "1", "solid fraction of the bed's core");
+    f.scalar("/wall_work", r.wall_work, "J", "work done by the wall on the grains");
+    f.scalar("/kinetic_change", r.kinetic_change, "J", "change of the grains' kinetic energy");
+    f.scalar("/potential_change", r.potential_change, "J", "change of the grains' potential energy");
+    f.scalar("/elastic_change", r.elastic_change, "J", "change of the contacts' elastic energy");
+    f.scalar("/dissipated", r.dissipated(), "J", "energy dissipated in contacts (the ledger's remainder)");
+    f.scalar("/tangential_energy_bound", r.tangential_bound, "J", "bound on the tangential springs' energy");
     f.close();
   }
   std::filesystem::rename(tmp, path);

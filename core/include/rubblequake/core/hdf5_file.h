@@ -21,6 +21,12 @@ class Hdf5File {
   /// Attribute on the object at `object_path` ("/" for the file).
   void attribute(const std::string& object_path, const std::string& name, const std::string& value);
   void attribute(const std::string& object_path, const std::string& name, double value);
+  /// A 1-D numeric attribute (a vector parameter such as Body/Axes).
+  void attribute(const std::string& object_path, const std::string& name, const std::vector<double>& values);
+  /// A scalar dataset of one double with "units" and "description" attributes: how a run's
+  /// single numbers are stored, so that the unit is an attribute and the name stays plain
+  /// (h5py: f["energy_total"][()] and f["energy_total"].attrs["units"]).
+  void scalar(const std::string& path, double value, const std::string& units, const std::string& description);
   /// A 1-D dataset of doubles.
   void dataset(const std::string& path, const std::vector<double>& data, const std::string& units,
                const std::string& description);
@@ -48,6 +54,8 @@ class Hdf5Reader {
   /// A dataset of doubles and its dimensions (1 or 2 of them).
   std::vector<double> dataset(const std::string& path, std::vector<std::size_t>& dims) const;
   double attribute_double(const std::string& object_path, const std::string& name) const;
+  /// A scalar dataset written by Hdf5File::scalar.
+  double scalar(const std::string& path) const;
   std::string attribute_string(const std::string& object_path, const std::string& name) const;
 
  private:
