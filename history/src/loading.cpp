@@ -154,7 +154,7 @@ HistoryTotals history_totals(const std::vector<Impact>& impacts, const std::vect
   double sum_g = 0.0, num = 0.0, den = 0.0;
   t.gamma_max = 0.0;
   t.gamma_min = loads[0].gamma;
-  std::map<long, long> hist;
+  std::map<long, long> hist, hist_bin2;  // log10 bins of width 1 / bins_per_decade decades
   for (std::size_t i = 0; i < impacts.size(); ++i) {
     const int b = impacts[i].bin - 1;
     const ImpactLoad& l = loads[i];
@@ -165,7 +165,11 @@ HistoryTotals history_totals(const std::vector<Impact>& impacts, const std::vect
     sum_g += l.gamma;
     t.gamma_max = std::max(t.gamma_max, l.gamma);
     t.gamma_min = std::min(t.gamma_min, l.gamma);
-    if (l.gamma > 0) ++hist[static_cast<long>(std::floor(std::log10(l.gamma) * bins_per_decade))];
+    if (l.gamma > 0) {
+      const long k = static_cast<long>(std::floor(std::log10(l.gamma) * bins_per_decade));
+      ++hist[k];
+      if (impacts[i].bin == 2) ++hist_bin2[k];
+    }
     if (impacts[i].bin == 2) {
       num += l.chord * impacts[i].diameter;
       den += impacts[i].diameter;
@@ -173,10 +177,15 @@ HistoryTotals history_totals(const std::vector<Impact>& impacts, const std::vect
   }
   t.gamma_mean = sum_g / impacts.size();
   t.gamma_mid = 0.5 * (t.gamma_max + t.gamma_min);
-  long best = 0, best_count = -1;
-  for (const auto& [k, c] : hist)
-    if (c > best_count) best = k, best_count = c;
-  t.gamma_mode = std::pow(10.0, (best + 0.5) / bins_per_decade);
+  // The centre (in log10) of the fullest bin; ties go to the lower bin.
+  auto mode = [bins_per_decade](const std::map<long, long>& h) {
+    long best = 0, best_count = -1;
+    for (const auto& [k, c] : h)
+      if (c > best_count) best = k, best_count = c;
+    return std::pow(10.0, (best + 0.5) / bins_per_decade);
+  };
+  t.gamma_mode = mode(hist);
+  t.gamma_mode_bin2 = hist_bin2.empty() ? 0.0 : mode(hist_bin2);
   t.d_i = den > 0 ? num / den : 0.0;
   return t;
 }

@@ -19,9 +19,18 @@ GammaEq parse_gamma_eq(const std::string& n) {
   if (n == "gamma1") return GammaEq::Gamma1;
   if (n == "gamma2") return GammaEq::Gamma2;
   if (n == "gamma3") return GammaEq::Gamma3;
-  throw InputError("gamma-eq", "unknown choice '" + n + "'", "gamma1 | gamma2 | gamma3");
+  if (n == "gamma3-bin2") return GammaEq::Gamma3Bin2;
+  throw InputError("gamma-eq", "unknown choice '" + n + "'", "gamma1 | gamma2 | gamma3 | gamma3-bin2");
 }
-std::string to_string(GammaEq g) { return g == GammaEq::Gamma1 ? "gamma1" : g == GammaEq::Gamma2 ? "gamma2" : "gamma3"; }
+std::string to_string(GammaEq g) {
+  switch (g) {
+    case GammaEq::Gamma1: return "gamma1";
+    case GammaEq::Gamma2: return "gamma2";
+    case GammaEq::Gamma3: return "gamma3";
+    case GammaEq::Gamma3Bin2: return "gamma3-bin2";
+  }
+  return "gamma3";
+}
 
 EnergyReading parse_energy_reading(const std::string& n) {
   if (n == "literal") return EnergyReading::Literal;

@@ -149,6 +149,35 @@ TEST(Totals, GammaChoicesAndWeightedDistance) {
   EXPECT_DOUBLE_EQ(t.energy_literal[1], 7.0);
 }
 
+// The other reading of Gamma_3: the mode over the bin-2 impacts only. Many quiet bin-1 impacts
+// set the all-impact mode; the few loud bin-2 ones set theirs (ties: the lower bin).
+TEST(Totals, BinTwoModeIgnoresTheQuietBinOneImpacts) {
+  std::vector<Impact> im;
+  std::vector<ImpactLoad> l;
+  auto add = [&](int bin, double gamma) {
+    Impact i;
+    i.bin = bin;
+    i.diameter = bin == 1 ? 0.02 : 0.5;
+    im.push_back(i);
+    ImpactLoad x;
+    x.gamma = gamma;
+    l.push_back(x);
+  };
+  for (int k = 0; k < 50; ++k) add(1, 0.0015);  // log10 = -2.82: bin [-2.9, -2.8)
+  for (double g : {20.0, 21.0, 22.0, 80.0}) add(2, g);  // three in [1.3, 1.4), one in [1.9, 2.0)
+  const HistoryTotals t = history_totals(im, l, 10);
+  EXPECT_NEAR(t.gamma_mode, std::pow(10.0, -2.85), 1e-12);
+  EXPECT_NEAR(t.gamma_mode_bin2, std::pow(10.0, 1.35), 1e-12);
+  // With 2 bins per decade the bin-2 impacts fall in [1.0, 1.5) and [1.5, 2.0): 3 against 1.
+  EXPECT_NEAR(history_totals(im, l, 2).gamma_mode_bin2, std::pow(10.0, 1.25), 1e-12);
+  // No bin-2 impact: no bin-2 mode.
+  const std::vector<Impact> quiet(im.begin(), im.begin() + 50);
+  const std::vector<ImpactLoad> quiet_l(l.begin(), l.begin() + 50);
+  EXPECT_EQ(history_totals(quiet, quiet_l, 10).gamma_mode_bin2, 0.0);
+  EXPECT_EQ(parse_gamma_eq("gamma3-bin2"), GammaEq::Gamma3Bin2);
+  EXPECT_EQ(to_string(GammaEq::Gamma3Bin2), "gamma3-bin2");
+}
+
 TEST(Ensemble, OutputIsIdenticalWhateverTheThreadCount) {
   HistoryConfig c;
   c.bins.d_min = 0.05;  // a small history (about 4,000 impacts) to keep the test short

@@ -88,6 +88,7 @@ struct HistoryResult {
   std::vector<ImpactLoad> loads;
   std::vector<EnsembleMember> ensemble;  ///< every history (index 0 = the one above)
   double gamma1 = 0.0, gamma2 = 0.0, gamma3 = 0.0;  ///< of history 0; gamma3 = ensemble mean of modes
+  double gamma3_bin2 = 0.0;  ///< ensemble mean of the bin-2 modes (Gamma eq = gamma3-bin2)
   double gamma_eq = 0.0;
   ShakingSchedule schedule;     ///< of history 0 (empty if no_impacts)
   bool no_impacts = false;      ///< computed limits leave no size range (D_min >= D_max)

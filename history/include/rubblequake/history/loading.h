@@ -87,6 +87,10 @@ struct HistoryTotals {
   double gamma_mean = 0.0;   ///< Gamma_1 = sum Gamma_i / N (meanimpact)
   double gamma_mid = 0.0;    ///< Gamma_2 = (max + min) / 2
   double gamma_mode = 0.0;   ///< modal Gamma_i (centre of the fullest bin of a log10 histogram)
+  /// The same mode over the bin-2 impacts only (0 without any): the reading of Gamma_3 in which
+  /// the paper's "modal value" is that of the large impacts (sec:limits calls Gamma = 100 at the
+  /// impact point of a D_c impactor "the modal value").
+  double gamma_mode_bin2 = 0.0;
   double gamma_max = 0.0, gamma_min = 0.0;
   double d_i = 0.0;          ///< sum chord_i D_i / sum D_i over bin-2 impacts, m (sec:location)
 };

@@ -23,8 +23,11 @@ enum class ScheduleKind { EE, SEE, LI };
 ScheduleKind parse_schedule_kind(const std::string& name);  ///< "ee" | "see" | "li"
 std::string to_string(ScheduleKind k);
 
-enum class GammaEq { Gamma1, Gamma2, Gamma3 };
-GammaEq parse_gamma_eq(const std::string& name);  ///< "gamma1" | "gamma2" | "gamma3"
+/// Gamma_eq of EE/SEE (meanimpact): Gamma_1 the mean, Gamma_2 the mid-range, Gamma_3 the
+/// ensemble mean of the modal Gamma over all impacts, and Gamma3Bin2 the same mode taken over
+/// the bin-2 impacts only (the other reading of the paper's "modal value"; docs/history.md).
+enum class GammaEq { Gamma1, Gamma2, Gamma3, Gamma3Bin2 };
+GammaEq parse_gamma_eq(const std::string& name);  ///< "gamma1" | "gamma2" | "gamma3" | "gamma3-bin2"
 std::string to_string(GammaEq g);
 
 enum class EnergyReading { Literal, Dissipated };
