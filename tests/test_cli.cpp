@@ -232,3 +232,74 @@ TEST(CommandLine, HelpSeparatesEveryNameFromItsSummary) {
   EXPECT_GE(n, 5);
   EXPECT_NE(h.out.find("  transfer-table  "), std::string::npos) << h.out;
 }
+
+// Inputs refused where they enter (each of these used to pass and fail later, or fail with exit
+// 1): a length, density, speed or time outside its physical range is one line naming the entry
+// and the range, exit 2, and nothing written.
+namespace {
+std::string prm_file(const std::string& name, const std::string& text) {
+  const fs::path p = fs::temp_directory_path() / ("rq_ranges_" + std::to_string(::getpid()) + "_" + name + ".prm");
+  std::ofstream(p) << text;
+  return p.string();
+}
+}  // namespace
+
+TEST(InputRanges, BodyAxesBeyondAnyBodyAreRefusedWhenTheFileIsRead) {
+  // 1e300 m axes used to run two stages and fail with "schedule: event 0: amplitude = nan".
+  const std::string prm = prm_file("axes", "subsection Body\n  set Axes = 1e300, 294, 209\nend\n");
+  const fs::path out = fs::temp_directory_path() / ("rq_ranges_out_" + std::to_string(::getpid()));
+  fs::remove_all(out);
+  expect_input_error("run --preset ci --parameters " + prm + " --out " + out.string() + " --no-bed-cache", "Axes");
+  const Result r = run("run --preset ci --parameters " + prm + " --out " + out.string());
+  EXPECT_NE(r.err.find("1e+06"), std::string::npos) << r.err;  // the range's upper bound, 1000 km
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_FALSE(fs::exists(out.string() + ".partial"));
+  // The same through history and a bulk density of 1e-3 kg/m^3.
+  expect_input_error("history --parameters " + prm, "Axes");
+  expect_input_error("history --parameters " + prm_file("rho", "subsection Body\n  set Bulk density = 1e-3\nend\n"),
+                     "Bulk density");
+  fs::remove(prm);
+}
+
+TEST(InputRanges, LifetimeBeyondTheAgeOfTheSolarSystemIsRefusedNamingLifetime) {
+  // Used to exit 1 with "the see schedule has no event" (a Poisson draw of ~1e288 gave 0).
+  expect_input_error("history --lifetime 1e300", "lifetime");
+  const Result r = run("history --lifetime 1e300");
+  EXPECT_NE(r.err.find("4.6e+09"), std::string::npos) << r.err;
+  expect_input_error("history --parameters " + prm_file("life", "subsection History\n  set Lifetime = 1e12\nend\n"),
+                     "Lifetime");
+}
+
+TEST(InputRanges, ExpectedCountsTooLargeToHoldAreAnInputErrorNotAnEmptyHistory) {
+  // Every entry within its range, but together 1e4 x the intrinsic probability over a 100 km body
+  // for 4 Gyr: ~1e13 impacts in bin 1, far beyond memory.
+  const std::string prm = prm_file("counts",
+                                   "subsection History\n  set Lifetime = 4e9\n  set Collision radius = 1e5\n"
+                                   "  set Intrinsic collision probability = 2e-14\nend\n");
+  expect_input_error("history --parameters " + prm, "expected impacts");
+  fs::remove(prm);
+}
+
+TEST(InputRanges, MeshSizesThatCannotFitInMemoryAreRefusedWithTheEstimate) {
+  // 0.05 m on the 535 x 294 x 209 m ellipsoid: ~8e11 tetrahedra. The old guard (>= 1e-4 of the
+  // thinnest extent, 0.0209 m) let it through to Gmsh.
+  const fs::path msh = fs::temp_directory_path() / ("rq_ranges_" + std::to_string(::getpid()) + ".msh");
+  expect_input_error("mesh --shape ellipsoid --axes 535,294,209 --size 0.05 --out " + msh.string(), "--size");
+  const Result r = run("mesh --shape ellipsoid --axes 535,294,209 --size 0.05 --out " + msh.string());
+  EXPECT_NE(r.err.find("tetrahedra"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("GiB"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(msh));
+  EXPECT_FALSE(fs::exists(msh.string() + ".partial.msh"));
+}
+
+TEST(InputRanges, BuiltInEllipsoidMeshSizeIsCheckedBeforeTheSourceWidth) {
+  // With the default Source/Width = 0, fem-table:ellipsoid:0.001 used to be reported as a
+  // source-width problem; the mesh size is the first thing wrong.
+  const std::string prm = prm_file("femtable", "subsection History\n  set Loading = fem-table:ellipsoid:0.001\nend\n");
+  const fs::path out = fs::temp_directory_path() / ("rq_ranges_fem_" + std::to_string(::getpid()));
+  expect_input_error("run --preset ci --parameters " + prm + " --out " + out.string(), "History/Loading");
+  const Result r = run("run --preset ci --parameters " + prm + " --out " + out.string());
+  EXPECT_EQ(r.err.find("Source/Width"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+  fs::remove(prm);
+}
