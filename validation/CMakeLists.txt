@@ -11,7 +11,10 @@ if(TARGET rq_diffusion_fem)
   target_link_libraries(cuboid_vs_ellipsoid PRIVATE rq_diffusion_fem rq_meshes rq_warnings)
   add_executable(cuboid_vs_ellipsoid_sweep cuboid_vs_ellipsoid_sweep.cpp)
   target_link_libraries(cuboid_vs_ellipsoid_sweep PRIVATE rq_diffusion_fem rq_meshes rq_output rq_warnings)
-  set_target_properties(cuboid_vs_ellipsoid cuboid_vs_ellipsoid_sweep PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+  # The FEM solver against eq. 2.4 under refinement (the table of docs/fem-diffusion.md).
+  add_executable(fem_refinement_table fem_refinement_table.cpp)
+  target_link_libraries(fem_refinement_table PRIVATE rq_diffusion_fem rq_meshes rq_warnings)
+  set_target_properties(cuboid_vs_ellipsoid cuboid_vs_ellipsoid_sweep fem_refinement_table PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 endif()
 # FEM modes against Lamb under refinement, and the Itokawa-like ellipsoid.
 if(TARGET rq_modal_fem)
