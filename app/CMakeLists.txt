@@ -1,5 +1,5 @@
 # The command line.  rq_appsupport holds the executable's shared parts (option parsing, JSON,
-# parameter files via deal.II's ParameterHandler, the run's job); run directories and figures
+# parameter files via deal.II's ParameterHandler, the `signature` subcommand's job); run directories and figures
 # are rubblequake::output (output/), which the validation programs use as well.  Every
 # app/cmd_*.cpp is a self-registering subcommand.
 add_library(rq_appsupport STATIC cli.cpp parameters.cpp signature_job.cpp signal_options.cpp)

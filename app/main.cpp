@@ -101,7 +101,9 @@ namespace {
 bool started_by_mpi_launcher() {
   return std::getenv("OMPI_COMM_WORLD_SIZE") || std::getenv("PMI_SIZE") || std::getenv("PMIX_RANK");
 }
-bool is_signal_fem(int argc, char** argv) {
+// True for the subcommands that do distributed work under mpirun: the LAMMPS bin (`shake`), the
+// run's ensemble members in rank groups (`run`) and the distributed FEM solve (`signal --model fem`).
+bool runs_distributed(int argc, char** argv) {
   if (argc >= 2 && std::strcmp(argv[1], "shake") == 0) return true;  // LAMMPS bin: distributed too
   if (argc >= 2 && std::strcmp(argv[1], "run") == 0) return true;    // ensemble members in rank groups
   if (argc < 2 || std::strcmp(argv[1], "signal") != 0) return false;
@@ -123,7 +125,7 @@ int main(int argc, char** argv) {
     if (!std::freopen("/dev/null", "w", stdout) || !std::freopen("/dev/null", "w", stderr)) MPI_Abort(MPI_COMM_WORLD, 1);
   }
   int status = 0;
-  if (size > 1 && !is_signal_fem(argc, argv)) {
+  if (size > 1 && !runs_distributed(argc, argv)) {
     std::cerr << "rubblequake: error: mpirun with " << size
               << " ranks: only 'signal --model fem', 'shake' and 'run' run distributed (run the others without mpirun)\n";
     status = 2;

@@ -1,5 +1,5 @@
 #pragma once
-// The main job for now: the paper's fig:signature case — eps at X for an impact 50 m east
+// The `signature` subcommand's job: the paper's fig:signature case — eps at X for an impact 50 m east
 // along the equator, Q as given against Q -> infinity, on the paper's time axis
 // tau = t / 0.0167 s — and the shaking it gives for the parameters' impactor, written as CSV,
 // a PNG figure, HDF5 and a summary.

@@ -15,6 +15,7 @@
 #include <unordered_map>
 
 #include "rubblequake/core/errors.h"
+#include "rubblequake/core/properties.h"
 #include "rubblequake/core/schedule_hdf5.h"
 #include "rubblequake/dem/lammps.h"
 
@@ -100,7 +101,7 @@ struct Bin::Impl {
         "boundary p p fs\n"
         "comm_modify vel yes\n"
         "newton off\n");
-    lmp->command("processors * * 1");  // split x/y only: the bed is flat (stack notes: 2.1x vs none)
+    lmp->command("processors * * 1");  // split x/y only: the bed is flat (docs/dem.md sections 1 and 9: 14.5 s vs 31.1 s on 2 ranks)
   }
   // The box's top follows the highest grain ("fs": fixed bottom below the wall, shrink-wrapped
   // top).  With a fixed top at 2 x box height + 10 m (410 m for the laptop preset) the finest
@@ -807,42 +808,43 @@ json to_json(const ShakeState& st) {
   return j;
 }
 
-double d(const json& j) { return std::stod(j.get<std::string>()); }
+// A double written by num() (a decimal string, so that the checkpoint is exact to the last digit).
+double number_from_json(const json& j) { return std::stod(j.get<std::string>()); }
 
 ShakeState from_json(const json& j) {
   if (j.value("format", "") != kStateFormat) throw InputError("--resume", "state.json has a foreign format", kStateFormat);
   ShakeState st;
   st.event = j.at("event");
-  st.tau = d(j.at("tau"));
+  st.tau = number_from_json(j.at("tau"));
   st.settling = j.at("settling");
-  st.settle_time = d(j.at("settle_time"));
-  st.shaken = d(j.at("shaken"));
-  st.background_tau = d(j.at("background_tau"));
-  st.run_time = d(j.at("run_time"));
-  st.delivered = d(j.at("delivered"));
-  st.wall_work = d(j.at("wall_work"));
-  st.ke0 = d(j.at("ke0"));
-  st.pe0 = d(j.at("pe0"));
-  if (j.contains("el0")) st.el0 = d(j.at("el0"));  // absent in checkpoints of earlier versions
-  if (j.contains("tb0")) st.tb0 = d(j.at("tb0"));
+  st.settle_time = number_from_json(j.at("settle_time"));
+  st.shaken = number_from_json(j.at("shaken"));
+  st.background_tau = number_from_json(j.at("background_tau"));
+  st.run_time = number_from_json(j.at("run_time"));
+  st.delivered = number_from_json(j.at("delivered"));
+  st.wall_work = number_from_json(j.at("wall_work"));
+  st.ke0 = number_from_json(j.at("ke0"));
+  st.pe0 = number_from_json(j.at("pe0"));
+  if (j.contains("el0")) st.el0 = number_from_json(j.at("el0"));  // absent in checkpoints of earlier versions
+  if (j.contains("tb0")) st.tb0 = number_from_json(j.at("tb0"));
   st.steps = j.at("steps");
   st.chunks = j.at("chunks");
-  st.next_checkpoint = d(j.at("next_checkpoint"));
-  for (const auto& v : j.at("event_shaken")) st.event_shaken.push_back(d(v));
+  st.next_checkpoint = number_from_json(j.at("next_checkpoint"));
+  for (const auto& v : j.at("event_shaken")) st.event_shaken.push_back(number_from_json(v));
   for (const auto& r : j.at("series")) {
     Metrics m;
-    m.time = d(r.at(0));
-    m.run_time = d(r.at(1));
-    m.surface = d(r.at(2));
+    m.time = number_from_json(r.at(0));
+    m.run_time = number_from_json(r.at(1));
+    m.surface = number_from_json(r.at(2));
     m.medium_upper = r.at(3);
     m.large_upper = r.at(4);
-    m.zcom_medium = d(r.at(5));
-    m.zcom_large = d(r.at(6));
-    m.kinetic = d(r.at(7));
-    m.zmax = d(r.at(8));
-    m.energy_fraction = d(r.at(9));
-    m.bottom = d(r.at(10));
-    m.depth = d(r.at(11));
+    m.zcom_medium = number_from_json(r.at(5));
+    m.zcom_large = number_from_json(r.at(6));
+    m.kinetic = number_from_json(r.at(7));
+    m.zmax = number_from_json(r.at(8));
+    m.energy_fraction = number_from_json(r.at(9));
+    m.bottom = number_from_json(r.at(10));
+    m.depth = number_from_json(r.at(11));
     st.series.push_back(m);
   }
   return st;
@@ -1231,7 +1233,7 @@ ShakingSchedule paper_gamma3_schedule(double g) {
   s.kind = "ee";
   s.gravity = g;
   ShakingEvent e;
-  e.frequency = 0.0197;
+  e.frequency = SeismicProperties{}.frequency;  // the one default of f (tab:properties, eq. 2.14)
   e.gamma = 101.35;
   const double w = 2 * kPi * e.frequency;
   e.amplitude = e.gamma * g / (w * w);

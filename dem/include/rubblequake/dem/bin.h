@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "rubblequake/core/properties.h"
 #include "rubblequake/core/schedule.h"
 #include "rubblequake/dem/options.h"
 
@@ -147,9 +148,10 @@ class Bin {
 /// when the background alone reaches the cap.
 ShakingSchedule cap_amplitudes(const ShakingSchedule& schedule, const ShakeSpec& shake, long& capped);
 
-/// The paper's Gamma_3 EE case (meanimpact): Gamma = 101.35, f = 0.0197 Hz at g_A, A = Gamma g /
+/// The paper's Gamma_3 EE case (meanimpact): Gamma = 101.35 at the default f (SeismicProperties,
+/// 0.0197 Hz) and g_A (Body::surface_gravity, 8.5e-5 m/s^2), A = Gamma g /
 /// omega^2 = 0.562 m (A/d = 2.25), duration 26.15 years, energy 4 pi^2 A^2 f^3 Delta t.
-ShakingSchedule paper_gamma3_schedule(double g = 8.5e-5);
+ShakingSchedule paper_gamma3_schedule(double g = Body{}.surface_gravity);
 
 /// A bed and schedule file that the program can read: the one place where a schedule file is
 /// read (CSV now; HDF5 once the history stage provides read_schedule()).
