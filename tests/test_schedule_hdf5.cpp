@@ -6,7 +6,10 @@
 #include <fstream>
 
 #include "rubblequake/core/errors.h"
+#include "rubblequake/core/hdf5_file.h"
 #include "rubblequake/core/schedule_hdf5.h"
+#include <unistd.h>
+#include <vector>
 
 using namespace rubblequake;
 
@@ -98,4 +101,49 @@ TEST(ScheduleHdf5, BadFilesAndPathsAreInputErrorsWithoutPartialOutput) {
   }
   EXPECT_NO_THROW(read_schedule_hdf5("test_schedule_ok.h5"));
   std::remove("test_schedule_ok.h5");
+}
+
+// Format 2 keeps the gravity as the scalar dataset /gravity with its unit; a format-1 file (the
+// root attribute gravity_m_per_s2) still reads to the same schedule.
+TEST(ScheduleHdf5, GravityIsADatasetWithUnitsAndFormatOneStillReads) {
+  const std::string path = ::testing::TempDir() + "sched_fmt_" + std::to_string(::getpid()) + ".h5";
+  const ShakingSchedule s = sample();
+  write_schedule_hdf5(s, path);
+  {
+    const Hdf5Reader r(path);
+    EXPECT_DOUBLE_EQ(r.scalar("/gravity"), 8.5e-5);
+    EXPECT_EQ(r.attribute_string("/gravity", "units"), "m/s^2");
+  }
+  // The same events in format 1, written as the earlier versions did.
+  std::vector<std::size_t> dims;
+  std::vector<std::vector<double>> cols;
+  const char* plain[9] = {"start", "duration", "frequency", "amplitude", "gamma", "bin", "impact_index", "energy",
+                          "background"};
+  const char* names[9] = {"start_s", "duration_s", "frequency_hz", "amplitude_m", "gamma", "bin", "impact_index",
+                          "energy_J_per_kg", "background"};
+  {
+    const Hdf5Reader r(path);
+    for (const char* n : plain) {
+      cols.push_back(r.dataset(std::string("/events/") + n, dims));
+      EXPECT_FALSE(r.attribute_string(std::string("/events/") + n, "units").empty()) << n;
+    }
+    EXPECT_FALSE(r.has("/events/start_s"));
+  }
+  const std::string old = path + ".v1.h5";
+  {
+    Hdf5File f(old);
+    f.attribute("/", "format", "rubblequake shaking schedule, format 1 (docs/schedule-format.md)");
+    f.attribute("/", "kind", s.kind);
+    f.attribute("/", "gravity_m_per_s2", 9.81);
+    f.group("/events");
+    for (int c = 0; c < 9; ++c) f.dataset(std::string("/events/") + names[c], cols[c], "", "");
+    f.close();
+  }
+  const ShakingSchedule back = read_schedule_hdf5(old);
+  EXPECT_DOUBLE_EQ(back.gravity, 9.81);
+  ASSERT_EQ(back.events.size(), s.events.size());
+  EXPECT_EQ(back.events[1].impact_index, s.events[1].impact_index);
+  EXPECT_EQ(back.attributes.count("gravity_m_per_s2"), 0u);
+  std::remove(path.c_str());
+  std::remove(old.c_str());
 }

@@ -11,21 +11,24 @@
 namespace rubblequake {
 namespace {
 
+// Format 2 names the event datasets plainly, their unit in the "units" attribute; format 1
+// used the CSV column names (start_s, ..., energy_J_per_kg), which the reader still accepts.
 struct Column {
   const char* name;
+  const char* format1_name;
   const char* units;
   const char* description;
 };
 const Column kColumns[] = {
-    {"start_s", "s", "start of the event from the start of the schedule"},
-    {"duration_s", "s", "duration of the shaking"},
-    {"frequency_hz", "Hz", "frequency f of the base motion"},
-    {"amplitude_m", "m", "amplitude A of the base motion"},
-    {"gamma", "1", "A (2 pi f)^2 / g at the schedule's gravity"},
-    {"bin", "1", "population bin of the impact (1, 2; 0 = equivalent event)"},
-    {"impact_index", "1", "index of the impact in its history (-1 = equivalent event)"},
-    {"energy_J_per_kg", "J/kg", "specific energy the event delivers (schedule's energy reading)"},
-    {"background", "1", "1: superimposed on the other events (SEE background)"},
+    {"start", "start_s", "s", "start of the event from the start of the schedule"},
+    {"duration", "duration_s", "s", "duration of the shaking"},
+    {"frequency", "frequency_hz", "Hz", "frequency f of the base motion"},
+    {"amplitude", "amplitude_m", "m", "amplitude A of the base motion"},
+    {"gamma", "gamma", "1", "A (2 pi f)^2 / g at the schedule's gravity"},
+    {"bin", "bin", "1", "population bin of the impact (1, 2; 0 = equivalent event)"},
+    {"impact_index", "impact_index", "1", "index of the impact in its history (-1 = equivalent event)"},
+    {"energy", "energy_J_per_kg", "J/kg", "specific energy the event delivers (schedule's energy reading)"},
+    {"background", "background", "1", "1: superimposed on the other events (SEE background)"},
 };
 
 bool ends_with(const std::string& s, const std::string& e) {
@@ -51,9 +54,11 @@ void write_schedule_hdf5(const ShakingSchedule& s, const std::string& path) {
   }
   try {
     Hdf5File f(tmp);
-    f.attribute("/", "format", "rubblequake shaking schedule, format 1 (docs/schedule-format.md)");
+    // Format 2: the gravity is a scalar dataset with its unit as an attribute (format 1 had the
+    // root attribute gravity_m_per_s2, which the reader still accepts).
+    f.attribute("/", "format", "rubblequake shaking schedule, format 2 (docs/schedule-format.md)");
     f.attribute("/", "kind", s.kind);
-    f.attribute("/", "gravity_m_per_s2", s.gravity);
+    f.scalar("/gravity", s.gravity, "m/s^2", "g at the patch that the events' gamma refers to");
     for (const auto& [k, v] : s.attributes)
       if (k != "format" && k != "kind" && k != "gravity_m_per_s2") f.attribute("/", k, v);
     f.group("/events");
@@ -112,14 +117,15 @@ ShakingSchedule read_schedule_hdf5(const std::string& path) {
   try {
     Hdf5Reader r(path, "schedule");
     s.kind = r.attribute_string("/", "kind");
-    s.gravity = r.attribute_double("/", "gravity_m_per_s2");
+    s.gravity = r.has("/gravity") ? r.scalar("/gravity") : r.attribute_double("/", "gravity_m_per_s2");
     for (const auto& n : names)
       if (n != "kind" && n != "gravity_m_per_s2" && n != "format") s.attributes[n] = r.attribute_string("/", n);
     std::vector<std::vector<double>> cols(9);
     std::size_t n_events = 0;
     for (int c = 0; c < 9; ++c) {
       std::vector<std::size_t> dims;
-      cols[c] = r.dataset(std::string("/events/") + kColumns[c].name, dims);
+      const std::string plain = std::string("/events/") + kColumns[c].name;
+      cols[c] = r.dataset(r.has(plain) ? plain : std::string("/events/") + kColumns[c].format1_name, dims);
       if (c == 0) n_events = cols[c].size();
       if (dims.size() != 1 || cols[c].size() != n_events)
         throw InputError("schedule", path + ": /events/" + kColumns[c].name + " has the wrong shape",

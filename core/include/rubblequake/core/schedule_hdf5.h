@@ -8,7 +8,7 @@
 namespace rubblequake {
 
 /// /events/<column> (one 1-D dataset per CSV column, with a "units" attribute), envelopes as
-/// /envelopes/<event index> (n x 2), and "format", "kind", "gravity_m_per_s2" and every
+/// /envelopes/<event index> (n x 2), and "format", "kind", the scalar dataset /gravity (m/s^2; format 1 files: the attribute gravity_m_per_s2) and every
 /// attribute of the schedule as attributes of "/".  Validates first; writes to a temporary name
 /// and renames, so no partial file is left behind.  InputError("schedule output") if the path
 /// cannot be written.
