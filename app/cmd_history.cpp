@@ -265,7 +265,7 @@ void write_report(const HistoryConfig& c, const HistoryResult& r, const RunParam
 int run_history_cmd(const std::vector<std::string>& args) {
   Options o("history",
             "history [--parameters FILE] [--patch X2|x,y,z] [--loading cuboid|table:FILE] [--d-min m]\n"
-            "                   [--d-cut m] [--d-max m] [--lifetime yr] [--histories n] [--seed s]\n"
+            "                   [--d-cut m] [--d-max m] [--lifetime yr] [--histories n] [--gamma3-histories n] [--seed s]\n"
             "                   [--schedule ee|see|li] [--gamma-eq gamma1|gamma2|gamma3|gamma3-bin2]\n"
             "                   [--gravity constant|constant:VALUE|local|local:no-spin]\n"
             "                   [--duration eq-3.16|transient|lift-off|fixed] [--impacts-csv FILE]\n"
@@ -284,6 +284,7 @@ int run_history_cmd(const std::vector<std::string>& args) {
       .value("d-cut", "m", "D_c between bin 1 and bin 2")
       .value("d-max", "m", "D_max")
       .value("lifetime", "yr", "lifetime, YEARS (converted to s)")
+      .value("gamma3-histories", "n", "histories Gamma_3 averages over (0 = --histories; History/Gamma_3 histories)")
       .value("histories", "n", "histories in the ensemble (>= 1)")
       .value("seed", "s", "seed of the ensemble (>= 0)")
       .value("schedule", "KIND", "ee | see | li")
@@ -327,6 +328,7 @@ int run_history_cmd(const std::vector<std::string>& args) {
     c.lifetime = yr * constants::seconds_per_year;
   }
   if (o.given("histories")) c.histories = static_cast<int>(integer("histories", 1));
+  if (o.given("gamma3-histories")) c.gamma3_histories = static_cast<int>(integer("gamma3-histories", 0));
   if (o.given("seed")) c.seed = static_cast<std::uint64_t>(integer("seed", 0));
   if (o.given("threads")) c.threads = static_cast<int>(integer("threads", 1));
   if (o.given("schedule")) c.schedule = parse_schedule_kind(o.str("schedule"));

@@ -36,6 +36,8 @@ void HistoryConfig::validate() const {
   require_in_range("Q* fraction", qstar.fraction, 1e-300, 1.0, "");
   if (histories < 1) throw InputError("histories", "got " + std::to_string(histories), ">= 1");
   if (threads < 1) throw InputError("threads", "got " + std::to_string(threads), ">= 1");
+  if (gamma3_histories < 0)
+    throw InputError("Gamma_3 histories", "got " + std::to_string(gamma3_histories), ">= 0 (0 = Histories)");
   if (gamma_bins_per_decade < 1)
     throw InputError("gamma bins per decade", "got " + std::to_string(gamma_bins_per_decade), ">= 1");
   load.validate();
@@ -74,6 +76,7 @@ std::map<std::string, std::string> HistoryConfig::attributes() const {
   a["grid_latitudes"] = std::to_string(sites.grid_latitudes);
   a["counts"] = fixed_counts ? "fixed" : "poisson";
   a["histories"] = std::to_string(histories);
+  a["gamma3_histories"] = std::to_string(gamma3_history_count());
   a["seed"] = std::to_string(seed);
   a["loading"] = loading;
   a["patch"] = patch;
@@ -259,7 +262,9 @@ HistoryResult run_history(const HistoryConfig& c, const ProgressFn& progress) {
   const HistorySpec spec = history_spec(c, r);
 
   // History 0 is timed in its two steps; all histories go through the same thread pool.
-  r.ensemble.resize(c.histories);
+  // Histories beyond c.histories, up to the Gamma_3 count, are sampled for their totals alone.
+  const int n_total = std::max(c.histories, c.gamma3_history_count());
+  r.ensemble.resize(n_total);
   {
     const auto t0 = std::chrono::steady_clock::now();
     r.impacts = sample_history(spec, ensemble_seed(c.seed, 0));
@@ -278,7 +283,7 @@ HistoryResult run_history(const HistoryConfig& c, const ProgressFn& progress) {
   auto worker = [&] {
     for (;;) {
       const long k = next++;
-      if (k >= c.histories) return;
+      if (k >= n_total) return;
       try {
         const std::uint64_t s = ensemble_seed(c.seed, static_cast<std::uint64_t>(k));
         r.ensemble[k] = {s, sample_and_load(members, spec, *loading, shaking, s).totals};
@@ -290,14 +295,14 @@ HistoryResult run_history(const HistoryConfig& c, const ProgressFn& progress) {
       const long d = ++done;
       if (progress) {
         std::lock_guard<std::mutex> lock(progress_mutex);
-        progress(d, c.histories);
+        progress(d, n_total);
       }
     }
   };
-  if (progress) progress(1, c.histories);
-  if (c.histories > 1) {
+  if (progress) progress(1, n_total);
+  if (n_total > 1) {
     std::vector<std::thread> pool;
-    for (int t = 0; t < std::min(c.threads, c.histories - 1); ++t) pool.emplace_back(worker);
+    for (int t = 0; t < std::min(c.threads, n_total - 1); ++t) pool.emplace_back(worker);
     for (auto& th : pool) th.join();
     if (failure) std::rethrow_exception(failure);
   }
@@ -306,9 +311,12 @@ HistoryResult run_history(const HistoryConfig& c, const ProgressFn& progress) {
   r.gamma1 = t0.gamma_mean;
   r.gamma2 = t0.gamma_mid;
   double sum_mode = 0.0, sum_mode_bin2 = 0.0;
-  for (const auto& m : r.ensemble) sum_mode += m.totals.gamma_mode, sum_mode_bin2 += m.totals.gamma_mode_bin2;
-  r.gamma3 = sum_mode / r.ensemble.size();
-  r.gamma3_bin2 = sum_mode_bin2 / r.ensemble.size();
+  const int n3 = c.gamma3_history_count();
+  for (int k = 0; k < n3; ++k)
+    sum_mode += r.ensemble[k].totals.gamma_mode, sum_mode_bin2 += r.ensemble[k].totals.gamma_mode_bin2;
+  r.gamma3 = sum_mode / n3;
+  r.gamma3_bin2 = sum_mode_bin2 / n3;
+  r.ensemble.resize(c.histories);  // the members; the extra histories gave their totals to Gamma_3
   switch (c.gamma_eq) {
     case GammaEq::Gamma1: r.gamma_eq = r.gamma1; break;
     case GammaEq::Gamma2: r.gamma_eq = r.gamma2; break;

@@ -83,6 +83,10 @@ std::vector<Entry> entries() {
       "Impact count per bin: a Poisson draw with mean N_h, or N_h rounded.");
   add("Histories", std::to_string(d.histories), std::make_unique<P::Integer>(1),
       "Number of histories of the ensemble (Gamma_3 is the ensemble mean of the modal Gamma; the paper uses 10).");
+  add("Gamma_3 histories", std::to_string(d.gamma3_histories), std::make_unique<P::Integer>(0, 100000),
+      "Histories that Gamma_3 (gamma3, gamma3-bin2) averages over: 0 = Histories.  More than Histories samples the "
+      "extra histories for their modal Gamma only (the paper's Gamma_3 is a mean over 10 histories; a run shakes a "
+      "bin for each of its Histories).");
   add("Seed", std::to_string(d.seed), std::make_unique<P::Integer>(0), "Seed of the ensemble; history k uses a seed derived from it.");
   add("Threads", std::to_string(d.threads), std::make_unique<P::Integer>(1),
       "Threads for the ensemble (the output does not depend on it).");
@@ -147,6 +151,7 @@ void parse_parameters(dealii::ParameterHandler& prm, HistoryConfig& c) {
   c.sites.grid_latitudes = static_cast<int>(prm.get_integer("Grid latitudes"));
   c.fixed_counts = prm.get("Counts") == "fixed";
   c.histories = static_cast<int>(prm.get_integer("Histories"));
+  c.gamma3_histories = static_cast<int>(prm.get_integer("Gamma_3 histories"));
   c.seed = static_cast<std::uint64_t>(prm.get_integer("Seed"));
   c.threads = static_cast<int>(prm.get_integer("Threads"));
   c.load.duration = parse_duration_model(prm.get("Duration"));

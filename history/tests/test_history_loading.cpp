@@ -206,6 +206,31 @@ TEST(Ensemble, OutputIsIdenticalWhateverTheThreadCount) {
   }
 }
 
+// Gamma_3 over more histories than the ensemble's members: the extra histories are those a
+// larger ensemble would have (seeds derived alike), so Gamma_3 of 1 member over 4 histories is
+// that of a 4-member ensemble, to the last digit, while the members stay one.
+TEST(Ensemble, GammaThreeOverMoreHistoriesThanMembers) {
+  HistoryConfig c;
+  c.bins.d_min = 0.05;  // about 4,000 impacts a history
+  c.seed = 11;
+  c.load.surface_distance = false;
+  c.histories = 4;
+  const HistoryResult four = run_history(c);
+  c.histories = 1;
+  c.gamma3_histories = 4;
+  const HistoryResult one = run_history(c);
+  ASSERT_EQ(one.ensemble.size(), 1u);
+  EXPECT_EQ(one.gamma3, four.gamma3);
+  EXPECT_EQ(one.gamma3_bin2, four.gamma3_bin2);
+  EXPECT_EQ(one.gamma1, four.gamma1);  // history 0 in both
+  EXPECT_EQ(one.schedule.events.size(), four.schedule.events.size());
+  c.gamma3_histories = 0;  // the members alone
+  const HistoryResult alone = run_history(c);
+  EXPECT_EQ(alone.gamma3, alone.ensemble[0].totals.gamma_mode);
+  c.gamma3_histories = -1;
+  EXPECT_THROW(run_history(c), InputError);
+}
+
 TEST(Loading, AnyPatchSignalServesAsLoadingModel) {
   // The interface alone (a transfer table implements the same): the toy model's loads.
   const ToyPatch toy;

@@ -66,6 +66,11 @@ struct HistoryConfig {
   GammaEq gamma_eq = GammaEq::Gamma3;
   EnergyReading reading = EnergyReading::Dissipated;
   int gamma_bins_per_decade = 10;  ///< histogram resolution of the modal Gamma (Gamma_3)
+  /// Histories Gamma_3 (both readings) averages over; 0: the ensemble's `histories`.  More than
+  /// `histories` samples and loads the extra ones for their totals only (the paper's Gamma_3 is a
+  /// mean over 10 histories, while a run shakes a bin for each of its `histories`).
+  int gamma3_histories = 0;
+  int gamma3_history_count() const { return gamma3_histories > 0 ? gamma3_histories : histories; }
 
   void validate() const;  ///< InputError naming the first bad parameter
   /// Every input as "key = value" strings (schedule and HDF5 attributes).
