@@ -9,6 +9,7 @@
 #include "output.h"
 #include "rubblequake/core/constants.h"
 #include "rubblequake/core/errors.h"
+#include "rubblequake/core/physical_ranges.h"
 #include "rubblequake/gravity/gravity.h"
 #include "rubblequake/gravity/surface.h"
 
@@ -106,9 +107,10 @@ int run_gravity(const std::vector<std::string>& args) {
     throw InputError("--scale-mean-radius", "cannot be combined with --scale-volume", "one of them");
 
   const double density = o.number("density");
-  require_positive("--density", density, "kg/m^3");
+  physical::require("--density", density, physical::density);
   const double period = o.number("spin-period");
-  if (!(period > 0.0)) throw InputError("--spin-period", "got " + format_number(period) + " s", "> 0 s (inf: no spin)");
+  if (!std::isinf(period) || !(period > 0.0))
+    physical::require("--spin-period (inf: no spin)", period, physical::spin_period);
   const int threads = static_cast<int>(o.number("threads"));
   if (threads < 1 || threads > 256) throw InputError("--threads", "got " + o.str("threads"), "1 ... 256");
 
@@ -137,7 +139,7 @@ int run_gravity(const std::vector<std::string>& args) {
     body_text = "shape model " + o.str("surface") + " (" + std::to_string(surface.n_facets()) + " facets)";
   } else {
     const Vec3 axes = o.given("axes") ? o.vec3("axes") : Vec3{535.0, 294.0, 209.0};
-    for (int i = 0; i < 3; ++i) require_positive("--axes", axes[i], "m (full lengths)");
+    for (int i = 0; i < 3; ++i) physical::require("--axes (full lengths)", axes[i], physical::body_length);
     semi = {0.5 * axes[0], 0.5 * axes[1], 0.5 * axes[2]};
     field = make_ellipsoid_field(semi, density);
     body_text = "ellipsoid " + format_number(axes[0]) + " x " + format_number(axes[1]) + " x " + format_number(axes[2]) +

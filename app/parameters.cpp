@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "rubblequake/core/errors.h"
+#include "rubblequake/core/hdf5_file.h"
 #include "rubblequake/core/parameters.h"
 #include "rubblequake/core/physical_ranges.h"
 #include "rubblequake/gravity/parameters.h"
@@ -284,6 +285,89 @@ void resolve_frequency(RunParameters& p, std::ostream& log) {
       << ")\n";
   p.frequency_resolved_from = p.frequency_choice;
   p.frequency_choice = "paper";
+}
+
+// The unit of a parameter, read from its documentation as print_handler writes it ("..., m (..."
+// or "... in m"); "" for a dimensionless number, a count or an unstated unit.
+std::string unit_from_doc(const std::string& doc) {
+  static const std::regex unit(
+      R"((?:,|\bin|\bIn)\s+(m\^2/s|m/s\^2|kg/m\^3|kg/s|J/kg|J s/kg|N/m|m/s|km\^-2 yr\^-1|1/m|1/s|Hz|Pa|YEARS|years|deg|s|m|J|kg)(?=[\s,.;:()]|$))");
+  std::smatch m;
+  if (!std::regex_search(doc, m, unit)) return "";
+  const std::string u = m[1];
+  return u == "YEARS" || u == "years" ? "yr" : u;
+}
+
+// run.h5's /parameters: one group per subsection, each entry an attribute of it (a number as a
+// double, a list of numbers as a double array, anything else as a string) and its unit as the
+// string attribute "<Entry> units" where the documentation names one; the whole parameters.prm
+// as the root attribute "parameters.prm".  h5py reads them without parsing
+// (docs/schedule-format.md, "run.h5").
+void write_parameters_hdf5(Hdf5File& h5, const std::string& prm_text) {
+  h5.attribute("/", "parameters.prm", prm_text);
+  h5.group("/parameters");
+  std::vector<std::string> path;
+  std::string doc;
+  std::istringstream in(prm_text);
+  std::string line;
+  auto trim = [](std::string t) {
+    const auto a = t.find_first_not_of(" \t");
+    if (a == std::string::npos) return std::string();
+    return t.substr(a, t.find_last_not_of(" \t") - a + 1);
+  };
+  auto as_numbers = [](const std::string& v, std::vector<double>& out) {
+    out.clear();
+    std::stringstream ss(v);
+    std::string item;
+    while (std::getline(ss, item, ',')) {
+      const auto a = item.find_first_not_of(" \t");
+      if (a == std::string::npos) return false;
+      item = item.substr(a);
+      char* end = nullptr;
+      const double x = std::strtod(item.c_str(), &end);
+      while (end && (*end == ' ' || *end == '\t')) ++end;
+      if (end == item.c_str() || *end != '\0') return false;
+      out.push_back(x);
+    }
+    return !out.empty();
+  };
+  std::vector<std::string> made;
+  while (std::getline(in, line)) {
+    const std::string t = trim(line);
+    if (t.rfind("# ", 0) == 0 && t.rfind("#   ", 0) != 0) {
+      doc = t.substr(2);
+      continue;
+    }
+    if (t.rfind("#", 0) == 0) continue;
+    const auto hash = t.find('#');
+    const std::string body = trim(hash == std::string::npos ? t : t.substr(0, hash));
+    if (body.rfind("subsection ", 0) == 0) {
+      path.push_back(trim(body.substr(11)));
+    } else if (body == "end") {
+      if (!path.empty()) path.pop_back();
+    } else if (body.rfind("set ", 0) == 0 && body.find('=') != std::string::npos) {
+      std::string group = "/parameters";
+      for (const auto& part : path) group += "/" + part;
+      if (std::find(made.begin(), made.end(), group) == made.end()) {
+        h5.group(group);
+        made.push_back(group);
+      }
+      const std::string name = trim(body.substr(4, body.find('=') - 4));
+      const std::string value = trim(body.substr(body.find('=') + 1));
+      std::vector<double> numbers;
+      if (as_numbers(value, numbers)) {
+        if (numbers.size() == 1 && value.find(',') == std::string::npos)
+          h5.attribute(group, name, numbers[0]);
+        else
+          h5.attribute(group, name, numbers);
+        const std::string u = unit_from_doc(doc);
+        if (!u.empty()) h5.attribute(group, name + " units", u);
+      } else {
+        h5.attribute(group, name, value);
+      }
+      doc.clear();
+    }
+  }
 }
 
 void print_parameters(std::ostream& out) {

@@ -28,6 +28,10 @@ namespace dealii {
 class ParameterHandler;
 }
 
+namespace rubblequake {
+class Hdf5File;
+}
+
 namespace rubblequake::app {
 
 struct RunParameters {
@@ -101,6 +105,13 @@ void resolve_frequency(RunParameters& p, std::ostream& log);
 void print_parameters(std::ostream& out);
 /// The parameters actually used (for the run directory), in the same form.
 void write_parameters(const RunParameters& p, std::ostream& out);
+
+/// The unit an entry's documentation names ("..., m (..." or "... in m"), "" for none.
+std::string unit_from_doc(const std::string& doc);
+/// A parameters.prm text into an HDF5 file: /parameters/<Subsection>/... groups, each entry an
+/// attribute (number, array of numbers or string) with "<Entry> units" where it has a unit, and
+/// the whole text as the root attribute "parameters.prm" (docs/schedule-format.md).
+void write_parameters_hdf5(Hdf5File& h5, const std::string& prm_text);
 
 /// A command-line option built from a declared parameter: its help is the parameter's
 /// documentation and its default the parameter's default ("Subsection/Entry" as in the file).

@@ -4,6 +4,7 @@
 
 #include "parameters.h"
 #include "rubblequake/core/errors.h"
+#include "rubblequake/core/physical_ranges.h"
 
 namespace rubblequake::app {
 
@@ -44,7 +45,7 @@ std::optional<ImpactorShaking> read_impactor_options(const Options& o, double vo
   s.impactor.diameter = o.number("impactor-diameter");
   s.impactor.density = o.number("impactor-density");
   s.impactor.velocity = o.number("impact-velocity");
-  require_positive("--impactor-diameter", s.impactor.diameter, "m");
+  physical::require("--impactor-diameter", s.impactor.diameter, physical::impactor_diameter);
   require_positive("--impactor-density", s.impactor.density, "kg/m^3");
   require_positive("--impact-velocity", s.impactor.velocity, "m/s");
   s.props.efficiency = o.number("efficiency");

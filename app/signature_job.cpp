@@ -101,34 +101,26 @@ void write_signature(const RunParameters& p, const SignatureResult& r, RunDirect
   {  // the same time series in HDF5, with units and every input parameter as attributes
     Hdf5File h5(dir.path("signature.h5"));
     h5.attribute("/", "description", "rubblequake fig:signature: mean-normalised seismic energy density at the receiver");
-    h5.attribute("/", "parameters.prm", prm.str());
     h5.dataset("/t", r.t, "s", "time since the impact");
     h5.dataset("/tau", r.tau, "1", "t / 0.0166667 s (P-wave time over 50 m in basalt)");
     h5.dataset("/eps_Q", r.eps_q, "1", "eps for Q = " + f(p.seismic.quality));
     h5.dataset("/eps_Qinf", r.eps_inf, "1", "eps for Q = inf");
-    h5.group("/metrics");
-    h5.attribute("/metrics", "peak_value", r.metrics_q.peak_value);
-    h5.attribute("/metrics", "peak_time_s", r.metrics_q.peak_time);
-    h5.attribute("/metrics", "fall_off_time_s", r.metrics_q.fall_off_time);
-    h5.attribute("/metrics", "integral_s", r.metrics_q.integral);
-    h5.group("/shaking");
-    h5.attribute("/shaking", "impactor_diameter_m", p.impactor.diameter);
-    h5.attribute("/shaking", "normalisation", to_string(p.normalisation));
-    h5.attribute("/shaking", "normalisation_factor", r.normalisation_factor);
-    h5.attribute("/shaking", "seismic_energy_J", r.shaking.seismic_energy);
-    h5.attribute("/shaking", "peak_specific_energy_J_per_kg", r.shaking.specific_energy);
-    h5.attribute("/shaking", "gamma", r.shaking.gamma);
-    h5.attribute("/shaking", "amplitude_m", r.shaking.amplitude);
-    h5.group("/parameters");
-    h5.attribute("/parameters", "cuboid_L_m", r.box.length);
-    h5.attribute("/parameters", "cuboid_W_m", r.box.width);
-    h5.attribute("/parameters", "cuboid_H_m", r.box.height);
-    h5.attribute("/parameters", "diffusivity_m2_per_s", p.seismic.diffusivity);
-    h5.attribute("/parameters", "frequency_Hz", p.seismic.frequency);
-    h5.attribute("/parameters", "quality", p.seismic.quality);
-    h5.attribute("/parameters", "source_width_m", p.source_width);
-    h5.attribute("/parameters", "impact_offset_m", p.impact_offset);
-    h5.attribute("/parameters", "receiver", p.receiver);
+    // Single numbers as scalar datasets with their units (docs/schedule-format.md).
+    h5.scalar("/metrics/peak_value", r.metrics_q.peak_value, "1", "peak of eps (mean-normalised), Q as given");
+    h5.scalar("/metrics/peak_time", r.metrics_q.peak_time, "s", "time of the peak");
+    h5.scalar("/metrics/fall_off_time", r.metrics_q.fall_off_time, "s", "fall-off time (eq. 3.16, Signal/Fall-off fraction)");
+    h5.scalar("/metrics/integral", r.metrics_q.integral, "s", "integral of eps over time");
+    h5.attribute("/", "normalisation", to_string(p.normalisation));
+    h5.scalar("/shaking/impactor_diameter", p.impactor.diameter, "m", "impactor diameter D");
+    h5.scalar("/shaking/normalisation_factor", r.normalisation_factor, "1", "energy normalisation factor N");
+    h5.scalar("/shaking/seismic_energy", r.shaking.seismic_energy, "J", "seismic energy of the impact (eq. 2.10)");
+    h5.scalar("/shaking/peak_specific_energy", r.shaking.specific_energy, "J/kg", "peak specific seismic energy at the receiver");
+    h5.scalar("/shaking/gamma", r.shaking.gamma, "1", "peak surface acceleration over g (eq. 2.6)");
+    h5.scalar("/shaking/amplitude", r.shaking.amplitude, "m", "surface amplitude A = Gamma g / omega^2");
+    h5.scalar("/cuboid/length", r.box.length, "m", "cuboid L (along x)");
+    h5.scalar("/cuboid/width", r.box.width, "m", "cuboid W (along y)");
+    h5.scalar("/cuboid/height", r.box.height, "m", "cuboid H (along z)");
+    write_parameters_hdf5(h5, prm.str());
     h5.close();
   }
 

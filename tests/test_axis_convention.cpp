@@ -5,6 +5,8 @@
 // by a factor 2 in length and 8 in volume, far outside every tolerance below.
 #include <gtest/gtest.h>
 
+#include "support.h"
+
 #include <unistd.h>
 
 #include <cmath>
@@ -21,10 +23,6 @@
 using namespace rubblequake;
 
 namespace {
-std::string temp_path(const std::string& name) {
-  const char* dir = std::getenv("TMPDIR");
-  return std::string(dir ? dir : "/tmp") + "/rq_test_axes_" + std::to_string(::getpid()) + "_" + name;
-}
 }  // namespace
 
 // The defaults agree: a MeshSpec is the default Body's ellipsoid unless told otherwise.
@@ -48,7 +46,7 @@ TEST(AxisConvention, BodyMeshCurvedFemAndModalFemAgreeOnTheEllipsoid) {
   spec.shape = meshes::Shape::Ellipsoid;
   spec.axes = body.axes;
   spec.size = 40.0;
-  const std::string path = temp_path("itokawa.msh");
+  const std::string path = rq_test::temp_path("itokawa.msh");
   const meshes::MeshInfo info = meshes::generate_mesh(spec, path);
   EXPECT_NEAR(spec.exact_volume() / exact, 1.0, 1e-14);
   // Its bounding box is the axes: the nodes lie on or inside the ellipsoid (1e-9: Gmsh's

@@ -9,7 +9,7 @@
 #include <fstream>
 #include <iterator>
 #include <string>
-#include "cli_runner.h"
+#include "support.h"
 
 namespace fs = std::filesystem;
 
@@ -238,7 +238,7 @@ TEST(CommandLine, HelpSeparatesEveryNameFromItsSummary) {
 // and the range, exit 2, and nothing written.
 namespace {
 std::string prm_file(const std::string& name, const std::string& text) {
-  const fs::path p = fs::temp_directory_path() / ("rq_ranges_" + std::to_string(::getpid()) + "_" + name + ".prm");
+  const fs::path p = rq_test::temp_path("ranges_" + name + ".prm");
   std::ofstream(p) << text;
   return p.string();
 }
@@ -247,7 +247,7 @@ std::string prm_file(const std::string& name, const std::string& text) {
 TEST(InputRanges, BodyAxesBeyondAnyBodyAreRefusedWhenTheFileIsRead) {
   // 1e300 m axes used to run two stages and fail with "schedule: event 0: amplitude = nan".
   const std::string prm = prm_file("axes", "subsection Body\n  set Axes = 1e300, 294, 209\nend\n");
-  const fs::path out = fs::temp_directory_path() / ("rq_ranges_out_" + std::to_string(::getpid()));
+  const fs::path out = fs::path(rq_test::temp_path("ranges_out"));
   fs::remove_all(out);
   expect_input_error("run --preset ci --parameters " + prm + " --out " + out.string() + " --no-bed-cache", "Axes");
   const Result r = run("run --preset ci --parameters " + prm + " --out " + out.string());
@@ -283,7 +283,7 @@ TEST(InputRanges, ExpectedCountsTooLargeToHoldAreAnInputErrorNotAnEmptyHistory) 
 TEST(InputRanges, MeshSizesThatCannotFitInMemoryAreRefusedWithTheEstimate) {
   // 0.05 m on the 535 x 294 x 209 m ellipsoid: ~8e11 tetrahedra. The old guard (>= 1e-4 of the
   // thinnest extent, 0.0209 m) let it through to Gmsh.
-  const fs::path msh = fs::temp_directory_path() / ("rq_ranges_" + std::to_string(::getpid()) + ".msh");
+  const fs::path msh = fs::path(rq_test::temp_path("ranges.msh"));
   expect_input_error("mesh --shape ellipsoid --axes 535,294,209 --size 0.05 --out " + msh.string(), "--size");
   const Result r = run("mesh --shape ellipsoid --axes 535,294,209 --size 0.05 --out " + msh.string());
   EXPECT_NE(r.err.find("tetrahedra"), std::string::npos) << r.err;
@@ -296,10 +296,20 @@ TEST(InputRanges, BuiltInEllipsoidMeshSizeIsCheckedBeforeTheSourceWidth) {
   // With the default Source/Width = 0, fem-table:ellipsoid:0.001 used to be reported as a
   // source-width problem; the mesh size is the first thing wrong.
   const std::string prm = prm_file("femtable", "subsection History\n  set Loading = fem-table:ellipsoid:0.001\nend\n");
-  const fs::path out = fs::temp_directory_path() / ("rq_ranges_fem_" + std::to_string(::getpid()));
+  const fs::path out = fs::path(rq_test::temp_path("ranges_fem"));
   expect_input_error("run --preset ci --parameters " + prm + " --out " + out.string(), "History/Loading");
   const Result r = run("run --preset ci --parameters " + prm + " --out " + out.string());
   EXPECT_EQ(r.err.find("Source/Width"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(out));
   fs::remove(prm);
+}
+
+TEST(InputRanges, CommandLineOptionsHaveTheSameRanges) {
+  // Each used to run on (exit 0 with an overflowed signal) or fail later with exit 1.
+  expect_input_error("signal --diffusivity 1e300", "diffusivity");
+  expect_input_error("signal --source-width 1e300", "source-width");
+  expect_input_error("signal --impactor-diameter 1e300", "--impactor-diameter");
+  expect_input_error("gravity --axes 1e300,294,209 --point X2", "--axes");
+  expect_input_error("gravity --density 1e9 --point X2", "--density");
+  expect_input_error("history --d-max 1e300", "--d-max");
 }

@@ -1,6 +1,8 @@
 // Bed preparation (random insertion, settling, rotation about y, resettling, g_A), the measured
 // depth and packing, and saving/loading the bed (restart + description), with bad beds refused.
 #include <gtest/gtest.h>
+
+#include "support.h"
 #include <unistd.h>
 
 #include <cmath>
@@ -16,28 +18,15 @@ using namespace rubblequake::dem;
 namespace fs = std::filesystem;
 
 namespace {
-fs::path tmp(const std::string& name) {
-  const auto d = fs::temp_directory_path() / ("rq_dem_bed_" + std::to_string(::getpid())) / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
 
 // A small bed: 240 fines, 2 M, no L in 2 m x 2 m (about 0.75 m deep at packing 0.6).
-DemParameters small_bed() {
-  DemParameters p = preset("ci");
-  p.bed.classes = {{"S", 0.25, 240}, {"M", 0.75, 2}, {"L", 1.5, 0}};
-  p.bed.box_x = p.bed.box_y = 2.0;
-  p.bed.box_height = 10.0;
-  p.prep.ke_threshold = 1e-5;
-  return p;
-}
+DemParameters small_bed() { return rq_test::small_bed(240, 2, 0, 2.0, 10.0); }
 
 // One prepared bed shared by the tests of this file (preparing takes a few seconds).
 const fs::path& prepared() {
   static fs::path dir;
   if (dir.empty()) {
-    dir = tmp("prepared");
+    dir = rq_test::fresh_dir("prepared");
     Bin bin(small_bed(), dir.string());
     bin.prepare();
   }
@@ -46,7 +35,7 @@ const fs::path& prepared() {
 }  // namespace
 
 TEST(DemBed, PreparedBedHasARandomPackingAndAConsistentDepth) {
-  Bin bin(small_bed(), tmp("load1").string());
+  Bin bin(small_bed(), rq_test::fresh_dir("load1").string());
   const BedDescription b = bin.load_bed(prepared().string());
   EXPECT_EQ(b.counts[0], 240);
   EXPECT_EQ(b.counts[1], 2);
@@ -65,7 +54,7 @@ TEST(DemBed, PreparedBedHasARandomPackingAndAConsistentDepth) {
 }
 
 TEST(DemBed, LoadedBedIsAtRestAndMeasuresAsDescribed) {
-  Bin bin(small_bed(), tmp("load2").string());
+  Bin bin(small_bed(), rq_test::fresh_dir("load2").string());
   const BedDescription b = bin.load_bed(prepared().string());
   const Metrics m = bin.measure();
   EXPECT_NEAR(m.surface, b.surface, 1e-9);  // the same positions, the same measurement
@@ -79,9 +68,9 @@ TEST(DemBed, DifferentSeedsGiveDifferentBeds) {
   DemParameters p = small_bed();
   p.bed.seed = 7;
   p.prep.rotate = false;
-  Bin a(p, tmp("seed7").string());
+  Bin a(p, rq_test::fresh_dir("seed7").string());
   a.prepare();
-  Bin b(small_bed(), tmp("load3").string());
+  Bin b(small_bed(), rq_test::fresh_dir("load3").string());
   b.load_bed(prepared().string());
   const auto xa = a.lammps().gather("x", 3), xb = b.lammps().gather("x", 3);
   double diff = 0.0;
@@ -91,26 +80,26 @@ TEST(DemBed, DifferentSeedsGiveDifferentBeds) {
 
 TEST(DemBed, MissingForeignAndMismatchedBedsAreInputErrors) {
   {
-    Bin bin(small_bed(), tmp("bad1").string());
-    EXPECT_THROW(bin.load_bed(tmp("empty").string()), InputError);  // no bed.json
+    Bin bin(small_bed(), rq_test::fresh_dir("bad1").string());
+    EXPECT_THROW(bin.load_bed(rq_test::fresh_dir("empty").string()), InputError);  // no bed.json
   }
   {
-    const fs::path d = tmp("foreign");
+    const fs::path d = rq_test::fresh_dir("foreign");
     fs::copy_file(prepared() / "bed.json", d / "bed.json");
     std::ofstream(d / "bed.restart") << "not a restart\n";
-    Bin bin(small_bed(), tmp("bad2").string());
+    Bin bin(small_bed(), rq_test::fresh_dir("bad2").string());
     EXPECT_THROW(bin.load_bed(d.string()), InputError);
   }
   {
-    const fs::path d = tmp("notabed");
+    const fs::path d = rq_test::fresh_dir("notabed");
     std::ofstream(d / "bed.json") << "{\"format\": \"something-else\"}\n";
-    Bin bin(small_bed(), tmp("bad3").string());
+    Bin bin(small_bed(), rq_test::fresh_dir("bad3").string());
     EXPECT_THROW(bin.load_bed(d.string()), InputError);
   }
   {
     DemParameters p = small_bed();
     p.bed.box_x = 3.0;
-    Bin bin(p, tmp("bad4").string());
+    Bin bin(p, rq_test::fresh_dir("bad4").string());
     EXPECT_THROW(bin.load_bed(prepared().string()), InputError);  // box differs
   }
 }
@@ -119,7 +108,7 @@ TEST(DemBed, BedHigherThanTheBoxIsAnInputError) {
   DemParameters p = small_bed();
   p.bed.box_height = 2.0;  // the insertion column is ~2.6 m
   EXPECT_THROW(p.validate(), InputError);
-  EXPECT_THROW(Bin(p, tmp("high").string()), InputError);
+  EXPECT_THROW(Bin(p, rq_test::fresh_dir("high").string()), InputError);
 }
 
 TEST(DemBed, PresetsHoldTheDocumentedCounts) {

@@ -14,7 +14,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
-#include "cli_runner.h"
+#include "support.h"
 
 namespace fs = std::filesystem;
 using rq_test::run_rubblequake;
@@ -22,11 +22,7 @@ using rq_test::run_rubblequake;
 namespace {
 const fs::path& dir() {
   static fs::path d;
-  if (d.empty()) {
-    d = fs::temp_directory_path() / ("rq_dem_cli_" + std::to_string(::getpid()));
-    fs::remove_all(d);
-    fs::create_directories(d);
-  }
+  if (d.empty()) d = rq_test::fresh_dir("work");
   return d;
 }
 std::string file(const std::string& name) { return (dir() / name).string(); }

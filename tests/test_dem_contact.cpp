@@ -3,6 +3,8 @@
 // tsuji calibration of this LAMMPS version.
 #include <gtest/gtest.h>
 
+#include "support.h"
+
 #include <cctype>
 #include <cmath>
 #include <string>
@@ -19,9 +21,8 @@ using namespace rubblequake::dem;
 
 namespace {
 std::string work() {
-  const auto d = std::filesystem::temp_directory_path() / ("rq_dem_contact_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(d);
-  return d.string();
+  static const std::string d = rq_test::fresh_dir("work").string();
+  return d;
 }
 constexpr double kRho = 3200.0;
 }  // namespace

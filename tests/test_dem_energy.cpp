@@ -6,6 +6,8 @@
 // integrator's order (2) when the time step is halved; (3) one grain struck by the moving wall,
 // where the dissipated energy is (1 - e^2) m v^2 / 2 of the calibrated restitution.
 #include <gtest/gtest.h>
+
+#include "support.h"
 #include <unistd.h>
 
 #include <cmath>
@@ -23,25 +25,15 @@ namespace fs = std::filesystem;
 namespace {
 constexpr double kPi = 3.14159265358979323846;
 
-fs::path tmp(const std::string& name) {
-  const auto d = fs::temp_directory_path() / ("rq_dem_energy_" + std::to_string(::getpid())) / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
 
 Hooks quiet() { return {}; }
 
 // One grain of exactly 0.25 m on the wall at g_A (the preparation of the presets, one grain).
 DemParameters one_grain() {
-  DemParameters p = preset("ci");
-  p.bed.classes = {{"S", 0.25, 1}, {"M", 0.75, 0}, {"L", 1.5, 0}};
+  DemParameters p = rq_test::small_bed(1, 0, 0, 1.0);
+  p.prep.ke_threshold = preset("ci").prep.ke_threshold;
   p.bed.size_spread = 0.0;
-  p.bed.box_x = p.bed.box_y = 1.0;
-  p.bed.box_height = 12.0;
   p.prep.rotate = false;
-  p.shake.between_events = "immediate";
-  p.shake.budget_time = 0.0;
   return p;
 }
 
@@ -49,18 +41,12 @@ DemParameters one_grain() {
 // (so that grains struck at A omega = 2.3 m/s overlap by < 5 % of a radius), prepared with the
 // default damping and friction.  The lossless variant has e = 1 and no friction.
 DemParameters earth_bed(bool lossless) {
-  DemParameters p = preset("ci");
-  p.bed.classes = {{"S", 0.25, 80}, {"M", 0.75, 1}, {"L", 1.5, 0}};
-  p.bed.box_x = p.bed.box_y = 1.4;
-  p.bed.box_height = 12.0;
+  DemParameters p = rq_test::small_bed(80, 1, 0, 1.4);
   p.contact.stiffness_scale = 100.0;
   p.prep.stiffness_factor = 1.0;
   p.prep.rotate = false;
-  p.prep.ke_threshold = 1e-5;
   p.prep.final_gravity = 9.81;
   p.shake.gravity = 9.81;
-  p.shake.between_events = "immediate";
-  p.shake.budget_time = 0.0;
   if (lossless) {
     p.contact.restitution = 1.0;
     p.contact.friction_angle = 0.0;
@@ -71,7 +57,7 @@ DemParameters earth_bed(bool lossless) {
 const fs::path& earth_bed_dir() {
   static fs::path dir;
   if (dir.empty()) {
-    dir = tmp("earth_bed");
+    dir = rq_test::fresh_dir("earth_bed");
     Bin bin(earth_bed(false), dir.string());
     bin.prepare(quiet());
   }
@@ -93,7 +79,7 @@ ShakingSchedule gamma3(double g) {
 ShakeResult shake_lossless(double dt, const std::string& name) {
   DemParameters p = earth_bed(true);
   p.shake.timestep = dt;
-  Bin bin(p, tmp(name).string());
+  Bin bin(p, rq_test::fresh_dir(name).string());
   bin.load_bed(earth_bed_dir().string());
   return bin.shake(gamma3(p.shake.gravity));
 }
@@ -103,7 +89,7 @@ TEST(DemEnergy, ElasticEnergyOfAGrainOnTheWallIsHertzsStaticSolution) {
   // At rest, K sqrt(R) delta^(3/2) = m g: delta = (m g / (K sqrt R))^(2/3), E = (2/5) m g delta.
   // The measured overlap (r - z) agrees with delta to 1 %, and so does the energy.
   const DemParameters p = one_grain();
-  Bin bin(p, tmp("one_grain_static").string());
+  Bin bin(p, rq_test::fresh_dir("one_grain_static").string());
   bin.prepare(quiet());
   // The preparation stops at a KE ratio of 1e-4 (an oscillation of the overlap larger than the
   // static overlap itself at g_A); 40 s more (60 periods of the contact's oscillation, damped
@@ -168,7 +154,7 @@ TEST(DemEnergy, AGrainStruckByTheWallDissipatesTheRestitutionLoss) {
   // / 2.  Tolerance 3 %: e = 0.5 within 0.01 for S-wall collisions (test_dem_contact: 1.3 % in
   // 1 - e^2) and the wall slows by (omega t_c)^2 / 2 < 0.1 % during the 0.06 s contact.
   DemParameters p = one_grain();
-  const fs::path dir = tmp("one_grain_struck");
+  const fs::path dir = rq_test::fresh_dir("one_grain_struck");
   Bin bin(p, dir.string());
   bin.prepare(quiet());
   ShakingSchedule s;

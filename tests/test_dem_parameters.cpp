@@ -1,6 +1,8 @@
 // The bin's "Regolith bin" parameter subsection: defaults from the preset, overrides read,
 // unknown entries and out-of-range values refused.
 #include <gtest/gtest.h>
+
+#include "support.h"
 #include <unistd.h>
 
 #include <filesystem>
@@ -16,9 +18,9 @@ using namespace rubblequake::dem;
 
 namespace {
 std::string write(const std::string& name, const std::string& text) {
-  const auto p = std::filesystem::temp_directory_path() / ("rq_dem_prm_" + std::to_string(::getpid()) + name);
+  const std::string p = rq_test::temp_path(name);
   std::ofstream(p) << text;
-  return p.string();
+  return p;
 }
 }  // namespace
 

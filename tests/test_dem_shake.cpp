@@ -2,6 +2,8 @@
 // plateau stops, background superposition, the energy bookkeeping, faults (grains beyond the
 // box top, bad schedules) and an interrupted run resumed from its checkpoint.
 #include <gtest/gtest.h>
+
+#include "support.h"
 #include <unistd.h>
 
 #include <cmath>
@@ -17,28 +19,14 @@ using namespace rubblequake::dem;
 namespace fs = std::filesystem;
 
 namespace {
-fs::path tmp(const std::string& name) {
-  const auto d = fs::temp_directory_path() / ("rq_dem_shake_" + std::to_string(::getpid())) / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
 
-DemParameters small_bed() {
-  DemParameters p = preset("ci");
-  p.bed.classes = {{"S", 0.25, 150}, {"M", 0.75, 2}, {"L", 1.5, 0}};
-  p.bed.box_x = p.bed.box_y = 1.6;
-  p.bed.box_height = 12.0;
-  p.prep.ke_threshold = 1e-5;
-  p.shake.between_events = "immediate";
-  p.shake.budget_time = 0.0;
-  return p;
-}
+// 150 fines and 2 M in 1.6 m x 1.6 m.
+DemParameters small_bed() { return rq_test::small_bed(150, 2, 0, 1.6); }
 
 const fs::path& prepared() {
   static fs::path dir;
   if (dir.empty()) {
-    dir = tmp("prepared");
+    dir = rq_test::fresh_dir("prepared");
     Bin bin(small_bed(), dir.string());
     Hooks h;
     h.log = [](const std::string& l) { std::printf("  %s\n", l.c_str()); };
@@ -64,9 +52,9 @@ std::string write_schedule(const fs::path& dir) {
 
 TEST(DemShake, PlaysTheScheduleInOrderAndDeliversAllItsEnergy) {
   DemParameters p = small_bed();
-  Bin bin(p, tmp("full").string());
+  Bin bin(p, rq_test::fresh_dir("full").string());
   bin.load_bed(prepared().string());
-  const ShakingSchedule s = read_schedule_file(write_schedule(tmp("sched1")));
+  const ShakingSchedule s = read_schedule_file(write_schedule(rq_test::fresh_dir("sched1")));
   std::vector<std::string> log;
   Hooks hooks;
   hooks.log = [&](const std::string& l) { log.push_back(l); };
@@ -102,9 +90,9 @@ TEST(DemShake, PlaysTheScheduleInOrderAndDeliversAllItsEnergy) {
 TEST(DemShake, BudgetStopsHalfwayAndRecordsTheFractionDelivered) {
   DemParameters p = small_bed();
   p.shake.budget_time = 2.5;  // half of the first event's 5 s
-  Bin bin(p, tmp("budget").string());
+  Bin bin(p, rq_test::fresh_dir("budget").string());
   bin.load_bed(prepared().string());
-  const ShakeResult r = bin.shake(read_schedule_file(write_schedule(tmp("sched2"))));
+  const ShakeResult r = bin.shake(read_schedule_file(write_schedule(rq_test::fresh_dir("sched2"))));
   EXPECT_EQ(r.stop_reason, "budget time");
   EXPECT_NEAR(r.shaken_time, 2.5, r.timestep);
   // Event energies 1 and 4 J/kg: half of the first is 0.5 of 5 -> 0.1, to one time step.
@@ -113,7 +101,7 @@ TEST(DemShake, BudgetStopsHalfwayAndRecordsTheFractionDelivered) {
 }
 
 TEST(DemShake, InvalidAndEmptySchedulesAreInputErrors) {
-  Bin bin(small_bed(), tmp("bad").string());
+  Bin bin(small_bed(), rq_test::fresh_dir("bad").string());
   bin.load_bed(prepared().string());
   ShakingSchedule empty;
   EXPECT_THROW(bin.shake(empty), InputError);
@@ -123,7 +111,7 @@ TEST(DemShake, InvalidAndEmptySchedulesAreInputErrors) {
   e.frequency = 1;
   neg.events.push_back(e);
   EXPECT_THROW(bin.shake(neg), InputError);
-  const fs::path d = tmp("sched3");
+  const fs::path d = rq_test::fresh_dir("sched3");
   std::ofstream(d / "bad.csv") << "start_s,duration_s\n0,1\n";
   EXPECT_THROW(read_schedule_file((d / "bad.csv").string()), InputError);
   EXPECT_THROW(read_schedule_file((d / "missing.csv").string()), InputError);
@@ -137,7 +125,7 @@ TEST(DemShake, InvalidAndEmptySchedulesAreInputErrors) {
 
 TEST(DemShake, GrainsLaunchedBeyondTheBoxTopAreARunError) {
   // Gamma ~ 1e4 at g_A: grains leave the base at ~1.3 m/s and pass the 12 m top within 10 s.
-  Bin bin(small_bed(), tmp("launch").string());
+  Bin bin(small_bed(), rq_test::fresh_dir("launch").string());
   bin.load_bed(prepared().string());
   ShakingSchedule s;
   ShakingEvent e;
@@ -162,9 +150,9 @@ TEST(DemShake, GrainsLaunchedBeyondTheBoxTopAreARunError) {
 
 TEST(DemShake, BackgroundIsSuperimposedAndCountsItsEnergy) {
   DemParameters p = small_bed();
-  Bin bin(p, tmp("see").string());
+  Bin bin(p, rq_test::fresh_dir("see").string());
   bin.load_bed(prepared().string());
-  ShakingSchedule s = read_schedule_file(write_schedule(tmp("sched4")));
+  ShakingSchedule s = read_schedule_file(write_schedule(rq_test::fresh_dir("sched4")));
   ShakingEvent bg;
   bg.start = 0;
   bg.duration = 20;  // covers both events' 10 s of shaking: half of it delivered
@@ -228,8 +216,8 @@ TEST(DemShake, AmplitudeCapPlaysTheScheduleCappedAndCountsTheEnergyRemoved) {
   // The bin: the two-event schedule (A = 2 and 4 mm, energies 1 and 4 J/kg) capped at 3 mm.
   DemParameters p = small_bed();
   p.shake.amplitude_cap = 0.003;
-  const ShakingSchedule given = read_schedule_file(write_schedule(tmp("sched-cap")));
-  Bin capped_bin(p, tmp("cap").string());
+  const ShakingSchedule given = read_schedule_file(write_schedule(rq_test::fresh_dir("sched-cap")));
+  Bin capped_bin(p, rq_test::fresh_dir("cap").string());
   capped_bin.load_bed(prepared().string());
   std::vector<std::string> log;
   Hooks hooks;
@@ -247,7 +235,7 @@ TEST(DemShake, AmplitudeCapPlaysTheScheduleCappedAndCountsTheEnergyRemoved) {
   by_hand.events[1].gamma *= 0.75;
   by_hand.events[1].energy *= 0.75 * 0.75;
   DemParameters q = small_bed();
-  Bin hand_bin(q, tmp("cap-by-hand").string());
+  Bin hand_bin(q, rq_test::fresh_dir("cap-by-hand").string());
   hand_bin.load_bed(prepared().string());
   const ShakeResult h = hand_bin.shake(by_hand);
   EXPECT_EQ(h.events_capped, 0);
@@ -265,19 +253,19 @@ TEST(DemShake, AmplitudeCapPlaysTheScheduleCappedAndCountsTheEnergyRemoved) {
 TEST(DemShake, InterruptedRunResumedFromItsCheckpointEndsInTheSameState) {
   DemParameters p = small_bed();
   p.shake.checkpoint_interval = 2.0;
-  const std::string sched = write_schedule(tmp("sched5"));
+  const std::string sched = write_schedule(rq_test::fresh_dir("sched5"));
   std::vector<double> final_a;
   ShakeResult ra;
   {
-    Bin bin(p, tmp("a").string());
+    Bin bin(p, rq_test::fresh_dir("a").string());
     bin.load_bed(prepared().string());
-    ra = bin.shake(read_schedule_file(sched), {}, tmp("a_ckpt").string());
+    ra = bin.shake(read_schedule_file(sched), {}, rq_test::fresh_dir("a_ckpt").string());
     final_a = bin.lammps().gather("x", 3);
   }
-  const fs::path ck = tmp("b_ckpt");
+  const fs::path ck = rq_test::fresh_dir("b_ckpt");
   {
     // Interrupt the run (an exception from the progress hook) after 6 s of shaking.
-    Bin bin(p, tmp("b1").string());
+    Bin bin(p, rq_test::fresh_dir("b1").string());
     bin.load_bed(prepared().string());
     Hooks h;
     h.progress = [](const ShakeProgress& pr) {
@@ -286,7 +274,7 @@ TEST(DemShake, InterruptedRunResumedFromItsCheckpointEndsInTheSameState) {
     EXPECT_THROW(bin.shake(read_schedule_file(sched), h, ck.string()), std::runtime_error);
   }
   ASSERT_TRUE(fs::exists(ck / "current" / "state.json"));
-  Bin bin(p, tmp("b2").string());
+  Bin bin(p, rq_test::fresh_dir("b2").string());
   bin.load_bed(prepared().string());
   const ShakeResult rb = bin.shake(read_schedule_file(sched), {}, ck.string(), true);
   const auto final_b = bin.lammps().gather("x", 3);
@@ -316,13 +304,13 @@ TEST(DemShake, EnvelopeOptionScalesTheWallMotion) {
   p.shake.follow_envelope = true;
   double work_on = 0, work_off = 0;
   {
-    Bin bin(p, tmp("env_on").string());
+    Bin bin(p, rq_test::fresh_dir("env_on").string());
     bin.load_bed(prepared().string());
     work_on = bin.shake(s).wall_work;
   }
   p.shake.follow_envelope = false;
   {
-    Bin bin(p, tmp("env_off").string());
+    Bin bin(p, rq_test::fresh_dir("env_off").string());
     bin.load_bed(prepared().string());
     work_off = bin.shake(s).wall_work;
   }
@@ -337,7 +325,7 @@ TEST(DemShake, PlateauStopsARunWhoseMetricsNoLongerChange) {
   DemParameters p = small_bed();
   p.shake.plateau_window = 4.0;
   p.shake.plateau_tolerance = 0.01;
-  Bin bin(p, tmp("plateau").string());
+  Bin bin(p, rq_test::fresh_dir("plateau").string());
   bin.load_bed(prepared().string());
   ShakingSchedule s;
   ShakingEvent e;

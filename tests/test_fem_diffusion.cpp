@@ -3,6 +3,8 @@
 // under refinement, and well-defined receivers and errors.
 #include <gtest/gtest.h>
 
+#include "support.h"
+
 #include "fem_small_box.h"
 #include <sys/stat.h>
 #include <unistd.h>
@@ -24,11 +26,6 @@ using namespace rubblequake::diffusion;
 
 namespace {
 
-std::string temp_path(const std::string& name) {
-  const char* dir = std::getenv("TMPDIR");
-  // The process id keeps parallel ctest runs (each test is its own process) apart.
-  return std::string(dir ? dir : "/tmp") + "/rq_test_fem_" + std::to_string(::getpid()) + "_" + name;
-}
 
 // A small box and a large diffusivity keep every solve to seconds: the box diffusion time
 // L^2 / K is 1 s, the source width sigma = 0.1 m is 1/10 of the box, and damping
@@ -50,7 +47,7 @@ const std::string& cuboid_mesh() {
     r.size = 0.04;
     r.radius = 0.12;
     spec.refinement = r;
-    const std::string p = temp_path("cuboid.msh");
+    const std::string p = rq_test::temp_path("cuboid.msh");
     meshes::generate_mesh(spec, p);
     return p;
   }();
@@ -96,7 +93,7 @@ TEST(FemEnergy, TotalEnergyDecaysExactlyAsDamping) {
   r.size = 0.08;
   r.radius = 0.2;
   spec.refinement = r;
-  const std::string path = temp_path("ellipsoid.msh");
+  const std::string path = rq_test::temp_path("ellipsoid.msh");
   meshes::generate_mesh(spec, path);
   DiffusionParameters p = small_box_parameters();
   p.source_width = 0.15;
@@ -260,7 +257,7 @@ TEST(FemGeometry, CurvedEllipsoidBoundaryRemovesMostOfTheVolumeDeficit) {
   spec.shape = meshes::Shape::Ellipsoid;
   spec.axes = {2.0, 1.2, 0.9};  // full lengths: semi-axes 1, 0.6, 0.45
   spec.size = 0.2;
-  const std::string path = temp_path("curved.msh");
+  const std::string path = rq_test::temp_path("curved.msh");
   meshes::generate_mesh(spec, path);
   DiffusionParameters p = small_box_parameters();
   p.source_width = 0.2;
@@ -310,7 +307,7 @@ TEST(FemOutput, FailedPvdRenameIsRunError) {
   fem::FemOptions o;
   o.end_time = 0.5;
   o.samples_per_decade = 4;
-  o.vtu_prefix = temp_path("snapshots");
+  o.vtu_prefix = rq_test::temp_path("snapshots");
   o.vtu_times = {0.1};
   const std::string pvd = o.vtu_prefix + ".pvd";
   ASSERT_EQ(::mkdir(pvd.c_str(), 0700), 0);
@@ -334,7 +331,7 @@ TEST(FemReceivers, SurfacePointsAreFoundAndOutsidePointsRejected) {
   spec.shape = meshes::Shape::Sphere;
   spec.axes = {2.0, 2.0, 2.0};  // diameter 2: the unit sphere
   spec.size = 0.4;
-  const std::string path = temp_path("sphere.msh");
+  const std::string path = rq_test::temp_path("sphere.msh");
   meshes::generate_mesh(spec, path);
   DiffusionParameters p = small_box_parameters();
   p.source_width = 0.3;
@@ -359,8 +356,8 @@ TEST(FemReceivers, SurfacePointsAreFoundAndOutsidePointsRejected) {
 
 TEST(FemInput, RejectsBadMeshesAndDeltaSources) {
   const DiffusionParameters p = small_box_parameters();
-  EXPECT_THROW(fem::FemDiffusion(temp_path("missing.msh"), p), InputError);
-  const std::string surface = temp_path("surface.msh");
+  EXPECT_THROW(fem::FemDiffusion(rq_test::temp_path("missing.msh"), p), InputError);
+  const std::string surface = rq_test::temp_path("surface.msh");
   std::FILE* f = std::fopen(surface.c_str(), "w");
   std::fputs("$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n3\n1 0 0 0\n2 1 0 0\n3 0 1 0\n$EndNodes\n"
              "$Elements\n1\n1 2 0 1 2 3\n$EndElements\n",

@@ -2,6 +2,8 @@
 // rejected with an InputError naming the transfer table.
 #include <gtest/gtest.h>
 
+#include "support.h"
+
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -14,9 +16,6 @@ using namespace rubblequake;
 using namespace rubblequake::diffusion::fem;
 
 namespace {
-std::string temp(const std::string& name) {
-  return (std::filesystem::temp_directory_path() / ("rq_tt_" + std::to_string(::getpid()) + "_" + name)).string();
-}
 
 // A small table: a square of two triangles, three samples with a plateau-like decay.
 TransferTable small_table() {
@@ -39,7 +38,7 @@ TransferTable small_table() {
 
 TEST(TransferTableIo, RoundTripIsExact) {
   const TransferTable t = small_table();
-  const std::string f = temp("ok.h5");
+  const std::string f = rq_test::temp_path("ok.h5");
   save_transfer_table(t, f);
   const TransferTable u = load_transfer_table(f);
   EXPECT_EQ(u.patch, t.patch);
@@ -68,7 +67,7 @@ TEST(TransferTableIo, QuadraticTableRoundTripKeepsTheEdgeMidpoints) {
     t.rates.push_back({0.0, -0.12, -0.07});
   }
   t.edge_sites = {{4, 5, 6}, {6, 7, 8}};
-  const std::string f = temp("quadratic.h5");
+  const std::string f = rq_test::temp_path("quadratic.h5");
   save_transfer_table(t, f);
   const TransferTable u = load_transfer_table(f);
   EXPECT_TRUE(u.quadratic());
@@ -77,11 +76,11 @@ TEST(TransferTableIo, QuadraticTableRoundTripKeepsTheEdgeMidpoints) {
   for (double time : {0.5, 1.5})
     EXPECT_EQ(u.epsilon({3.0, 4.0, 0.5}, time), t.epsilon({3.0, 4.0, 0.5}, time));
   // A linear table written by the same code has no /edge_sites and loads as linear.
-  const std::string g = temp("linear.h5");
+  const std::string g = rq_test::temp_path("linear.h5");
   save_transfer_table(small_table(), g);
   EXPECT_FALSE(load_transfer_table(g).quadratic());
   // Corrupt: an edge midpoint outside the sites.
-  const std::string bad = temp("bad-edges.h5");
+  const std::string bad = rq_test::temp_path("bad-edges.h5");
   {
     Hdf5File h(bad);
     for (const char* a : {"patch_x", "patch_y", "patch_z", "source_width", "diffusivity", "damping_rate", "n_dofs"})
@@ -112,12 +111,12 @@ TEST(TransferTableIo, MissingOrCorruptFilesAreInputErrors) {
     }
     return std::string("none");
   };
-  EXPECT_EQ(parameter_of(temp("does-not-exist.h5")), "transfer table");
-  const std::string junk = temp("junk.h5");
+  EXPECT_EQ(parameter_of(rq_test::temp_path("does-not-exist.h5")), "transfer table");
+  const std::string junk = rq_test::temp_path("junk.h5");
   std::ofstream(junk) << "this is not an HDF5 file\n";
   EXPECT_EQ(parameter_of(junk), "transfer table");
   // an HDF5 file whose values do not match its sites
-  const std::string bad = temp("bad.h5");
+  const std::string bad = rq_test::temp_path("bad.h5");
   {
     Hdf5File h(bad);
     for (const char* a : {"patch_x", "patch_y", "patch_z", "source_width", "diffusivity", "damping_rate", "n_dofs"})
@@ -132,4 +131,24 @@ TEST(TransferTableIo, MissingOrCorruptFilesAreInputErrors) {
   EXPECT_EQ(parameter_of(bad), "transfer table");
   std::filesystem::remove(junk);
   std::filesystem::remove(bad);
+}
+
+// The table's numbers are datasets with their units (docs/schedule-format.md's convention); the
+// corrupt-file tests above write the earlier layout (root attributes), which still loads.
+TEST(TransferTableIo, NumbersAreDatasetsWithUnits) {
+  const std::string f = rq_test::temp_path("units.h5");
+  const TransferTable t = small_table();
+  save_transfer_table(t, f);
+  {
+    const Hdf5Reader r(f);
+    EXPECT_EQ(r.scalar("/diffusivity"), t.diffusivity);
+    EXPECT_EQ(r.attribute_string("/diffusivity", "units"), "m^2/s");
+    EXPECT_EQ(r.attribute_string("/damping_rate", "units"), "1/s");
+    EXPECT_EQ(r.attribute_string("/patch", "units"), "m");
+  }
+  const TransferTable u = load_transfer_table(f);
+  EXPECT_EQ(u.patch, t.patch);
+  EXPECT_EQ(u.source_width, t.source_width);
+  EXPECT_EQ(u.damping_rate, t.damping_rate);
+  std::filesystem::remove(f);
 }

@@ -8,7 +8,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "cli_runner.h"
+#include "support.h"
 #include "rubblequake/gravity/gravity.h"
 #include "rubblequake/gravity/surface.h"
 
@@ -18,8 +18,7 @@ namespace fs = std::filesystem;
 
 namespace {
 fs::path scratch() {
-  const fs::path d = fs::temp_directory_path() / ("rq_gravity_cli_" + std::to_string(::getpid()));
-  fs::create_directories(d);
+  static const fs::path d = rq_test::fresh_dir("scratch");
   return d;
 }
 void expect_one_line_error(const rq_test::Result& r, const std::string& parameter) {

@@ -2,6 +2,8 @@
 // and scaling (rubblequake::gravity surface.h).
 #include <gtest/gtest.h>
 
+#include "support.h"
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -18,11 +20,7 @@ namespace fs = std::filesystem;
 namespace {
 const Vec3 kSemi{267.5, 147.0, 104.5};
 
-std::string tmp(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("rq_surface_test_" + std::to_string(::getpid()));
-  fs::create_directories(d);
-  return (d / name).string();
-}
+std::string tmp(const std::string& name) { return rq_test::temp_path(name); }
 
 void write_ascii_stl(const TriangleSurface& s, const std::string& path) {
   std::ofstream out(path);

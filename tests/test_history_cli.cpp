@@ -7,7 +7,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "cli_runner.h"
+#include "support.h"
 #include "rubblequake/core/schedule_hdf5.h"
 
 namespace fs = std::filesystem;

@@ -1,5 +1,7 @@
 // Gmsh mesh generation and reading (rubblequake::meshes).
 #include <gtest/gtest.h>
+
+#include "support.h"
 #include <unistd.h>
 
 #include <cmath>
@@ -14,11 +16,6 @@ using namespace rubblequake;
 using namespace rubblequake::meshes;
 
 namespace {
-std::string temp_path(const std::string& name) {
-  const char* dir = std::getenv("TMPDIR");
-  // The process id keeps parallel ctest runs (each test is its own process) apart.
-  return std::string(dir ? dir : "/tmp") + "/rq_test_meshes_" + std::to_string(::getpid()) + "_" + name;
-}
 void write_file(const std::string& path, const std::string& text) {
   std::ofstream(path) << text;
 }
@@ -30,7 +27,7 @@ TEST(MeshGeneration, CuboidIsExactAndSpansTheBox) {
   spec.shape = Shape::Cuboid;
   spec.axes = {2.0, 1.5, 1.0};
   spec.size = 0.25;
-  const MeshInfo info = generate_mesh(spec, temp_path("cuboid.msh"));
+  const MeshInfo info = generate_mesh(spec, rq_test::temp_path("cuboid.msh"));
   EXPECT_EQ(info.dimension, 3);
   EXPECT_GT(info.n_tetrahedra, 100u);
   EXPECT_GT(info.min_tet_volume, 0.0);
@@ -57,7 +54,7 @@ TEST(MeshGeneration, EllipsoidVolumeConvergesAtSecondOrder) {
   const double h[2] = {0.2, 0.1};
   for (int i = 0; i < 2; ++i) {
     spec.size = h[i];
-    const MeshInfo info = generate_mesh(spec, temp_path("ellipsoid.msh"));
+    const MeshInfo info = generate_mesh(spec, rq_test::temp_path("ellipsoid.msh"));
     EXPECT_EQ(info.dimension, 3);
     EXPECT_GT(info.min_tet_volume, 0.0);
     deficit[i] = 1.0 - info.volume / exact;
@@ -89,7 +86,7 @@ TEST(MeshGeneration, SphereVolumeWithinSecondOrderGeometricError) {
   spec.shape = Shape::Sphere;
   spec.axes = {2.0, 2.0, 2.0};  // diameter 2: R = 1
   spec.size = 0.15;
-  const MeshInfo info = generate_mesh(spec, temp_path("sphere.msh"));
+  const MeshInfo info = generate_mesh(spec, rq_test::temp_path("sphere.msh"));
   const double deficit = 1.0 - info.volume / spec.exact_volume();
   // Inscribed polyhedron with edges ~h on a sphere: deficit ~ h^2 / (4 R^2) = 5.6e-3; allow a
   // factor 2 either way for the spread of edge lengths around h.
@@ -104,13 +101,13 @@ TEST(MeshGeneration, LocalRefinementShrinksElementsNearThePoint) {
   spec.shape = Shape::Cuboid;
   spec.axes = {1.0, 1.0, 0.5};
   spec.size = 0.2;
-  const MeshInfo coarse = generate_mesh(spec, temp_path("coarse.msh"));
+  const MeshInfo coarse = generate_mesh(spec, rq_test::temp_path("coarse.msh"));
   LocalRefinement r;
   r.centre = {0.5, 0.5, 0.0};
   r.size = 0.04;
   r.radius = 0.15;
   spec.refinement = r;
-  const MeshInfo fine = generate_mesh(spec, temp_path("refined.msh"));
+  const MeshInfo fine = generate_mesh(spec, rq_test::temp_path("refined.msh"));
   // A ball of radius 0.15 (half of it inside the box) holds ~(pi 0.15^3 2/3) / (0.118 h0^3)
   // ~ 1e3 tetrahedra of size h0 = 0.04, against ~ 0.5 / (0.118 x 0.2^3) ~ 500 in the whole
   // coarse mesh: the refined mesh must have several times more tetrahedra.
@@ -123,7 +120,7 @@ TEST(MeshReading, RoundTripReportsTheSameMesh) {
   spec.shape = Shape::Sphere;
   spec.axes = {4.0, 4.0, 4.0};  // diameter 4: R = 2
   spec.size = 0.6;
-  const std::string path = temp_path("roundtrip.msh");
+  const std::string path = rq_test::temp_path("roundtrip.msh");
   const MeshInfo written = generate_mesh(spec, path);
   const MeshInfo read = read_mesh_info(path);
   EXPECT_EQ(read.dimension, 3);
@@ -135,7 +132,7 @@ TEST(MeshReading, RoundTripReportsTheSameMesh) {
 
 TEST(MeshReading, RejectsMissingFile) {
   try {
-    read_mesh_info(temp_path("does_not_exist.msh"), "mesh");
+    read_mesh_info(rq_test::temp_path("does_not_exist.msh"), "mesh");
     FAIL() << "no InputError";
   } catch (const InputError& e) {
     EXPECT_EQ(e.parameter(), "mesh");
@@ -144,10 +141,10 @@ TEST(MeshReading, RejectsMissingFile) {
 }
 
 TEST(MeshReading, RejectsFileThatIsNotAMesh) {
-  const std::string path = temp_path("garbage.msh");
+  const std::string path = rq_test::temp_path("garbage.msh");
   write_file(path, "this is not a mesh\n1 2 3\n");
   EXPECT_THROW(read_mesh_info(path), InputError);
-  const std::string truncated = temp_path("truncated.msh");
+  const std::string truncated = rq_test::temp_path("truncated.msh");
   write_file(truncated, "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Nodes\n1 3 1 3\n");
   try {
     read_mesh_info(truncated);
@@ -158,7 +155,7 @@ TEST(MeshReading, RejectsFileThatIsNotAMesh) {
 }
 
 TEST(MeshReading, RejectsSurfaceMesh) {
-  const std::string path = temp_path("triangle.msh");
+  const std::string path = rq_test::temp_path("triangle.msh");
   write_file(path,
              "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n3\n1 0 0 0\n2 1 0 0\n3 0 1 0\n$EndNodes\n"
              "$Elements\n1\n1 2 0 1 2 3\n$EndElements\n");
@@ -172,7 +169,7 @@ TEST(MeshReading, RejectsSurfaceMesh) {
 }
 
 TEST(MeshReading, RejectsInvertedTetrahedron) {
-  const std::string path = temp_path("inverted.msh");
+  const std::string path = rq_test::temp_path("inverted.msh");
   // Nodes 1-2-3-4 in this order have a negative determinant.
   write_file(path,
              "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n4\n1 0 0 0\n2 0 1 0\n3 1 0 0\n4 0 0 1\n"
@@ -199,7 +196,7 @@ TEST(MeshSpecification, RejectsBadInput) {
   spec.axes = {1.0, -1.0, 1.0};
   spec.refinement.reset();
   EXPECT_THROW(spec.validate(), InputError);
-  EXPECT_THROW(generate_mesh(MeshSpec{Shape::Cuboid, {1, 1, 1}, 0.5, std::nullopt}, temp_path("x.vtk")), InputError);
+  EXPECT_THROW(generate_mesh(MeshSpec{Shape::Cuboid, {1, 1, 1}, 0.5, std::nullopt}, rq_test::temp_path("x.vtk")), InputError);
 }
 
 // The size guard's element-count estimate (estimate_cost) against what Gmsh makes: uniform, and
@@ -218,7 +215,7 @@ TEST(MeshCost, EstimateFollowsGmshWithinThirtyPercent) {
   cuboid.axes = {100.0, 80.0, 60.0};
   cuboid.size = 8.0;
   for (const MeshSpec& spec : {uniform, refined, cuboid}) {
-    const std::string path = temp_path("cost.msh");
+    const std::string path = rq_test::temp_path("cost.msh");
     const MeshInfo info = generate_mesh(spec, path);
     std::remove(path.c_str());
     const MeshCost c = estimate_cost(spec);

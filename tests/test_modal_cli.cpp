@@ -9,7 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
-#include "cli_runner.h"
+#include "support.h"
 
 namespace fs = std::filesystem;
 

@@ -2,6 +2,8 @@
 // valid file of the defaults, and every stage's declarer is in the registry.
 #include <gtest/gtest.h>
 
+#include "support.h"
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -16,11 +18,8 @@ using namespace rubblequake;
 using namespace rubblequake::app;
 
 namespace {
-std::string temp(const std::string& name) {
-  return (std::filesystem::temp_directory_path() / ("rq_prm_" + std::to_string(::getpid()) + "_" + name)).string();
-}
 RunParameters read_text(const std::string& text) {
-  const std::string f = temp("x.prm");
+  const std::string f = rq_test::temp_path("x.prm");
   { std::ofstream(f) << text; }
   RunParameters p = read_parameters(f);
   std::filesystem::remove(f);

@@ -15,7 +15,7 @@
 #include <tuple>
 #include <nlohmann/json.hpp>
 
-#include "cli_runner.h"
+#include "support.h"
 #include "rubblequake/core/hdf5_file.h"
 
 namespace fs = std::filesystem;

@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "cli_runner.h"
+#include "support.h"
 
 namespace fs = std::filesystem;
 using rq_test::run_rubblequake;

@@ -1,6 +1,8 @@
 // A shape model meshed with `generate_surface_mesh` gives the same FEM signal as the built-in
 // ellipsoid mesh, within the discretisation error (rubblequake::meshes + diffusion::fem).
 #include <gtest/gtest.h>
+
+#include "support.h"
 #include <unistd.h>
 
 #include <cmath>
@@ -18,11 +20,6 @@ using namespace rubblequake::diffusion;
 using rq_test::small_box_parameters;
 
 namespace {
-std::string temp_path(const std::string& name) {
-  const auto d = std::filesystem::temp_directory_path() / ("rq_surface_mesh_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(d);
-  return (d / name).string();
-}
 // Semi-axes of a small ellipsoid with the paper body's proportions (535 : 294 : 209), scaled
 // to 1 m so that L^2/K = 1 s with K = 1 m^2/s: every solve takes about a second.
 const Vec3 kSemi{1.0, 294.0 / 535.0, 209.0 / 535.0};
@@ -30,22 +27,22 @@ const Vec3 kSemi{1.0, 294.0 / 535.0, 209.0 / 535.0};
 
 TEST(SurfaceMesh, ShapeModelMeshHasTheSurfacesVolumeAndRejectsBadInput) {
   const gravity::TriangleSurface s = gravity::make_ellipsoid_surface(kSemi, 4);
-  const std::string stl = temp_path("body.stl");
+  const std::string stl = rq_test::temp_path("body.stl");
   gravity::write_surface(s, stl);
   const gravity::TriangleSurface r = gravity::read_surface(stl);
   const double v_surface = gravity::check_surface(r).volume;
-  const meshes::MeshInfo info = meshes::generate_surface_mesh(r, 0.15, std::nullopt, temp_path("body.msh"));
+  const meshes::MeshInfo info = meshes::generate_surface_mesh(r, 0.15, std::nullopt, rq_test::temp_path("body.msh"));
   EXPECT_GT(info.n_tetrahedra, 500u);
   EXPECT_GT(info.min_tet_volume, 0.0);
   // Remeshing the surface at h = 0.15 replaces the fine facets by chords of length h: an
   // O(h^2 / R^2) deficit, (0.15 / 0.4)^2 / 8 ~ 2 % for the smallest radius of curvature; allow 4 %.
   EXPECT_NEAR(info.volume / v_surface, 1.0, 0.04);
-  EXPECT_THROW(meshes::generate_surface_mesh(r, -1.0, std::nullopt, temp_path("x.msh")), InputError);
-  EXPECT_THROW(meshes::generate_surface_mesh(r, 0.1, std::nullopt, temp_path("x.txt")), InputError);
+  EXPECT_THROW(meshes::generate_surface_mesh(r, -1.0, std::nullopt, rq_test::temp_path("x.msh")), InputError);
+  EXPECT_THROW(meshes::generate_surface_mesh(r, 0.1, std::nullopt, rq_test::temp_path("x.txt")), InputError);
   meshes::LocalRefinement ref;
   ref.centre = {0.0, kSemi[1], 0.0};
   ref.size = 0.05;
-  const meshes::MeshInfo refined = meshes::generate_surface_mesh(r, 0.15, ref, temp_path("body_ref.msh"));
+  const meshes::MeshInfo refined = meshes::generate_surface_mesh(r, 0.15, ref, rq_test::temp_path("body_ref.msh"));
   EXPECT_GT(refined.n_tetrahedra, info.n_tetrahedra);
 }
 
@@ -61,17 +58,17 @@ TEST(SurfaceMesh, FemSignalOnTheShapeModelMatchesTheBuiltInEllipsoid) {
     spec.shape = meshes::Shape::Ellipsoid;
     spec.axes = {2 * kSemi[0], 2 * kSemi[1], 2 * kSemi[2]};  // full lengths
     spec.size = size;
-    const std::string path = temp_path(name);
+    const std::string path = rq_test::temp_path(name);
     meshes::generate_mesh(spec, path);
     return path;
   };
   const std::string coarse = builtin(h, "builtin.msh"), fine = builtin(h / std::sqrt(2.0), "builtin_fine.msh");
   // The shape-model route: a surface file of the same ellipsoid, read, checked, meshed at h.
-  const std::string obj = temp_path("ellipsoid.obj");
+  const std::string obj = rq_test::temp_path("ellipsoid.obj");
   gravity::write_surface(gravity::make_ellipsoid_surface(kSemi, 4), obj);
   const gravity::TriangleSurface s = gravity::read_surface(obj);
   gravity::check_surface(s);
-  const std::string shape = temp_path("shape.msh");
+  const std::string shape = rq_test::temp_path("shape.msh");
   meshes::generate_surface_mesh(s, h, std::nullopt, shape);
 
   DiffusionParameters p = small_box_parameters();

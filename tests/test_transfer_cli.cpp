@@ -7,7 +7,7 @@
 #include <filesystem>
 #include <string>
 
-#include "cli_runner.h"
+#include "support.h"
 #include "rubblequake/diffusion/fem/transfer_table_io.h"
 
 using namespace rubblequake::diffusion::fem;

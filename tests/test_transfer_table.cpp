@@ -4,6 +4,8 @@
 // diffusivity, damping and frame, and its agreement with the cuboid it was tabulated from).
 #include <gtest/gtest.h>
 
+#include "support.h"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -23,9 +25,6 @@ using namespace rubblequake::diffusion;
 
 namespace {
 
-std::string temp(const std::string& name) {
-  return (std::filesystem::temp_directory_path() / ("rq_ttab_" + std::to_string(::getpid()) + "_" + name)).string();
-}
 
 // The paper's ellipsoid (semi-axes 267.5, 147, 104.5 m), triangulated on a latitude-longitude
 // grid with single vertices at the poles (+-z): n_lat bands, n_lon meridians.  The vertices lie
@@ -181,7 +180,7 @@ TEST(TransferTable, InterpolationIsExactForLinearInSpaceCubicInTime) {
 TEST(TablePatchSignal, AgreesWithTheCuboidItWasMadeFrom) {
   LoadingSpec spec = paper_spec();
   const TransferTable made = cuboid_table(spec);
-  const std::string file = temp("model.h5");
+  const std::string file = rq_test::temp_path("model.h5");
   save_transfer_table(made, file);
   const auto table = make_patch_signal("table:" + file, spec);
   const auto cuboid = make_patch_signal("cuboid", spec);
@@ -208,7 +207,7 @@ TEST(TablePatchSignal, AgreesWithTheCuboidItWasMadeFrom) {
 TEST(TablePatchSignal, MismatchedTableIsAnInputError) {
   LoadingSpec spec = paper_spec();
   TransferTable t = cuboid_table(spec, 6, 12);
-  const std::string file = temp("mismatch.h5");
+  const std::string file = rq_test::temp_path("mismatch.h5");
   save_transfer_table(t, file);
   auto message = [&](const LoadingSpec& s, const std::string& name) -> std::string {
     try {
@@ -246,7 +245,7 @@ TEST(TransferTable, VolumeRoundTrip) {
   LoadingSpec spec = paper_spec();
   TransferTable t = cuboid_table(spec, 4, 8);
   t.volume = 1.25e7;
-  const std::string file = temp("volume.h5");
+  const std::string file = rq_test::temp_path("volume.h5");
   save_transfer_table(t, file);
   EXPECT_EQ(load_transfer_table(file).volume, 1.25e7);
   std::filesystem::remove(file);

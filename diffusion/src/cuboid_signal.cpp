@@ -7,6 +7,7 @@
 
 #include "rubblequake/core/constants.h"
 #include "rubblequake/core/errors.h"
+#include "rubblequake/core/physical_ranges.h"
 
 namespace rubblequake::diffusion {
 
@@ -26,9 +27,9 @@ void Cuboid::require_inside(const std::string& parameter, const Vec3& p) const {
 }
 
 void Cuboid::validate() const {
-  require_positive("dims", length, "m");
-  require_positive("dims", width, "m");
-  require_positive("dims", height, "m");
+  physical::require("dims", length, physical::domain_length);
+  physical::require("dims", width, physical::domain_length);
+  physical::require("dims", height, physical::domain_length);
 }
 
 double DiffusionParameters::damping_rate() const {
@@ -37,10 +38,10 @@ double DiffusionParameters::damping_rate() const {
 }
 
 void DiffusionParameters::validate() const {
-  require_positive("diffusivity", diffusivity, "m^2/s");
-  require_positive("frequency", frequency, "Hz");
+  physical::require("diffusivity", diffusivity, physical::diffusivity);
+  physical::require("frequency", frequency, physical::frequency);
   if (!(quality > 0.0)) throw InputError("quality", "got " + format_number(quality), "> 0, or inf for no damping");
-  require_non_negative("source-width", source_width, "m");
+  physical::require("source-width", source_width, physical::source_width);
 }
 
 namespace {

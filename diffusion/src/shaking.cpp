@@ -4,6 +4,7 @@
 
 #include "rubblequake/core/constants.h"
 #include "rubblequake/core/errors.h"
+#include "rubblequake/core/physical_ranges.h"
 #include "rubblequake/diffusion/metrics.h"
 
 namespace rubblequake::diffusion {
@@ -19,10 +20,10 @@ std::string to_string(EnergyNormalisation n) {
 }
 
 void ShakingModel::validate() const {
-  require_positive("volume", volume, "m^3");
-  require_positive("surface-density", surface_density, "kg/m^3");
-  require_positive("surface-gravity", surface_gravity, "m/s^2");
-  require_positive("frequency", frequency, "Hz");
+  physical::require("volume", volume, physical::body_volume);
+  physical::require("surface-density", surface_density, physical::density);
+  physical::require("surface-gravity", surface_gravity, physical::gravity);
+  physical::require("frequency", frequency, physical::frequency);
   require_positive("normalisation factor", normalisation_factor, "");
 }
 

@@ -30,14 +30,14 @@ void save_transfer_table(const TransferTable& t, const std::string& path) {
   {
     Hdf5File f(tmp);
     f.attribute("/", "description", "rubblequake reciprocity transfer table: eps at the patch for an impact at each site");
-    f.attribute("/", "patch_x", t.patch[0]);
-    f.attribute("/", "patch_y", t.patch[1]);
-    f.attribute("/", "patch_z", t.patch[2]);
-    f.attribute("/", "source_width", t.source_width);
-    f.attribute("/", "diffusivity", t.diffusivity);
-    f.attribute("/", "damping_rate", t.damping_rate);
-    f.attribute("/", "volume", t.volume);
-    f.attribute("/", "n_dofs", static_cast<double>(t.stats.n_dofs));
+    // The table's numbers as datasets with their units (files written before kept them as root
+    // attributes patch_x, ..., n_dofs without units; load_transfer_table reads both).
+    f.dataset("/patch", {t.patch[0], t.patch[1], t.patch[2]}, "m", "the patch X, body frame");
+    f.scalar("/source_width", t.source_width, "m", "width sigma of the Gaussian source");
+    f.scalar("/diffusivity", t.diffusivity, "m^2/s", "seismic diffusivity K_s");
+    f.scalar("/damping_rate", t.damping_rate, "1/s", "damping rate 2 pi f / Q");
+    f.scalar("/volume", t.volume, "m^3", "volume of the meshed body");
+    f.scalar("/n_dofs", static_cast<double>(t.stats.n_dofs), "1", "degrees of freedom of the solve");
     f.dataset("/sites", n, 3, sites, "m", "surface sites (impact points)");
     f.dataset("/triangles", m, 3, tris, "1", "surface triangles, indices into /sites");
     if (!edges.empty())
@@ -62,17 +62,28 @@ TransferTable load_transfer_table(const std::string& path) {
     throw InputError("transfer table", "'" + path + "': " + what, "a file written by save_transfer_table");
   };
   TransferTable t;
-  t.patch = {r.attribute_double("/", "patch_x"), r.attribute_double("/", "patch_y"), r.attribute_double("/", "patch_z")};
-  t.source_width = r.attribute_double("/", "source_width");
-  t.diffusivity = r.attribute_double("/", "diffusivity");
-  t.damping_rate = r.attribute_double("/", "damping_rate");
+  // A number as a scalar dataset, or as the root attribute of the same name in earlier files.
+  auto number = [&](const std::string& name) {
+    return r.has("/" + name) ? r.scalar("/" + name) : r.attribute_double("/", name);
+  };
+  if (r.has("/patch")) {
+    std::vector<std::size_t> dp;
+    const auto x = r.dataset("/patch", dp);
+    if (x.size() != 3) bad("/patch is not 3 numbers");
+    t.patch = {x[0], x[1], x[2]};
+  } else {
+    t.patch = {r.attribute_double("/", "patch_x"), r.attribute_double("/", "patch_y"), r.attribute_double("/", "patch_z")};
+  }
+  t.source_width = number("source_width");
+  t.diffusivity = number("diffusivity");
+  t.damping_rate = number("damping_rate");
   try {  // absent from files written before it was recorded
-    t.volume = r.attribute_double("/", "volume");
+    t.volume = number("volume");
   } catch (const InputError&) {
     t.volume = 0.0;
   }
   if (!(t.volume >= 0.0) || !std::isfinite(t.volume)) bad("the volume attribute is not a finite number >= 0");
-  t.stats.n_dofs = static_cast<std::size_t>(r.attribute_double("/", "n_dofs"));
+  t.stats.n_dofs = static_cast<std::size_t>(number("n_dofs"));
   std::vector<std::size_t> ds, dt, dtime, dv, dr;
   const auto sites = r.dataset("/sites", ds), tris = r.dataset("/triangles", dt), times = r.dataset("/times", dtime);
   const auto values = r.dataset("/values", dv), rates = r.dataset("/rates", dr);

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "rubblequake/core/errors.h"
+#include "rubblequake/core/physical_ranges.h"
 
 namespace rubblequake::history {
 
@@ -23,7 +24,9 @@ double PopulationModel::expected_impacts(double lo, double hi, double radius, do
 }
 
 void BinEdges::validate() const {
-  require_positive("d-min", d_min, "m");
+  physical::require("d-min", d_min, physical::impactor_diameter);
+  physical::require("d-cut", d_cut, physical::impactor_diameter);
+  physical::require("d-max", d_max, physical::impactor_diameter);
   if (!(d_cut > d_min) || !std::isfinite(d_cut))
     throw InputError("d-cut", "got " + format_number(d_cut) + " m", "> d-min = " + format_number(d_min) + " m");
   if (!(d_max > d_cut) || !std::isfinite(d_max))
@@ -33,7 +36,7 @@ void BinEdges::validate() const {
 Populations populations(const PopulationModel& m, const BinEdges& b, double radius, double lifetime) {
   m.validate();
   b.validate();
-  require_positive("collision radius", radius, "m");
+  physical::require("collision radius", radius, physical::body_length);
   require_positive("lifetime", lifetime, "s");
   Populations p;
   for (int bin = 1; bin <= 2; ++bin) {

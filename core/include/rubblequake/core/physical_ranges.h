@@ -18,6 +18,8 @@ struct Range {
 
 /// Axes of a body, collision radius: a 1 m boulder to a 1000 km dwarf planet (Ceres: 940 km).
 inline constexpr Range body_length{1.0, 1.0e6, "m", "a 1 m boulder to a 1000 km dwarf planet"};
+/// Edges of a model domain (the cuboid of eq. 2.4, which tests shrink to a 1 m laboratory box).
+inline constexpr Range domain_length{1.0e-3, 1.0e6, "m", "1 mm to 1000 km"};
 /// Bulk, grain and impactor densities: from a fluffy comet (~100) to above osmium (22,590).
 inline constexpr Range density{50.0, 2.5e4, "kg/m^3", "a porous comet to above osmium"};
 /// Gravity at a surface: a 1 m body (~1e-7) to above Jupiter's cloud tops (24.8).
@@ -46,6 +48,10 @@ inline constexpr Range grain_diameter{1.0e-6, 100.0, "m", "1 micrometre to 100 m
 inline constexpr Range bin_length{1.0e-5, 1.0e5, "m", "10 micrometres to 100 km"};
 /// Durations and intervals that may be 0 (settling caps, budgets, outputs): up to 10 Myr.
 inline constexpr Range duration{0.0, 3.2e14, "s", "0 to 10 Myr"};
+/// Volume of a body: a 1 mm cube to a 1000 km ellipsoid.
+inline constexpr Range body_volume{1.0e-9, 1.0e18, "m^3", "1 mm^3 to a 1000 km body"};
+/// Spin period: 1 minute (faster than any rubble pile, which stays above ~2.2 h) to 1e10 s.
+inline constexpr Range spin_period{60.0, 1.0e10, "s", "1 minute to 300 years"};
 /// Gravity of the bin (preparation at Earth's g, shaking at g_A); 0 is refused.
 inline constexpr Range bin_gravity{1.0e-9, 100.0, "m/s^2", "a metre-sized body to 10 Earth g"};
 

@@ -1,0 +1,85 @@
+#pragma once
+// What the tests share (one header, so that no test writes its own):
+//   run_rubblequake(args)   runs the rubblequake executable (path in RQ_EXE) and captures its exit
+//                           status, stdout and stderr: the command-line tests
+//   temp_path(name)         a file path of this test process in the temporary directory
+//   fresh_dir(name)         an empty directory of this test process (removed first if present)
+//   small_bed(...)          a bed of tens to hundreds of grains on the ci preset: the DEM tests
+// Paths carry the test program's name and the process id, so that tests that ctest runs in
+// parallel (each its own process) never share a file.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+
+#if __has_include("rubblequake/dem/options.h")
+#include "rubblequake/dem/options.h"
+#define RQ_TEST_HAVE_DEM 1
+#endif
+
+namespace rq_test {
+
+/// TMP/rq_<program>_<pid>_<name>: one process's file (TMP is $TMPDIR or /tmp).
+inline std::string temp_path(const std::string& name) {
+  return (std::filesystem::temp_directory_path() /
+          ("rq_" + std::string(program_invocation_short_name) + "_" + std::to_string(::getpid()) + "_" + name))
+      .string();
+}
+
+/// TMP/rq_<program>_<pid>/<name>, created empty.
+inline std::filesystem::path fresh_dir(const std::string& name) {
+  namespace fs = std::filesystem;
+  const fs::path d = fs::temp_directory_path() /
+                     ("rq_" + std::string(program_invocation_short_name) + "_" + std::to_string(::getpid())) / name;
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+struct Result {
+  int status;
+  std::string out, err;
+};
+
+#ifdef RQ_EXE
+inline Result run_rubblequake(const std::string& args) {
+  namespace fs = std::filesystem;
+  static int call = 0;
+  const fs::path tmp = fs::temp_directory_path() / ("rq_cli_" + std::to_string(::getpid()) + "_" + std::to_string(call++));
+  fs::create_directories(tmp);
+  const std::string o = (tmp / "out").string(), e = (tmp / "err").string();
+  const int raw = std::system((std::string(RQ_EXE) + " " + args + " >" + o + " 2>" + e).c_str());
+  auto slurp = [](const std::string& f) {
+    std::ifstream in(f);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  Result r{WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, slurp(o), slurp(e)};
+  fs::remove_all(tmp);
+  return r;
+}
+#endif
+
+#ifdef RQ_TEST_HAVE_DEM
+/// A small bed on the ci preset: `fines` S, `medium` M and `large` L grains in a periodic box of
+/// side `side` m and height `height` m, prepared until the kinetic energy ratio is below 1e-5,
+/// events played one after the other without settling and no time budget (tests shake it
+/// for what they need).  240 fines in 2 m x 2 m are a bed about 0.75 m deep at packing 0.6.
+inline rubblequake::dem::DemParameters small_bed(long fines, long medium, long large, double side,
+                                                 double height = 12.0) {
+  rubblequake::dem::DemParameters p = rubblequake::dem::preset("ci");
+  p.bed.classes = {{"S", 0.25, fines}, {"M", 0.75, medium}, {"L", 1.5, large}};
+  p.bed.box_x = p.bed.box_y = side;
+  p.bed.box_height = height;
+  p.prep.ke_threshold = 1e-5;
+  p.shake.between_events = "immediate";
+  p.shake.budget_time = 0.0;
+  return p;
+}
+#endif
+
+}  // namespace rq_test
