@@ -266,7 +266,7 @@ int run_history_cmd(const std::vector<std::string>& args) {
   Options o("history",
             "history [--parameters FILE] [--patch X2|x,y,z] [--loading cuboid|table:FILE] [--d-min m]\n"
             "                   [--d-cut m] [--d-max m] [--lifetime yr] [--histories n] [--gamma3-histories n] [--seed s]\n"
-            "                   [--schedule ee|see|li] [--gamma-eq gamma1|gamma2|gamma3|gamma3-bin2]\n"
+            "                   [--schedule ee|see|li|all] [--gamma-eq gamma1|gamma2|gamma3|gamma3-bin2]\n"
             "                   [--gravity constant|constant:VALUE|local|local:no-spin]\n"
             "                   [--duration eq-3.16|transient|lift-off|fixed] [--impacts-csv FILE]\n"
             "                   [--out FILE.h5] [--threads n] [--compare MODEL] [--report DIR] [--json]",
@@ -287,7 +287,7 @@ int run_history_cmd(const std::vector<std::string>& args) {
       .value("gamma3-histories", "n", "histories Gamma_3 averages over (0 = --histories; History/Gamma_3 histories)")
       .value("histories", "n", "histories in the ensemble (>= 1)")
       .value("seed", "s", "seed of the ensemble (>= 0)")
-      .value("schedule", "KIND", "ee | see | li")
+      .value("schedule", "KIND", "ee | see | li | all")
       .value("gamma-eq", "CHOICE", "gamma1 | gamma2 | gamma3 | gamma3-bin2")
       .value("duration", "MODEL", "eq-3.16 | transient | lift-off | fixed")
       .value("gravity", "G", "g at the patch for Gamma, A and D_min: constant (Body/Surface gravity) | constant:VALUE "

@@ -171,11 +171,20 @@ ShakingSetup shaking_setup(const HistoryConfig& c, const diffusion::PatchSignal&
   return s;
 }
 
+// The loading options of c: the `all` schedule plays the bin-1 impacts one by one, so they get
+// envelopes as the bin-2 ones do.
+static LoadingOptions loading_options_of(const HistoryConfig& c) {
+  LoadingOptions o = c.load;
+  o.envelopes_of_bin1 = c.schedule == ScheduleKind::ALL;
+  return o;
+}
+
+
 LoadedHistory sample_and_load(const HistoryConfig& c, const HistorySpec& spec, const diffusion::PatchSignal& loading,
                               const ShakingSetup& shaking, std::uint64_t seed) {
   LoadedHistory h;
   h.impacts = sample_history(spec, seed);
-  h.loads = load_history(h.impacts, loading, spec.body, shaking, c.gravity, c.load);
+  h.loads = load_history(h.impacts, loading, spec.body, shaking, c.gravity, loading_options_of(c));
   h.totals = history_totals(h.impacts, h.loads, c.gamma_bins_per_decade);
   return h;
 }
@@ -269,7 +278,7 @@ HistoryResult run_history(const HistoryConfig& c, const ProgressFn& progress) {
     const auto t0 = std::chrono::steady_clock::now();
     r.impacts = sample_history(spec, ensemble_seed(c.seed, 0));
     const auto t1 = std::chrono::steady_clock::now();
-    r.loads = load_history(r.impacts, *loading, body, shaking, c.gravity, c.load);
+    r.loads = load_history(r.impacts, *loading, body, shaking, c.gravity, loading_options_of(c));
     const auto t2 = std::chrono::steady_clock::now();
     r.sampling_seconds = std::chrono::duration<double>(t1 - t0).count();
     r.loading_seconds = std::chrono::duration<double>(t2 - t1).count();

@@ -138,7 +138,7 @@ std::vector<ImpactLoad> load_history(const std::vector<Impact>& impacts, const d
     l.gamma = l.amplitude * shaking.omega() * shaking.omega() / g;
     if (!sig) sig = loading.at(im.site);
     l.duration = shaking_duration(*sig, m, l.gamma, lambda, o);
-    if (im.bin == 2 && o.envelope_points > 0) l.envelope = amplitude_envelope(*sig, m, l.duration, o.envelope_points);
+    if ((im.bin == 2 || o.envelopes_of_bin1) && o.envelope_points > 0) l.envelope = amplitude_envelope(*sig, m, l.duration, o.envelope_points);
     const double scale = shaking.specific_energy_scale(im.diameter, v);
     l.energy_literal = scale * m.integral;
     l.energy_dissipated = lambda * l.energy_literal;

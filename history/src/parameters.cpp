@@ -94,7 +94,10 @@ std::vector<Entry> entries() {
       "Duration model of each impact's shaking (docs/history.md): eq-3.16 literal, transient, lift-off, fixed.");
   add("Gamma min", num(d.load.gamma_min), std::make_unique<P::Double>(0), "Lift-off threshold Gamma_min.");
   add("Fixed duration", num(d.load.fixed_duration), ranged(physical::duration), "Duration of every impact for 'fixed', s.");
-  add("Schedule", to_string(d.schedule), std::make_unique<P::Selection>("ee|see|li"), "Shaking schedule kind.");
+  add("Schedule", to_string(d.schedule), std::make_unique<P::Selection>("ee|see|li|all"),
+      "Shaking schedule kind: ee (one equivalent event), see (bin 1 as an equivalent background, bin-2 impacts one "
+      "by one), li (the bin-2 impacts one by one), all (every impact of both bins as its own event, the paper's "
+      "'ideal simulation' of fig:eqsim(a)).");
   add("Gamma eq", to_string(d.gamma_eq), std::make_unique<P::Selection>("gamma1|gamma2|gamma3|gamma3-bin2"),
       "Gamma_eq of EE/SEE equivalent shaking (meanimpact): gamma1 the mean, gamma2 the mid-range, gamma3 the "
       "ensemble mean of the modal Gamma over all impacts, gamma3-bin2 the ensemble mean of the modal Gamma over "

@@ -11,9 +11,18 @@ ScheduleKind parse_schedule_kind(const std::string& n) {
   if (n == "ee") return ScheduleKind::EE;
   if (n == "see") return ScheduleKind::SEE;
   if (n == "li") return ScheduleKind::LI;
-  throw InputError("schedule", "unknown kind '" + n + "'", "ee | see | li");
+  if (n == "all") return ScheduleKind::ALL;
+  throw InputError("schedule", "unknown kind '" + n + "'", "ee | see | li | all");
 }
-std::string to_string(ScheduleKind k) { return k == ScheduleKind::EE ? "ee" : k == ScheduleKind::SEE ? "see" : "li"; }
+std::string to_string(ScheduleKind k) {
+  switch (k) {
+    case ScheduleKind::EE: return "ee";
+    case ScheduleKind::SEE: return "see";
+    case ScheduleKind::LI: return "li";
+    case ScheduleKind::ALL: return "all";
+  }
+  return "see";
+}
 
 GammaEq parse_gamma_eq(const std::string& n) {
   if (n == "gamma1") return GammaEq::Gamma1;
@@ -81,7 +90,7 @@ ShakingSchedule build_schedule(const std::vector<Impact>& impacts, const std::ve
     if (o.kind == ScheduleKind::SEE && e_bin[0] > 0) s.events.push_back(equivalent_event(e_bin[0], true));
     long skipped = 0;
     for (std::size_t i = 0; i < impacts.size(); ++i) {
-      if (impacts[i].bin != 2) continue;
+      if (impacts[i].bin != 2 && o.kind != ScheduleKind::ALL) continue;
       const ImpactLoad& l = loads[i];
       if (!(l.duration > 0.0)) {
         ++skipped;
@@ -93,7 +102,7 @@ ShakingSchedule build_schedule(const std::vector<Impact>& impacts, const std::ve
       ev.frequency = o.frequency;
       ev.amplitude = l.amplitude;
       ev.gamma = l.gamma;
-      ev.bin = 2;
+      ev.bin = impacts[i].bin;
       ev.impact_index = static_cast<long>(i);
       ev.energy = energy(l);
       ev.envelope = l.envelope;  // sqrt(eps(t)/eps_p) from the peak on (loading.h)

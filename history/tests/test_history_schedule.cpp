@@ -82,3 +82,36 @@ TEST(Schedule, EeSeeLiDeliverTheHistorysEnergy) {
   for (auto& x : l) x.duration = 0.0;
   EXPECT_THROW(build_schedule(im, l, o), RunError);
 }
+
+// `all`: every impact of both bins that shakes is its own event, at its time, with its own Gamma,
+// amplitude, duration and energy; nothing is averaged, so the schedule's energy is the history's
+// (less the impacts that never lift off) and no event is a background.
+TEST(Schedule, AllPlaysEveryImpactAsItsOwnEvent) {
+  std::vector<Impact> im;
+  std::vector<ImpactLoad> l;
+  toy(im, l);
+  l[0].envelope = {{0.0, 1.0}, {30.0, 0.1}};  // a bin-1 impact's envelope travels with it
+  ScheduleOptions o;
+  o.gamma_eq = 5.0;
+  o.kind = ScheduleKind::ALL;
+  const ShakingSchedule all = build_schedule(im, l, o);
+  ASSERT_EQ(all.events.size(), 4u);  // impacts 0, 1, 2, 4 (impact 3 never lifts off)
+  EXPECT_EQ(all.kind, "all");
+  const long expected_index[4] = {0, 1, 2, 4};
+  for (std::size_t k = 0; k < 4; ++k) {
+    const ShakingEvent& e = all.events[k];
+    const long i = expected_index[k];
+    EXPECT_EQ(e.impact_index, i);
+    EXPECT_EQ(e.bin, im[i].bin);
+    EXPECT_FALSE(e.background);
+    EXPECT_DOUBLE_EQ(e.start, im[i].time);
+    EXPECT_DOUBLE_EQ(e.gamma, l[i].gamma);
+    EXPECT_DOUBLE_EQ(e.amplitude, l[i].amplitude);
+    EXPECT_DOUBLE_EQ(e.duration, l[i].duration);
+  }
+  EXPECT_EQ(all.events[0].envelope.size(), 2u);
+  EXPECT_DOUBLE_EQ(all.total_energy(), 1 + 2 + 3 + 5);
+  EXPECT_EQ(all.attributes.at("impacts_without_shaking"), "1");
+  EXPECT_EQ(parse_schedule_kind("all"), ScheduleKind::ALL);
+  EXPECT_EQ(to_string(ScheduleKind::ALL), "all");
+}

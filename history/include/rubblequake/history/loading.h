@@ -41,6 +41,8 @@ struct LoadingOptions {
   /// SEE/LI schedules): sqrt(eps(t)/eps_p) at this many log-spaced times from the peak time to
   /// the end of the shaking (0: no envelopes).
   int envelope_points = 32;
+  /// Envelopes for the bin-1 impacts too (the `all` schedule plays them one by one).
+  bool envelopes_of_bin1 = false;
   void validate() const;
 };
 

@@ -19,8 +19,11 @@
 
 namespace rubblequake::history {
 
-enum class ScheduleKind { EE, SEE, LI };
-ScheduleKind parse_schedule_kind(const std::string& name);  ///< "ee" | "see" | "li"
+/// EE: one equivalent event; SEE: bin 1 as an equivalent background, bin-2 impacts one by one;
+/// LI: the bin-2 impacts one by one, nothing for bin 1; ALL: every impact of both bins as its own
+/// event (the paper's "ideal simulation", fig:eqsim(a); docs/history.md §7).
+enum class ScheduleKind { EE, SEE, LI, ALL };
+ScheduleKind parse_schedule_kind(const std::string& name);  ///< "ee" | "see" | "li" | "all"
 std::string to_string(ScheduleKind k);
 
 /// Gamma_eq of EE/SEE (meanimpact): Gamma_1 the mean, Gamma_2 the mid-range, Gamma_3 the
