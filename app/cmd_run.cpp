@@ -676,6 +676,8 @@ int run_pipeline(const std::vector<std::string>& args) {
           {"zcom_medium_initial", f.zcom_medium}, {"zcom_medium_final", l.zcom_medium}, {"zcom_large_final", l.zcom_large},
           {"energy_fraction_delivered", msr.energy_fraction}, {"shaken_time_s", msr.shaken_time},
           {"stop_reason", msr.stop_reason}, {"steps", msr.steps}, {"ranks", ranks.per_member},
+          {"events_total", msr.events_total}, {"events_played", msr.events_done}, {"events_elided", msr.events_elided},
+          {"energy_elided_J_per_kg", msr.energy_elided}, {"gamma_elided_max", msr.gamma_elided_max},
           {"wall_s", seconds_since(tm)}, {"series", series}};
       write_file_atomically((mdir / "member.json").string(), mj.dump() + "\n");
       member_log.close();
@@ -723,6 +725,11 @@ int run_pipeline(const std::vector<std::string>& args) {
     sr.shaken_time = num_of(m0["shaken_time_s"]);
     sr.stop_reason = m0["stop_reason"].get<std::string>();
     sr.steps = m0["steps"].get<long>();
+    sr.events_total = m0.value("events_total", 0L);
+    sr.events_done = m0.value("events_played", 0L);
+    sr.events_elided = m0.value("events_elided", 0L);
+    sr.energy_elided = m0.value("energy_elided_J_per_kg", 0.0);
+    sr.gamma_elided_max = m0.value("gamma_elided_max", 0.0);
     dem::Metrics a, z;
     a.zcom_medium = num_of(m0["zcom_medium_initial"]);
     z.zcom_medium = num_of(m0["zcom_medium_final"]);
@@ -863,6 +870,10 @@ int run_pipeline(const std::vector<std::string>& args) {
       .num("schedule_duration_s", schedule.total_duration())
       .num("amplitude_cap_m", dem_params.shake.amplitude_cap).num("events_capped", static_cast<double>(events_capped))
       .num("schedule_energy_played_fraction", energy_kept)
+      .num("quiet_gamma", dem_params.shake.quiet_gamma).num("events_played", static_cast<double>(sr.events_done))
+      .num("events_elided", static_cast<double>(sr.events_elided))
+      .num("energy_elided_fraction", schedule.total_energy() > 0 ? sr.energy_elided / schedule.total_energy() : 0.0)
+      .num("gamma_elided_max", sr.gamma_elided_max)
       .raw("grains", "{\"S\": " + std::to_string(bed.counts[0]) + ", \"M\": " + std::to_string(bed.counts[1]) +
                          ", \"L\": " + std::to_string(bed.counts[2]) + "}")
       .num("bed_depth_m", bed.surface)
@@ -939,7 +950,15 @@ int run_pipeline(const std::vector<std::string>& args) {
      << "| bed | depth " << format_number(bed.surface) << " m" << (ensemble ? " (member 0)" : ", packing " + format_number(bed.packing_core) + " (core)")
      << (bed_note.empty() ? "" : "; " + bed_note) << " | " << format_number(wall[3]) << " |\n"
      << "| shake | " << format_number(sr.shaken_time) << " s shaken (" << sr.stop_reason << "), " << sr.steps
-     << " steps, energy fraction delivered " << format_number(sr.energy_fraction) << (ensemble ? " (member 0)" : "") << " | "
+     << " steps, energy fraction delivered " << format_number(sr.energy_fraction)
+     << (dem_params.shake.quiet_gamma > 0
+             ? "; " + std::to_string(sr.events_done) + " of " + std::to_string(sr.events_total) + " events played, " +
+                   std::to_string(sr.events_elided) + " quiet ones elided (Gamma at the wall below " +
+                   format_number(dem_params.shake.quiet_gamma) + ", largest " + format_number(sr.gamma_elided_max) + ", " +
+                   format_number(schedule.total_energy() > 0 ? sr.energy_elided / schedule.total_energy() : 0.0) +
+                   " of the energy)"
+             : "")
+     << (ensemble ? " (member 0)" : "") << " | "
      << format_number(wall[4]) << " |\n"
      << "| outputs | | " << format_number(wall[5]) << " |\n";
   if (!ensemble) {

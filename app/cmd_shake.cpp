@@ -360,6 +360,10 @@ int run_shake(const std::vector<std::string>& in_args) {
       .num("energy_fraction_delivered", r.energy_fraction).num("energy_delivered_J_per_kg", r.energy_delivered)
       .num("energy_total_J_per_kg", r.energy_total).num("events_capped", static_cast<double>(r.events_capped))
       .num("energy_capped_J_per_kg", r.energy_capped).str("stop_reason", r.stop_reason)
+      .num("quiet_gamma", p.shake.quiet_gamma).num("events_played", static_cast<double>(r.events_done))
+      .num("events_elided", static_cast<double>(r.events_elided))
+      .num("energy_elided_fraction", r.energy_total > 0 ? r.energy_elided / r.energy_total : 0.0)
+      .num("gamma_elided_max", r.gamma_elided_max)
       .num("shaken_time_s", r.shaken_time).num("events_done", static_cast<double>(r.events_done))
       .num("events_total", static_cast<double>(r.events_total))
       .raw("grains", "{\"S\": " + std::to_string(bed.counts[0]) + ", \"M\": " + std::to_string(bed.counts[1]) +
@@ -386,6 +390,13 @@ int run_shake(const std::vector<std::string>& in_args) {
                                      std::to_string(r.events_capped) + " events capped, the schedule's energy " +
                                      format_number(r.energy_capped / r.energy_total) + " of it as given\n"
                                : "")
+       << (p.shake.quiet_gamma > 0
+               ? "- quiet events (Gamma at the wall below " + format_number(p.shake.quiet_gamma) + "): " +
+                     std::to_string(r.events_elided) + " elided, largest Gamma " + format_number(r.gamma_elided_max) +
+                     ", " + format_number(r.energy_total > 0 ? r.energy_elided / r.energy_total : 0.0) +
+                     " of the schedule's energy; " + std::to_string(r.events_done) + " of " +
+                     std::to_string(r.events_total) + " events played\n"
+               : "")
        << "- upper layer (" << p.shake.upper_layer << " m): M " << last.medium_upper << "/" << r.medium_total << ", L "
        << last.large_upper << "/" << r.large_total << "\n- z-COM(M)/depth: " << r.series.front().zcom_medium << " -> "
        << last.zcom_medium << "\n";

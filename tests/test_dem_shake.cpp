@@ -340,3 +340,74 @@ TEST(DemShake, PlateauStopsARunWhoseMetricsNoLongerChange) {
   EXPECT_LE(r.shaken_time, 4.0 + 0.7);
   EXPECT_NEAR(r.energy_fraction, r.shaken_time / 100.0, 1e-9);
 }
+
+// Quiet elision: events whose Gamma at the wall (the background's added, at the bin's g) is below
+// Quiet gamma are not simulated but counted; the run equals the run of the schedule without them,
+// to the last digit.
+TEST(DemShake, QuietEventsAreElidedCountedAndTheRestPlayedAsIfAlone) {
+  auto event = [](double start, double f, double a, double energy, bool background) {
+    ShakingEvent e;
+    e.start = start;
+    e.duration = 5.0;
+    e.frequency = f;
+    e.amplitude = a;
+    e.gamma = a * std::pow(2 * M_PI * f, 2) / 8.5e-5;
+    e.energy = energy;
+    e.background = background;
+    return e;
+  };
+  ShakeSpec quiet;
+  quiet.gravity = 8.5e-5;
+  quiet.quiet_gamma = 1.0;
+  // Gamma at 0.2 Hz and g_A: 1.858e4 per metre of amplitude.  Background 1e-6 m (0.019), events
+  // of 2e-5 m (0.37 + 0.019: elided), 5e-5 m (0.93 + 0.019 = 0.95: elided), 1e-4 m (1.88: kept).
+  ShakingSchedule s;
+  s.events = {event(0, 0.2, 1e-6, 7.0, true), event(1, 0.2, 2e-5, 1.0, false), event(2, 0.2, 5e-5, 2.0, false),
+              event(3, 0.2, 1e-4, 3.0, false)};
+  Elision e;
+  const ShakingSchedule kept = elide_quiet(s, quiet, e);
+  EXPECT_EQ(e.events, 2);
+  EXPECT_DOUBLE_EQ(e.energy, 3.0);
+  const double per_m = std::pow(2 * M_PI * 0.2, 2) / 8.5e-5;
+  EXPECT_NEAR(e.gamma_max, (5e-5 + 1e-6) * per_m, 1e-9);
+  ASSERT_EQ(kept.events.size(), 2u);  // the background and the loud event
+  EXPECT_TRUE(kept.events[0].background);
+  EXPECT_DOUBLE_EQ(kept.events[1].amplitude, 1e-4);
+  // Everything quiet: the background goes too, and nothing is left to play.
+  quiet.quiet_gamma = 10.0;
+  EXPECT_TRUE(elide_quiet(s, quiet, e).events.empty());
+  EXPECT_EQ(e.events, 4);
+  // 0 elides nothing.
+  quiet.quiet_gamma = 0.0;
+  EXPECT_EQ(elide_quiet(s, quiet, e).events.size(), 4u);
+  EXPECT_EQ(e.events, 0);
+
+  // The bin: the two-event schedule (Gamma 37 and 74 at g_A) with Quiet gamma = 50.
+  DemParameters p = small_bed();
+  p.shake.quiet_gamma = 50.0;
+  const ShakingSchedule given = read_schedule_file(write_schedule(rq_test::fresh_dir("sched-quiet")));
+  Bin quiet_bin(p, rq_test::fresh_dir("quiet").string());
+  quiet_bin.load_bed(prepared().string());
+  std::vector<std::string> log;
+  Hooks hooks;
+  hooks.log = [&](const std::string& l) { log.push_back(l); };
+  const ShakeResult r = quiet_bin.shake(given, hooks);
+  EXPECT_EQ(r.events_elided, 1);
+  EXPECT_EQ(r.events_total, 2);
+  EXPECT_EQ(r.events_done, 1);
+  EXPECT_DOUBLE_EQ(r.energy_elided, 1.0);
+  EXPECT_NEAR(r.gamma_elided_max, 0.002 * std::pow(2 * M_PI * 0.2, 2) / p.shake.gravity, 1e-9);
+  EXPECT_NEAR(r.energy_fraction, 4.0 / 5.0, 1e-3);  // the loud event delivered whole, the quiet one not
+  bool logged = false;
+  for (const auto& l : log) logged = logged || l.find("quiet events: 1 of 2") != std::string::npos;
+  EXPECT_TRUE(logged);
+  ShakingSchedule by_hand = given;
+  by_hand.events.erase(by_hand.events.begin());
+  Bin hand_bin(small_bed(), rq_test::fresh_dir("quiet-by-hand").string());
+  hand_bin.load_bed(prepared().string());
+  const ShakeResult h = hand_bin.shake(by_hand);
+  ASSERT_EQ(r.series.size(), h.series.size());
+  EXPECT_EQ(r.series.back().zcom_medium, h.series.back().zcom_medium);
+  EXPECT_EQ(r.series.back().kinetic, h.series.back().kinetic);
+  EXPECT_EQ(r.wall_work, h.wall_work);
+}

@@ -774,7 +774,6 @@ struct ShakeState {
   std::vector<Metrics> series;
   std::vector<double> event_shaken;  // per event of the schedule, s
   std::string stop_reason;
-  bool done = false;
 };
 
 json to_json(const ShakeState& st) {
@@ -858,7 +857,8 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
   if (!s.have_box) throw RunError("shake: no bed (prepare or load one first)");
   given.validate();
   long events_capped = 0;
-  const ShakingSchedule schedule = cap_amplitudes(given, p.shake, events_capped);
+  Elision elided;
+  const ShakingSchedule schedule = elide_quiet(cap_amplitudes(given, p.shake, events_capped), p.shake, elided);
   const auto wall_start = std::chrono::steady_clock::now();
   auto wall_elapsed = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
@@ -880,6 +880,8 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
     fmax = std::max(fmax, schedule.events[i].frequency);
   }
   for (size_t b : bg) fmax = std::max(fmax, schedule.events[b].frequency);
+  if (!(fmax > 0))  // every event elided: the output interval of the schedule as given
+    for (const ShakingEvent& e : given.events) fmax = std::max(fmax, e.frequency);
   const double vmax = std::max(p.contact.reference_velocity, vwall);
   // A grain leaving the wall at v rises v^2 / (2 g); surface fines leave at up to ~2.4 times the
   // wall's peak speed (measured on the laptop bed at Gamma_3: 0.17 m/s against 0.070 m/s).  Say so
@@ -897,6 +899,11 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
                          " m (events plus background) moves the wall below the box bottom (Shaking/Amplitude cap plays "
                          "such events capped)",
                      "<= " + format_number(max_wall_amplitude) + " m");
+  if (hooks.log && elided.events > 0)
+    hooks.log("quiet events: " + std::to_string(elided.events) + " of " + std::to_string(given.events.size()) +
+              " below Gamma " + format_number(p.shake.quiet_gamma) + " at the wall elided (largest " +
+              format_number(elided.gamma_max) + ", " + format_number(elided.energy) + " J/kg); " +
+              std::to_string(fg.size()) + " to play");
   if (hooks.log && events_capped > 0)
     hooks.log("amplitude cap " + format_number(p.shake.amplitude_cap) + " m: " + std::to_string(events_capped) +
               " of " + std::to_string(fg.size()) + " events capped; the schedule's energy " +
@@ -1084,7 +1091,7 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
   };
 
   const long max_chunk = out_steps;
-  while (!st.done) {
+  for (;;) {
     if (st.event >= fg.size()) {
       st.stop_reason = "schedule complete";
       break;
@@ -1170,12 +1177,15 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
   r.series = st.series;
   r.energy_total = total_energy;
   r.events_capped = events_capped;
-  r.energy_capped = schedule.total_energy();
+  r.energy_capped = schedule.total_energy() + elided.energy;
+  r.events_elided = elided.events;
+  r.energy_elided = elided.energy;
+  r.gamma_elided_max = elided.gamma_max;
   r.energy_delivered = delivered_now();
   r.energy_fraction = total_energy > 0 ? r.energy_delivered / total_energy : 0.0;
   r.shaken_time = st.shaken;
   r.run_time = st.run_time;
-  r.events_total = static_cast<long>(fg.size());
+  r.events_total = static_cast<long>(fg.size()) + elided.events;  // as given, the elided ones included
   r.events_done = static_cast<long>(std::min(st.event, fg.size()));
   r.stop_reason = st.stop_reason;
   r.timestep = dt;
@@ -1225,6 +1235,55 @@ ShakingSchedule cap_amplitudes(const ShakingSchedule& schedule, const ShakeSpec&
     e.energy *= k * k;
     ++capped;
   }
+  return out;
+}
+
+ShakingSchedule elide_quiet(const ShakingSchedule& schedule, const ShakeSpec& shake, Elision& elided) {
+  elided = Elision{};
+  if (!(shake.quiet_gamma > 0)) return schedule;
+  auto gamma_of = [&](const ShakingEvent& e) {
+    const double w = 2 * kPi * e.frequency;
+    return e.amplitude * w * w / shake.gravity;
+  };
+  double gamma_bg = 0.0;
+  bool any_foreground = false;
+  for (const ShakingEvent& e : schedule.events) {
+    if (e.background && shake.background) gamma_bg += gamma_of(e);
+    any_foreground = any_foreground || !e.background;
+  }
+  ShakingSchedule out = schedule;
+  out.events.clear();
+  std::vector<const ShakingEvent*> backgrounds;
+  for (const ShakingEvent& e : schedule.events) {
+    if (e.background && any_foreground) {
+      backgrounds.push_back(&e);
+      continue;
+    }
+    const double g = gamma_of(e) + (any_foreground ? gamma_bg : 0.0);
+    if (g < shake.quiet_gamma) {
+      ++elided.events;
+      elided.energy += e.energy;
+      elided.gamma_max = std::max(elided.gamma_max, g);
+    } else {
+      out.events.push_back(e);
+    }
+  }
+  // The background is superimposed on the events played; with none played it is an event of
+  // its own, elided where it is quiet alone.
+  const bool played = !out.events.empty();
+  for (const ShakingEvent* b : backgrounds) {
+    if (played || gamma_of(*b) >= shake.quiet_gamma) {
+      out.events.push_back(*b);
+    } else {
+      ++elided.events;
+      elided.energy += b->energy;
+      elided.gamma_max = std::max(elided.gamma_max, gamma_of(*b));
+    }
+  }
+  std::stable_sort(out.events.begin(), out.events.end(),
+                   [](const ShakingEvent& a, const ShakingEvent& b) { return a.start < b.start; });
+  out.attributes["quiet_gamma"] = format_number(shake.quiet_gamma);
+  out.attributes["events_elided"] = std::to_string(elided.events);
   return out;
 }
 

@@ -101,6 +101,10 @@ void declare_parameters(dealii::ParameterHandler& prm, const DemParameters& d) {
                       "Largest amplitude an event is played with, m (0: none; a schedule beyond the box's 4 m is "
                       "then refused). Capped events keep their frequency and duration; the run reports how many "
                       "and the energy removed.");
+    prm.declare_entry("Quiet gamma", num(d.shake.quiet_gamma), P::Double(0, 1e3),
+                      "Events whose Gamma at the wall (background included, at this bin's g) is below this are "
+                      "elided: not simulated, but counted (number, energy, largest Gamma elided) in the log, "
+                      "summary.md and the JSON.  0: none elided.  Applied after the amplitude cap.");
     prm.declare_entry("Budget time", num(d.shake.budget_time), ranged(physical::duration),
                       "Stop after this much schedule time shaken, s (0: none).");
     prm.declare_entry("Budget wall", num(d.shake.budget_wall), ranged(physical::duration),
@@ -167,6 +171,7 @@ DemParameters parse_parameters(dealii::ParameterHandler& prm, const DemParameter
   p.shake.follow_envelope = prm.get_bool("Follow envelope");
   p.shake.background = prm.get_bool("Background");
   p.shake.amplitude_cap = prm.get_double("Amplitude cap");
+  p.shake.quiet_gamma = prm.get_double("Quiet gamma");
   p.shake.budget_time = prm.get_double("Budget time");
   p.shake.budget_wall = prm.get_double("Budget wall");
   p.shake.plateau_window = prm.get_double("Plateau window");

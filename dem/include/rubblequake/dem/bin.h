@@ -67,6 +67,9 @@ struct ShakeResult {
   double energy_total = 0;      ///< the schedule's energy, J/kg (as given, before any amplitude cap)
   long events_capped = 0;       ///< foreground events whose amplitude ShakeSpec::amplitude_cap lowered
   double energy_capped = 0;     ///< the schedule's energy with the cap applied, J/kg (= energy_total without one)
+  long events_elided = 0;       ///< foreground events below ShakeSpec::quiet_gamma, not simulated
+  double energy_elided = 0;     ///< their energy (after the cap), J/kg
+  double gamma_elided_max = 0;  ///< the largest Gamma at the wall among them
   double energy_delivered = 0;  ///< energy of the events in proportion to the time they ran, J/kg
   double energy_fraction = 0;
   double shaken_time = 0;       ///< schedule time covered, s
@@ -147,6 +150,19 @@ class Bin {
 /// counts the events lowered.  Without a cap, the schedule unchanged.  InputError("amplitude cap")
 /// when the background alone reaches the cap.
 ShakingSchedule cap_amplitudes(const ShakingSchedule& schedule, const ShakeSpec& shake, long& capped);
+
+/// What elide_quiet removed.
+struct Elision {
+  long events = 0;
+  double energy = 0.0;     ///< J/kg, in the schedule's energy reading
+  double gamma_max = 0.0;  ///< the largest Gamma at the wall elided
+};
+/// The schedule less its quiet events: each foreground event whose Gamma at the wall, A (2 pi
+/// f)^2 / g at the bin's g (shake.gravity) plus the background's sum_b A_b (2 pi f_b)^2 / g, is
+/// below shake.quiet_gamma.  The background stays while any foreground event is played; with
+/// none left it is elided too where it is quiet itself.  The schedule unchanged when
+/// quiet_gamma is 0.
+ShakingSchedule elide_quiet(const ShakingSchedule& schedule, const ShakeSpec& shake, Elision& elided);
 
 /// The paper's Gamma_3 EE case (meanimpact): Gamma = 101.35 at the default f (SeismicProperties,
 /// 0.0197 Hz) and g_A (Body::surface_gravity, 8.5e-5 m/s^2), A = Gamma g /

@@ -96,6 +96,10 @@ struct ShakeSpec {
   /// amplitude is min(A, cap - the background's), at its own frequency and duration (so its
   /// Gamma and energy drop); ShakeResult counts the events capped and the energy removed.
   double amplitude_cap = 0.0;
+  /// Events whose Gamma at the wall (A (2 pi f)^2 / g at this bin's g, the background's added)
+  /// is below this are elided: not simulated, counted (number, energy, largest Gamma elided) in
+  /// ShakeResult (0: none elided).  Applied after the amplitude cap.  docs/dem.md § 4.
+  double quiet_gamma = 0.0;
   std::string between_events = "settle";  ///< "settle" (to the KE threshold) or "immediate" (the paper)
   double settle_ke_threshold = 1e-4;    ///< as PreparationSpec::ke_threshold, at g_A
   double settle_max_time = 600.0;       ///< cap of one settling phase, s (logged when reached)
