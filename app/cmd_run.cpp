@@ -610,6 +610,7 @@ int run_pipeline(const std::vector<std::string>& args) {
   t0 = Clock::now();
   // Single run: the bin's results, for the outputs below (rank 0 runs it).
   dem::ShakeResult sr;
+  std::string taps_text = "[]";  // member 0's taps as JSON (from the run, or from member.json on resume)
   dem::BedDescription bed;
   std::vector<int> members_resumed;
   for (int m = ranks.group; m < n_members; m += ranks.groups) {
@@ -644,6 +645,7 @@ int run_pipeline(const std::vector<std::string>& args) {
     bin.write_deck((mdir / "in.lammps").string());
     if (!ensemble) {
       sr = msr;
+      taps_text = dem::taps_json(msr.taps);
       bed = mbed;
     } else if (ranks.group_rank == 0) {
       // The member's own files, then member.json last (its presence marks the member done).
@@ -677,6 +679,8 @@ int run_pipeline(const std::vector<std::string>& args) {
           {"energy_fraction_delivered", msr.energy_fraction}, {"shaken_time_s", msr.shaken_time},
           {"stop_reason", msr.stop_reason}, {"steps", msr.steps}, {"ranks", ranks.per_member},
           {"events_total", msr.events_total}, {"events_played", msr.events_done}, {"events_elided", msr.events_elided},
+          {"taps", nlohmann::json::parse(dem::taps_json(msr.taps))}, {"taps_not_at_rest", msr.taps_not_at_rest},
+          {"simulated_time_s", msr.run_time},
           {"energy_elided_J_per_kg", msr.energy_elided}, {"gamma_elided_max", msr.gamma_elided_max},
           {"wall_s", seconds_since(tm)}, {"series", series}};
       write_file_atomically((mdir / "member.json").string(), mj.dump() + "\n");
@@ -730,6 +734,9 @@ int run_pipeline(const std::vector<std::string>& args) {
     sr.events_elided = m0.value("events_elided", 0L);
     sr.energy_elided = m0.value("energy_elided_J_per_kg", 0.0);
     sr.gamma_elided_max = m0.value("gamma_elided_max", 0.0);
+    sr.run_time = m0.value("simulated_time_s", 0.0);
+    sr.taps_not_at_rest = m0.value("taps_not_at_rest", 0L);
+    taps_text = m0.contains("taps") ? m0["taps"].dump() : "[]";
     dem::Metrics a, z;
     a.zcom_medium = num_of(m0["zcom_medium_initial"]);
     z.zcom_medium = num_of(m0["zcom_medium_final"]);
@@ -874,6 +881,8 @@ int run_pipeline(const std::vector<std::string>& args) {
       .num("events_elided", static_cast<double>(sr.events_elided))
       .num("energy_elided_fraction", schedule.total_energy() > 0 ? sr.energy_elided / schedule.total_energy() : 0.0)
       .num("gamma_elided_max", sr.gamma_elided_max)
+      .num("simulated_time_s", sr.run_time).raw("taps", taps_text)
+      .num("taps_not_at_rest", static_cast<double>(sr.taps_not_at_rest))
       .raw("grains", "{\"S\": " + std::to_string(bed.counts[0]) + ", \"M\": " + std::to_string(bed.counts[1]) +
                          ", \"L\": " + std::to_string(bed.counts[2]) + "}")
       .num("bed_depth_m", bed.surface)
@@ -966,6 +975,12 @@ int run_pipeline(const std::vector<std::string>& args) {
        << "- boulders in the upper layer (" << format_number(dem_params.shake.upper_layer) << " m): M " << last.medium_upper << "/"
        << sr.medium_total << ", L " << last.large_upper << "/" << sr.large_total << "\n"
        << "- z-COM of M / depth: " << format_number(first.zcom_medium) << " -> " << format_number(last.zcom_medium) << "\n";
+    md << "- taps (events played, the bed measured after each" << (dem_params.shake.between_events == "settle" ? " at rest" : "")
+       << "): " << nlohmann::json::parse(taps_text).size()
+       << (sr.taps_not_at_rest > 0 && dem_params.shake.between_events == "settle"
+               ? ", " + std::to_string(sr.taps_not_at_rest) + " of them STILL MOVING at their settling limit"
+               : "")
+       << "\n";
   } else {
     md << "\n## Members\n\n| member | history | bed (seed) | M upper | L upper | z-COM(M)/depth start -> end | energy fraction | wall (s) |\n"
        << "|---|---|---|---|---|---|---|---|\n";

@@ -364,6 +364,8 @@ int run_shake(const std::vector<std::string>& in_args) {
       .num("events_elided", static_cast<double>(r.events_elided))
       .num("energy_elided_fraction", r.energy_total > 0 ? r.energy_elided / r.energy_total : 0.0)
       .num("gamma_elided_max", r.gamma_elided_max)
+      .num("simulated_time_s", r.run_time).raw("taps", dem::taps_json(r.taps))
+      .num("taps_not_at_rest", static_cast<double>(r.taps_not_at_rest))
       .num("shaken_time_s", r.shaken_time).num("events_done", static_cast<double>(r.events_done))
       .num("events_total", static_cast<double>(r.events_total))
       .raw("grains", "{\"S\": " + std::to_string(bed.counts[0]) + ", \"M\": " + std::to_string(bed.counts[1]) +
@@ -397,6 +399,13 @@ int run_shake(const std::vector<std::string>& in_args) {
                      " of the schedule's energy; " + std::to_string(r.events_done) + " of " +
                      std::to_string(r.events_total) + " events played\n"
                : "")
+       << "- taps (events played, the bed measured after each" << (p.shake.between_events == "settle" ? " at rest" : "")
+       << "): " << r.taps.size()
+       << (r.taps_not_at_rest > 0 && p.shake.between_events == "settle"
+               ? ", " + std::to_string(r.taps_not_at_rest) + " of them STILL MOVING at their settling limit"
+               : "")
+       << (r.taps.empty() ? "" : "; z-COM(M)/depth after the last: " + format_number(r.taps.back().metrics.zcom_medium))
+       << "\n"
        << "- upper layer (" << p.shake.upper_layer << " m): M " << last.medium_upper << "/" << r.medium_total << ", L "
        << last.large_upper << "/" << r.large_total << "\n- z-COM(M)/depth: " << r.series.front().zcom_medium << " -> "
        << last.zcom_medium << "\n";

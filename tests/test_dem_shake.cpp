@@ -411,3 +411,46 @@ TEST(DemShake, QuietEventsAreElidedCountedAndTheRestPlayedAsIfAlone) {
   EXPECT_EQ(r.series.back().kinetic, h.series.back().kinetic);
   EXPECT_EQ(r.wall_work, h.wall_work);
 }
+
+// Taps: in "settle" mode each event is followed until the bed is at rest, at most the event's
+// flight (2 v_up / g) / (1 - e) plus the margin; the bed is measured then, once per event.
+TEST(DemShake, EachEventIsFollowedToRestWithinItsFlightAndMeasuredAsATap) {
+  DemParameters p = small_bed();
+  p.shake.between_events = "settle";
+  p.shake.settle_margin = 300.0;
+  const ShakingSchedule given = read_schedule_file(write_schedule(rq_test::fresh_dir("sched-taps")));
+  Bin bin(p, rq_test::fresh_dir("taps").string());
+  bin.load_bed(prepared().string());
+  std::vector<std::string> log;
+  Hooks hooks;
+  hooks.log = [&](const std::string& l) { log.push_back(l); };
+  const ShakeResult r = bin.shake(given, hooks);
+  for (const auto& l : log)
+    if (l.find("settle after") != std::string::npos) std::printf("  %s\n", l.c_str());
+  EXPECT_EQ(r.stop_reason, "schedule complete");
+  ASSERT_EQ(r.taps.size(), 2u);
+  const double e = std::min(0.9, p.contact.restitution);
+  for (std::size_t k = 0; k < 2; ++k) {
+    const Tap& t = r.taps[k];
+    EXPECT_EQ(t.event, static_cast<long>(k));
+    // Gamma = A (2 pi f)^2 / g of the two events (2 and 4 mm at 0.2 Hz): 37.2 and 74.3.
+    EXPECT_NEAR(t.gamma, given.events[k].amplitude * std::pow(2 * M_PI * 0.2, 2) / p.shake.gravity, 1e-9);
+    EXPECT_GT(t.up_speed, 0.0);  // thrown: Gamma >> 1
+    // The wall moves at most A omega; grains leave at up to a few times that.
+    EXPECT_LT(t.up_speed, 10 * given.events[k].amplitude * 2 * M_PI * 0.2);
+    EXPECT_NEAR(t.settle_limit, 2 * t.up_speed / p.shake.gravity / (1 - e) + 300.0, 1e-9);
+    EXPECT_EQ(t.at_rest, true) << "tap " << k;
+    EXPECT_GT(t.metrics.depth, 0.0);
+  }
+  EXPECT_EQ(r.taps_not_at_rest, 0);
+  EXPECT_GT(r.taps[1].time, r.taps[0].time);
+  EXPECT_NEAR(r.taps.back().metrics.zcom_medium, r.series.back().zcom_medium, 1e-12);  // the run ends at rest
+  // A stop in taps: one played event.
+  p.shake.budget_taps = 1;
+  Bin one(p, rq_test::fresh_dir("taps-one").string());
+  one.load_bed(prepared().string());
+  const ShakeResult r1 = one.shake(given);
+  EXPECT_EQ(r1.stop_reason, "budget taps");
+  ASSERT_EQ(r1.taps.size(), 1u);
+  EXPECT_EQ(r1.taps[0].metrics.zcom_medium, r.taps[0].metrics.zcom_medium);  // the same first tap
+}

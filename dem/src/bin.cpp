@@ -28,7 +28,7 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kWallLow = -5.0;  // z of the box bottom below the wall (room for its motion), m
 constexpr const char* kBedFormat = "rubblequake-bed-1";
-constexpr const char* kStateFormat = "rubblequake-shake-state-1";
+constexpr const char* kStateFormat = "rubblequake-shake-state-2";  // 2: taps and the settling limit
 
 std::string num(double v) {
   char b[64];
@@ -762,6 +762,10 @@ struct ShakeState {
   double tau = 0.0;          // time into that event, s
   bool settling = false;     // between events
   double settle_time = 0.0;  // time spent in the current settling phase
+  double settle_limit = 0.0; // the current settling phase's limit (the event's flight + margin)
+  double up_speed = 0.0;     // the largest upward grain speed at the event's end
+  std::vector<Tap> taps;
+  long taps_not_at_rest = 0;
   double shaken = 0.0;       // schedule time covered
   double background_tau = 0.0;
   double run_time = 0.0;
@@ -775,6 +779,11 @@ struct ShakeState {
   std::vector<double> event_shaken;  // per event of the schedule, s
   std::string stop_reason;
 };
+
+json metrics_json(const Metrics& m) {
+  return {num(m.time), num(m.run_time), num(m.surface), m.medium_upper, m.large_upper, num(m.zcom_medium),
+          num(m.zcom_large), num(m.kinetic), num(m.zmax), num(m.energy_fraction), num(m.bottom), num(m.depth)};
+}
 
 json to_json(const ShakeState& st) {
   json j;
@@ -799,11 +808,16 @@ json to_json(const ShakeState& st) {
   for (double v : st.event_shaken) es.push_back(num(v));
   j["event_shaken"] = es;
   json ser = json::array();
-  for (const auto& m : st.series)
-    ser.push_back({num(m.time), num(m.run_time), num(m.surface), m.medium_upper, m.large_upper, num(m.zcom_medium),
-                   num(m.zcom_large), num(m.kinetic), num(m.zmax), num(m.energy_fraction), num(m.bottom),
-                   num(m.depth)});
+  for (const auto& m : st.series) ser.push_back(metrics_json(m));
   j["series"] = ser;
+  j["settle_limit"] = num(st.settle_limit);
+  j["up_speed"] = num(st.up_speed);
+  j["taps_not_at_rest"] = st.taps_not_at_rest;
+  json taps = json::array();
+  for (const Tap& t : st.taps)
+    taps.push_back({t.event, num(t.gamma), num(t.time), num(t.settle_limit), num(t.up_speed), t.at_rest,
+                    metrics_json(t.metrics)});
+  j["taps"] = taps;
   return j;
 }
 
@@ -830,7 +844,7 @@ ShakeState from_json(const json& j) {
   st.chunks = j.at("chunks");
   st.next_checkpoint = number_from_json(j.at("next_checkpoint"));
   for (const auto& v : j.at("event_shaken")) st.event_shaken.push_back(number_from_json(v));
-  for (const auto& r : j.at("series")) {
+  auto metrics_from = [](const json& r) {
     Metrics m;
     m.time = number_from_json(r.at(0));
     m.run_time = number_from_json(r.at(1));
@@ -844,7 +858,22 @@ ShakeState from_json(const json& j) {
     m.energy_fraction = number_from_json(r.at(9));
     m.bottom = number_from_json(r.at(10));
     m.depth = number_from_json(r.at(11));
-    st.series.push_back(m);
+    return m;
+  };
+  for (const auto& r : j.at("series")) st.series.push_back(metrics_from(r));
+  st.settle_limit = number_from_json(j.at("settle_limit"));
+  st.up_speed = number_from_json(j.at("up_speed"));
+  st.taps_not_at_rest = j.at("taps_not_at_rest");
+  for (const auto& t : j.at("taps")) {
+    Tap tap;
+    tap.event = t.at(0);
+    tap.gamma = number_from_json(t.at(1));
+    tap.time = number_from_json(t.at(2));
+    tap.settle_limit = number_from_json(t.at(3));
+    tap.up_speed = number_from_json(t.at(4));
+    tap.at_rest = t.at(5);
+    tap.metrics = metrics_from(t.at(6));
+    st.taps.push_back(tap);
   }
   return st;
 }
@@ -1069,6 +1098,10 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
                     end > 0 ? std::min(1.0, st.shaken / end) : 0.0, wall_elapsed()});
   };
   auto stop_for_budget = [&]() -> bool {
+    if (p.shake.budget_taps > 0 && static_cast<long>(st.taps.size()) >= p.shake.budget_taps) {
+      st.stop_reason = "budget taps";
+      return true;
+    }
     if (p.shake.budget_time > 0 && st.shaken >= p.shake.budget_time - 1e-9) {
       st.stop_reason = "budget time";
       return true;
@@ -1090,6 +1123,39 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
     return false;
   };
 
+  // Gamma of a foreground event at the wall, the background's added (as elide_quiet measures it).
+  auto gamma_at_wall = [&](const ShakingEvent& ev) {
+    auto g = [&](const ShakingEvent& e) { return e.amplitude * std::pow(2 * kPi * e.frequency, 2) / p.shake.gravity; };
+    double sum = g(ev);
+    for (size_t b : bg) sum += g(schedule.events[b]);
+    return sum;
+  };
+  // The bed after an event: a tap, measured now.
+  auto record_tap = [&](const ShakingEvent& ev, bool at_rest) {
+    Tap t;
+    t.event = static_cast<long>(fg[st.event]);
+    t.gamma = gamma_at_wall(ev);
+    t.time = st.run_time;
+    t.settle_limit = st.settle_limit;
+    t.up_speed = st.up_speed;
+    t.at_rest = at_rest;
+    t.metrics = s.measure();
+    t.metrics.time = st.shaken;
+    t.metrics.run_time = st.run_time;
+    t.metrics.kinetic = s.kinetic_energy();
+    t.metrics.energy_fraction = total_energy > 0 ? delivered_now() / total_energy : 0.0;
+    st.taps.push_back(t);
+    if (!at_rest) ++st.taps_not_at_rest;
+  };
+  // The largest upward grain speed now (0 if every grain falls or rests).
+  auto largest_up_speed = [&] {
+    double v = 0.0;
+    const auto vel = s.lmp->gather("v", 3);
+    for (size_t i = 2; i < vel.size(); i += 3) v = std::max(v, vel[i]);  // the wall is at rest at an event's end
+    return v;
+  };
+  const double restitution = std::min(0.9, p.contact.restitution);
+
   const long max_chunk = out_steps;
   for (;;) {
     if (st.event >= fg.size()) {
@@ -1105,11 +1171,14 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
       st.settle_time += n * dt;
       const double ratio = s.ke_ratio(p.shake.gravity);
       const bool settled = ratio < p.shake.settle_ke_threshold;
-      if (settled || st.settle_time >= p.shake.settle_max_time) {
+      if (settled || st.settle_time >= st.settle_limit) {
         if (hooks.log)
-          hooks.log("settle after event " + std::to_string(st.event) + ": " +
-                    (settled ? "settled" : "time cap reached") + " after " + format_number(st.settle_time) +
-                    " s (KE ratio " + format_number(ratio) + ")");
+          hooks.log("settle after event " + std::to_string(st.event + 1) + ": " +
+                    (settled ? "at rest" : "STILL MOVING at the settling limit (the event's flight + margin)") +
+                    " after " + format_number(st.settle_time) + " s of " + format_number(st.settle_limit) +
+                    " s allowed (KE ratio " + format_number(ratio) + ", largest upward speed at the event's end " +
+                    format_number(st.up_speed) + " m/s)");
+        record_tap(ev, settled);
         st.settling = false;
         st.settle_time = 0.0;
         ++st.event;
@@ -1157,9 +1226,16 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
                   format_number(ev.amplitude * std::pow(2 * kPi * ev.frequency, 2) / p.shake.gravity) + ", " +
                   format_number(len) + " s shaken (of " + format_number(ev.duration) + " s)");
       if (p.shake.between_events == "settle") {
+        // The settling limit from this event's flight: a grain leaving at v_up lands after
+        // 2 v_up / g, its bounces of restitution e add up to 1/(1 - e) times that.
+        st.up_speed = largest_up_speed();
+        st.settle_limit = 2.0 * st.up_speed / p.shake.gravity / (1.0 - restitution) + p.shake.settle_margin;
         st.settling = true;
         st.settle_time = 0.0;
       } else {
+        st.up_speed = 0.0;
+        st.settle_limit = 0.0;
+        record_tap(ev, false);  // "immediate": the next event starts at once, the bed as it is
         ++st.event;
         st.tau = 0.0;
       }
@@ -1175,6 +1251,8 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
 
   ShakeResult r;
   r.series = st.series;
+  r.taps = st.taps;
+  r.taps_not_at_rest = st.taps_not_at_rest;
   r.energy_total = total_energy;
   r.events_capped = events_capped;
   r.energy_capped = schedule.total_energy() + elided.energy;
@@ -1236,6 +1314,21 @@ ShakingSchedule cap_amplitudes(const ShakingSchedule& schedule, const ShakeSpec&
     ++capped;
   }
   return out;
+}
+
+std::string taps_json(const std::vector<Tap>& taps) {
+  json a = json::array();
+  for (const Tap& t : taps)
+    a.push_back({{"event", t.event},
+                 {"gamma", t.gamma},
+                 {"time_s", t.time},
+                 {"at_rest", t.at_rest},
+                 {"settle_limit_s", t.settle_limit},
+                 {"up_speed_m_per_s", t.up_speed},
+                 {"zcom_medium", t.metrics.zcom_medium},
+                 {"depth_m", t.metrics.depth},
+                 {"upper_layer", {{"M", t.metrics.medium_upper}, {"L", t.metrics.large_upper}}}});
+  return a.dump();
 }
 
 ShakingSchedule elide_quiet(const ShakingSchedule& schedule, const ShakeSpec& shake, Elision& elided) {

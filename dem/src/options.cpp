@@ -142,7 +142,8 @@ void ShakeSpec::validate() const {
   if (between_events != "settle" && between_events != "immediate")
     throw InputError("between events", "'" + between_events + "'", "settle | immediate");
   require_positive("shake settle ke threshold", settle_ke_threshold, "");
-  require_non_negative("shake settle max time", settle_max_time, "s");
+  require_non_negative("shake settle margin", settle_margin, "s");
+  if (budget_taps < 0) throw InputError("budget taps", "got " + std::to_string(budget_taps), ">= 0 (0: none)");
   require_non_negative("budget time", budget_time, "s");
   require_non_negative("budget wall", budget_wall, "s");
   require_non_negative("plateau window", plateau_window, "s");

@@ -91,8 +91,13 @@ void declare_parameters(dealii::ParameterHandler& prm, const DemParameters& d) {
                       "settle: to the KE threshold before the next event; immediate: as in the paper.");
     prm.declare_entry("Settle KE threshold", num(d.shake.settle_ke_threshold), P::Double(0),
                       "As the preparation's, at g_A.");
-    prm.declare_entry("Settle max time", num(d.shake.settle_max_time), ranged(physical::duration),
-                      "Cap of one settling phase between events, s.");
+    prm.declare_entry("Settle margin", num(d.shake.settle_margin), ranged(physical::duration),
+                      "Settling after an event (Between events = settle) lasts until the KE ratio is below Settle KE "
+                      "threshold, at most the event's flight (2 v_up / g) / (1 - e) (v_up the largest upward grain "
+                      "speed at the event's end, e the restitution, at most 0.9) plus this margin, s.  A bed still "
+                      "moving then is logged and counted as a tap not at rest.");
+    prm.declare_entry("Budget taps", std::to_string(d.shake.budget_taps), P::Integer(0),
+                      "Stop after this many played events (taps); 0: none.");
     prm.declare_entry("Follow envelope", d.shake.follow_envelope ? "true" : "false", P::Bool(),
                       "Amplitude A(t) ~ sqrt(eps(t)) from each event's envelope, where it has one.");
     prm.declare_entry("Background", d.shake.background ? "true" : "false", P::Bool(),
@@ -167,7 +172,8 @@ DemParameters parse_parameters(dealii::ParameterHandler& prm, const DemParameter
   p.shake.gravity = prm.get_double("Gravity");
   p.shake.between_events = prm.get("Between events");
   p.shake.settle_ke_threshold = prm.get_double("Settle KE threshold");
-  p.shake.settle_max_time = prm.get_double("Settle max time");
+  p.shake.settle_margin = prm.get_double("Settle margin");
+  p.shake.budget_taps = prm.get_integer("Budget taps");
   p.shake.follow_envelope = prm.get_bool("Follow envelope");
   p.shake.background = prm.get_bool("Background");
   p.shake.amplitude_cap = prm.get_double("Amplitude cap");

@@ -61,8 +61,22 @@ struct ContactEnergy {
   double total() const { return pairs + wall; }
 };
 
+/// The bed after one played event (a "tap"), measured where the bed has come back to rest (or at
+/// the settling limit, at_rest false; in "immediate" mode at the event's end).
+struct Tap {
+  long event = 0;             ///< index of the event in the schedule as played
+  double gamma = 0;           ///< Gamma of the event at the wall (the background's added)
+  double time = 0;            ///< simulated time at the measurement, s
+  double settle_limit = 0;    ///< the settling limit the event's flight gave, s (0 in "immediate")
+  double up_speed = 0;        ///< the largest upward grain speed at the event's end, m/s
+  bool at_rest = false;       ///< the KE threshold was met before the limit
+  Metrics metrics;            ///< z-COM(M)/depth, M and L in the upper layer, depth, ...
+};
+
 struct ShakeResult {
   std::vector<Metrics> series;
+  std::vector<Tap> taps;        ///< one per played event, at rest: the outcome (the series is in flight too)
+  long taps_not_at_rest = 0;    ///< taps whose bed was still moving at its settling limit
   long medium_total = 0, large_total = 0;
   double energy_total = 0;      ///< the schedule's energy, J/kg (as given, before any amplitude cap)
   long events_capped = 0;       ///< foreground events whose amplitude ShakeSpec::amplitude_cap lowered
@@ -75,7 +89,7 @@ struct ShakeResult {
   double shaken_time = 0;       ///< schedule time covered, s
   double run_time = 0;          ///< simulated time, s (shaking + settling)
   long events_done = 0, events_total = 0;
-  std::string stop_reason;      ///< "schedule complete" | "budget time" | "budget wall" | "plateau"
+  std::string stop_reason;      ///< "schedule complete" | "budget time" | "budget taps" | "budget wall" | "plateau"
   double timestep = 0;
   long steps = 0;
   long natoms = 0;
@@ -150,6 +164,11 @@ class Bin {
 /// counts the events lowered.  Without a cap, the schedule unchanged.  InputError("amplitude cap")
 /// when the background alone reaches the cap.
 ShakingSchedule cap_amplitudes(const ShakingSchedule& schedule, const ShakeSpec& shake, long& capped);
+
+/// The taps as a JSON array (text): one object per played event with "event", "gamma", "time_s",
+/// "at_rest", "settle_limit_s", "up_speed_m_per_s", "zcom_medium", "depth_m" and "upper_layer"
+/// ({"M": n, "L": n}): the keys of shake --json and run's result.json (docs/dem.md § 5).
+std::string taps_json(const std::vector<Tap>& taps);
 
 /// What elide_quiet removed.
 struct Elision {

@@ -102,7 +102,13 @@ struct ShakeSpec {
   double quiet_gamma = 0.0;
   std::string between_events = "settle";  ///< "settle" (to the KE threshold) or "immediate" (the paper)
   double settle_ke_threshold = 1e-4;    ///< as PreparationSpec::ke_threshold, at g_A
-  double settle_max_time = 600.0;       ///< cap of one settling phase, s (logged when reached)
+  /// Settling after an event ("settle") lasts until the KE ratio is below settle_ke_threshold, at
+  /// most the event's flight, (2 v_up / g) / (1 - e) with v_up the largest upward grain speed at
+  /// the event's end and e the contact restitution (the bounces of a ball of restitution e last
+  /// 1/(1 - e) times its first flight; e taken <= 0.9), plus this margin, s.  A bed still moving at
+  /// the limit is logged and counted (ShakeResult::taps_not_at_rest).
+  double settle_margin = 600.0;
+  long budget_taps = 0;                 ///< stop after this many played events (0: none)
   bool follow_envelope = false;         ///< use each event's envelope A(t) ~ sqrt(eps(t)) if it has one
   bool background = true;               ///< superimpose background events (SEE) on the others
   double budget_time = 0.0;             ///< stop after this much simulated shaking, s (0: none)
