@@ -500,6 +500,10 @@ int run_pipeline(const std::vector<std::string>& args) {
   ranks.barrier();
   maybe_abort_after("history");
 
+  // A schedule the bin would refuse (an amplitude beyond the box) is refused before any bed is
+  // prepared; DIR.partial is removed with the error.
+  for (const ShakingSchedule& sch : schedules) dem::require_playable(sch, dem_params.shake);
+
   // ---- 4. the beds: bed b by group b mod groups (bed b seeded Bed/Seed + b) ----
   t0 = Clock::now();
   auto bed_dir = [&](int b) { return partial / (n_beds == 1 ? std::string("bed") : "bed-" + std::to_string(b)); };

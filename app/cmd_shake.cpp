@@ -283,6 +283,8 @@ int run_shake(const std::vector<std::string>& in_args) {
   const ShakingSchedule schedule =
       o.given("schedule") ? dem::read_schedule_file(o.str("schedule")) : dem::paper_gamma3_schedule(p.shake.gravity);
   schedule.validate();
+  // A schedule the bin would refuse is refused now, before a bed is prepared or a file written.
+  if (!o.is_set("prepare-only")) dem::require_playable(schedule, p.shake);
   if (o.given("bed")) dem::check_bed_files(o.str("bed"));
 
   const int rank = mpi_rank();

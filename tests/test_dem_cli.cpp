@@ -278,3 +278,23 @@ TEST(DemCli, CompareOverlaysFinishedRunsAndRejectsBadDirectories) {
     EXPECT_GT(fs::file_size(fs::path(out) / "fig_zcom_compare.png"), 1000u);
   }
 }
+
+// A schedule the bin will refuse (an amplitude beyond the box) is refused before the bed is
+// prepared: one line, exit 2, neither OUT nor OUT.partial, and no time spent preparing (this used
+// to prepare the bed first and leave OUT.partial behind).
+TEST(DemCli, UnplayableScheduleIsRefusedBeforeTheBedIsPrepared) {
+  const std::string f = file("too-big.csv");
+  std::ofstream(f) << "# kind = manual\n"
+                      "start_s,duration_s,frequency_hz,amplitude_m,gamma,bin,impact_index,energy_J_per_kg,background\n"
+                      "0,5,0.2,10.0,1.9e5,2,0,1.0,0\n";
+  const std::string out = file("too-big-out");
+  const auto r = run_rubblequake("shake --preset ci --parameters " + small_prm() + " --schedule " + f + " --out " + out);
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_EQ(count_lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("schedule"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("box bottom"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_FALSE(fs::exists(out + ".partial"));
+  EXPECT_EQ(r.out.find("prepare"), std::string::npos) << r.out;  // no bed was prepared
+  EXPECT_EQ(r.err.find("prepare"), std::string::npos) << r.err;
+}

@@ -1316,6 +1316,28 @@ ShakingSchedule cap_amplitudes(const ShakingSchedule& schedule, const ShakeSpec&
   return out;
 }
 
+void require_playable(const ShakingSchedule& given, const ShakeSpec& shake) {
+  given.validate();
+  long capped = 0;
+  Elision elided;
+  const ShakingSchedule schedule = elide_quiet(cap_amplitudes(given, shake, capped), shake, elided);
+  double background = 0.0;
+  bool any_foreground = false;
+  for (const ShakingEvent& e : schedule.events) {
+    any_foreground = any_foreground || !e.background;
+    if (e.background && shake.background) background += e.amplitude;
+  }
+  double amax = 0.0;
+  for (const ShakingEvent& e : schedule.events)
+    amax = std::max(amax, any_foreground ? (e.background ? 0.0 : e.amplitude + background) : e.amplitude);
+  if (amax > max_wall_amplitude * (1 + 1e-12))
+    throw InputError("schedule",
+                     "amplitude " + format_number(amax) +
+                         " m (events plus background) moves the wall below the box bottom (Shaking/Amplitude cap plays "
+                         "such events capped)",
+                     "<= " + format_number(max_wall_amplitude) + " m");
+}
+
 std::string taps_json(const std::vector<Tap>& taps) {
   json a = json::array();
   for (const Tap& t : taps)

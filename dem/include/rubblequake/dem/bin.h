@@ -170,6 +170,12 @@ ShakingSchedule cap_amplitudes(const ShakingSchedule& schedule, const ShakeSpec&
 /// ({"M": n, "L": n}): the keys of shake --json and run's result.json (docs/dem.md § 5).
 std::string taps_json(const std::vector<Tap>& taps);
 
+/// Throws InputError("schedule") when the bin would refuse the schedule: after the amplitude cap
+/// and quiet elision, an event's amplitude plus the background's moves the wall beyond
+/// max_wall_amplitude (or a cap leaves no room above the background).  Bin::shake checks the
+/// same; `shake` and `run` call it before the bed is prepared, so that nothing is left behind.
+void require_playable(const ShakingSchedule& schedule, const ShakeSpec& shake);
+
 /// What elide_quiet removed.
 struct Elision {
   long events = 0;
