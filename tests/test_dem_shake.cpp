@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <algorithm>
 #include <fstream>
 
 #include "rubblequake/core/errors.h"
@@ -453,4 +454,46 @@ TEST(DemShake, EachEventIsFollowedToRestWithinItsFlightAndMeasuredAsATap) {
   EXPECT_EQ(r1.stop_reason, "budget taps");
   ASSERT_EQ(r1.taps.size(), 1u);
   EXPECT_EQ(r1.taps[0].metrics.zcom_medium, r.taps[0].metrics.zcom_medium);  // the same first tap
+}
+
+// Dump interval: a trajectory dump every so many seconds of simulated time, numbered in order,
+// each with every grain (OVITO's LAMMPS reader needs the ITEM: ATOMS header and one line a grain).
+TEST(DemShake, DumpIntervalWritesTrajectoryDumpsInOrder) {
+  DemParameters p = small_bed();
+  p.shake.dump_interval = 2.0;
+  const ShakingSchedule given = read_schedule_file(write_schedule(rq_test::fresh_dir("sched-dumps")));
+  const fs::path work = rq_test::fresh_dir("dumps-work");
+  Bin bin(p, work.string());
+  bin.load_bed(prepared().string());
+  const ShakeResult r = bin.shake(given);
+  // 10 s shaken (two events of 5 s) at t = 0, 2, 4, ..., 10: six dumps (the last at the end,
+  // within a chunk of it).
+  std::vector<std::string> files;
+  for (const auto& e : fs::directory_iterator(work / "dumps")) files.push_back(e.path().filename().string());
+  std::sort(files.begin(), files.end());
+  ASSERT_GE(files.size(), 5u);
+  ASSERT_LE(files.size(), 6u);
+  EXPECT_EQ(files.front(), "dump-000000.dump");
+  std::ifstream in(work / "dumps" / files.back());
+  std::string line;
+  long atoms = -1, rows = 0;
+  bool in_atoms = false;
+  while (std::getline(in, line)) {
+    if (line.rfind("ITEM: NUMBER OF ATOMS", 0) == 0) {
+      std::getline(in, line);
+      atoms = std::stol(line);
+    } else if (line.rfind("ITEM: ATOMS id type diameter x y z vx vy vz", 0) == 0) {
+      in_atoms = true;
+    } else if (in_atoms && !line.empty()) {
+      ++rows;
+    }
+  }
+  EXPECT_EQ(atoms, r.natoms);
+  EXPECT_EQ(rows, r.natoms);
+  // Without it, none.
+  const fs::path quiet = rq_test::fresh_dir("no-dumps-work");
+  Bin plain(small_bed(), quiet.string());
+  plain.load_bed(prepared().string());
+  plain.shake(given);
+  EXPECT_FALSE(fs::exists(quiet / "dumps"));
 }

@@ -775,6 +775,8 @@ struct ShakeState {
   long steps = 0;
   long chunks = 0;
   double next_checkpoint = 0.0;
+  double next_dump = 0.0;    // run time of the next trajectory dump (Dump interval > 0)
+  long dumps = 0;
   std::vector<Metrics> series;
   std::vector<double> event_shaken;  // per event of the schedule, s
   std::string stop_reason;
@@ -804,6 +806,8 @@ json to_json(const ShakeState& st) {
   j["steps"] = st.steps;
   j["chunks"] = st.chunks;
   j["next_checkpoint"] = num(st.next_checkpoint);
+  j["next_dump"] = num(st.next_dump);
+  j["dumps"] = st.dumps;
   json es = json::array();
   for (double v : st.event_shaken) es.push_back(num(v));
   j["event_shaken"] = es;
@@ -843,6 +847,8 @@ ShakeState from_json(const json& j) {
   st.steps = j.at("steps");
   st.chunks = j.at("chunks");
   st.next_checkpoint = number_from_json(j.at("next_checkpoint"));
+  st.next_dump = number_from_json(j.at("next_dump"));
+  st.dumps = j.at("dumps");
   for (const auto& v : j.at("event_shaken")) st.event_shaken.push_back(number_from_json(v));
   auto metrics_from = [](const json& r) {
     Metrics m;
@@ -1089,6 +1095,20 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
     s.interactions(p.shake.gravity, 1.0, dt);
   };
 
+  // Dump interval: a LAMMPS dump (OVITO reads it) every so many seconds of simulated time, into
+  // WORK/dumps/, numbered in order; the first at the start.
+  auto trajectory_dump = [&] {
+    if (!(p.shake.dump_interval > 0) || st.run_time + 1e-12 < st.next_dump) return;
+    while (st.next_dump <= st.run_time + 1e-12) st.next_dump += p.shake.dump_interval;
+    const fs::path dir = fs::path(s.work) / "dumps";
+    std::error_code ec;
+    if (s.lmp->rank() == 0) fs::create_directories(dir, ec);
+    char name[32];
+    std::snprintf(name, sizeof name, "dump-%06ld.dump", st.dumps++);
+    s.lmp->command("write_dump all custom " + (dir / name).string() + " id type diameter x y z vx vy vz modify sort id");
+  };
+  if (!resume) trajectory_dump();
+
   // The progress over the schedule time to shake (or the budget), also while settling.
   auto report_progress = [&] {
     if (!hooks.progress) return;
@@ -1185,6 +1205,7 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
         st.tau = 0.0;
       }
       record();
+      trajectory_dump();
       checkpoint();
       report_progress();  // settling: the schedule time shaken stays where the event left it
       continue;
@@ -1241,6 +1262,7 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
       }
     }
     record();
+    trajectory_dump();
     checkpoint();
     report_progress();
   }

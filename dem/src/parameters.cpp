@@ -124,7 +124,10 @@ void declare_parameters(dealii::ParameterHandler& prm, const DemParameters& d) {
     prm.declare_entry("Checkpoint interval", num(d.shake.checkpoint_interval), ranged(physical::duration),
                       "Restart + state every this many s of simulated time (0: none).");
     prm.declare_entry("Dump interval", num(d.shake.dump_interval), ranged(physical::duration),
-                      "OVITO dumps every this many s (0: start and end).");
+                      "A trajectory dump (LAMMPS custom: id type diameter x y z vx vy vz, which OVITO reads) every "
+                      "this many s of simulated time, shaking and settling, into dumps/ of the run directory "
+                      "(dump-000000.dump at the start, then in order); 0: none (initial.dump and final.dump are always "
+                      "written).");
     prm.declare_entry("Timestep", num(d.shake.timestep), ranged(physical::duration),
                       "s (0: contact time of two small fines / steps per contact).");
     prm.declare_entry("Steps per contact", num(d.shake.steps_per_contact), P::Double(5, 1e4), "See Timestep.");

@@ -122,7 +122,7 @@ struct ShakeSpec {
   double upper_layer = 0.75;
   double output_interval = 0.0;         ///< metrics every this many s (0: 1/8 of the shortest period)
   double checkpoint_interval = 0.0;     ///< restart + state every this many s of run time (0: none)
-  double dump_interval = 0.0;           ///< OVITO dumps every this many s (0: start and end only)
+  double dump_interval = 0.0;           ///< LAMMPS dumps (OVITO) into WORK/dumps/ every this many s of simulated time (0: none; the run writes initial and final dumps anyway)
   double timestep = 0.0;                ///< s (0: contact time of two small fines / steps_per_contact)
   double steps_per_contact = 25.0;
   void validate() const;
