@@ -497,3 +497,33 @@ TEST(DemShake, DumpIntervalWritesTrajectoryDumpsInOrder) {
   plain.shake(given);
   EXPECT_FALSE(fs::exists(quiet / "dumps"));
 }
+
+// Plateau taps: the run stops once the at-rest z-COM(M) of the last N taps spans less than the
+// tolerance; a tolerance no span can meet lets the schedule complete.
+TEST(DemShake, PlateauOfTheTapsStopsOnTheAtRestOutcome) {
+  // Four quiet events (Gamma 0.37 at g_A): the bed stays on the wall and the taps barely differ.
+  const fs::path dir = rq_test::fresh_dir("sched-plateau-taps");
+  const std::string f = (dir / "four.csv").string();
+  std::ofstream(f) << "# kind = manual\n"
+                      "start_s,duration_s,frequency_hz,amplitude_m,gamma,bin,impact_index,energy_J_per_kg,background\n"
+                      "0,5,0.2,2e-5,0.37,2,0,1,0\n10,5,0.2,2e-5,0.37,2,1,1,0\n20,5,0.2,2e-5,0.37,2,2,1,0\n"
+                      "30,5,0.2,2e-5,0.37,2,3,1,0\n";
+  const ShakingSchedule given = read_schedule_file(f);
+  DemParameters p = small_bed();
+  p.shake.plateau_taps = 2;
+  p.shake.plateau_tolerance = 0.05;
+  Bin bin(p, rq_test::fresh_dir("plateau-taps").string());
+  bin.load_bed(prepared().string());
+  const ShakeResult r = bin.shake(given);
+  EXPECT_EQ(r.stop_reason, "plateau of the taps");
+  ASSERT_EQ(r.taps.size(), 2u);
+  EXPECT_LT(std::abs(r.taps[1].metrics.zcom_medium - r.taps[0].metrics.zcom_medium), 0.05);
+  p.shake.plateau_tolerance = 1e-300;  // no span of distinct taps is below it
+  Bin all(p, rq_test::fresh_dir("plateau-taps-none").string());
+  all.load_bed(prepared().string());
+  const ShakeResult a = all.shake(given);
+  EXPECT_EQ(a.stop_reason, "schedule complete");
+  EXPECT_EQ(a.taps.size(), 4u);
+  p.shake.plateau_taps = 1;
+  EXPECT_THROW(p.validate(), InputError);
+}

@@ -1122,6 +1122,17 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
       st.stop_reason = "budget taps";
       return true;
     }
+    if (p.shake.plateau_taps >= 2 && static_cast<long>(st.taps.size()) >= p.shake.plateau_taps) {
+      double lo = INFINITY, hi = -INFINITY;
+      for (auto t = st.taps.end() - p.shake.plateau_taps; t != st.taps.end(); ++t) {
+        lo = std::min(lo, t->metrics.zcom_medium);
+        hi = std::max(hi, t->metrics.zcom_medium);
+      }
+      if (std::isfinite(lo) && hi - lo < p.shake.plateau_tolerance) {
+        st.stop_reason = "plateau of the taps";
+        return true;
+      }
+    }
     if (p.shake.budget_time > 0 && st.shaken >= p.shake.budget_time - 1e-9) {
       st.stop_reason = "budget time";
       return true;

@@ -143,6 +143,8 @@ void ShakeSpec::validate() const {
     throw InputError("between events", "'" + between_events + "'", "settle | immediate");
   require_positive("shake settle ke threshold", settle_ke_threshold, "");
   require_non_negative("shake settle margin", settle_margin, "s");
+  if (plateau_taps < 0 || plateau_taps == 1)
+    throw InputError("plateau taps", "got " + std::to_string(plateau_taps), "0 (off) or >= 2");
   if (budget_taps < 0) throw InputError("budget taps", "got " + std::to_string(budget_taps), ">= 0 (0: none)");
   require_non_negative("budget time", budget_time, "s");
   require_non_negative("budget wall", budget_wall, "s");

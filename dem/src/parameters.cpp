@@ -96,6 +96,10 @@ void declare_parameters(dealii::ParameterHandler& prm, const DemParameters& d) {
                       "threshold, at most the event's flight (2 v_up / g) / (1 - e) (v_up the largest upward grain "
                       "speed at the event's end, e the restitution, at most 0.9) plus this margin, s.  A bed still "
                       "moving then is logged and counted as a tap not at rest.");
+    prm.declare_entry("Plateau taps", std::to_string(d.shake.plateau_taps), P::Integer(0),
+                      "Stop when z-COM(M)/depth measured at rest after each of the last N taps spans less than "
+                      "Plateau tolerance (0: off; N >= 2).  The plateau of the outcome: Plateau window looks at the "
+                      "series, in flight too.");
     prm.declare_entry("Budget taps", std::to_string(d.shake.budget_taps), P::Integer(0),
                       "Stop after this many played events (taps); 0: none.");
     prm.declare_entry("Follow envelope", d.shake.follow_envelope ? "true" : "false", P::Bool(),
@@ -177,6 +181,7 @@ DemParameters parse_parameters(dealii::ParameterHandler& prm, const DemParameter
   p.shake.settle_ke_threshold = prm.get_double("Settle KE threshold");
   p.shake.settle_margin = prm.get_double("Settle margin");
   p.shake.budget_taps = prm.get_integer("Budget taps");
+  p.shake.plateau_taps = prm.get_integer("Plateau taps");
   p.shake.follow_envelope = prm.get_bool("Follow envelope");
   p.shake.background = prm.get_bool("Background");
   p.shake.amplitude_cap = prm.get_double("Amplitude cap");

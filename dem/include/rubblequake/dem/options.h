@@ -117,6 +117,9 @@ struct ShakeSpec {
   /// last plateau_window s of shaking (0: off).
   double plateau_window = 0.0;
   double plateau_tolerance = 0.01;
+  /// Stop when the at-rest z-COM of M over the last plateau_taps taps spans less than
+  /// plateau_tolerance (0: off; at least 2): the plateau of the outcome, not of the flight.
+  long plateau_taps = 0;
   /// Upper-layer thickness below the measured surface, m: one M diameter (paper and laptop; ci
   /// 0.3 m).  The paper's "top 3 m" would hold the whole 1.8 m bed (docs/dem.md).
   double upper_layer = 0.75;
