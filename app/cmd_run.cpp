@@ -933,7 +933,8 @@ int run_pipeline(const std::vector<std::string>& args) {
   }
 
   std::ostringstream md;
-  md << "# rubblequake run\n\n## Inputs\n\n"
+  md << "# rubblequake run\n\n"
+     << (ensemble ? "" : dem::outcome_sentence(sr, schedule, dem_params.shake) + "\n\n") << "## Inputs\n\n"
      << "- body " << format_number(p.body.axes[0]) << " x " << format_number(p.body.axes[1]) << " x "
      << format_number(p.body.axes[2]) << " m (full axes), bulk density " << format_number(p.body.bulk_density)
      << " kg/m^3, g = " << format_number(p.body.surface_gravity) << " m/s^2\n"

@@ -385,7 +385,8 @@ int run_shake(const std::vector<std::string>& in_args) {
     write_file_atomically(rd->path("result.json"), j.dump() + "\n");
     const std::string figure_note = write_figures(*rd, r, p.shake.upper_layer, bed.box_x);
     std::ostringstream sm;
-    sm << "# rubblequake shake\n\npreset " << p.preset << ": " << bed.counts[0] << " S, " << bed.counts[1] << " M, "
+    sm << "# rubblequake shake\n\n"
+       << (o.is_set("prepare-only") ? "" : dem::outcome_sentence(r, schedule, p.shake) + "\n\n") << "preset " << p.preset << ": " << bed.counts[0] << " S, " << bed.counts[1] << " M, "
        << bed.counts[2] << " L in " << bed.box_x << " m x " << bed.box_y << " m\n\n"
        << "- bed depth " << bed.surface << " m, packing " << bed.packing_core << " (core), " << bed.packing_bulk
        << " (bulk)\n- stopped: " << r.stop_reason << " after " << r.shaken_time << " s of shaking (" << r.steps

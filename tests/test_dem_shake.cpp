@@ -527,3 +527,45 @@ TEST(DemShake, PlateauOfTheTapsStopsOnTheAtRestOutcome) {
   p.shake.plateau_taps = 1;
   EXPECT_THROW(p.validate(), InputError);
 }
+
+// The summary's first sentence says whether the schedule was complete, whether the wall ever
+// out-accelerated gravity, and what the boulders did.
+TEST(DemShake, OutcomeSentenceSaysWhatHappenedAndWhy) {
+  ShakingSchedule s;
+  s.kind = "see";
+  ShakingEvent e;
+  e.duration = 100;
+  e.frequency = 0.0197;
+  e.amplitude = 1e-3;  // Gamma = 1e-3 (2 pi 0.0197)^2 / 8.5e-5 = 0.18
+  e.energy = 1;
+  s.events = {e};
+  ShakeSpec spec;
+  ShakeResult r;
+  r.stop_reason = "budget time";
+  r.shaken_time = 20;
+  r.events_total = 1;
+  r.energy_fraction = 0.2;
+  Metrics a, z;
+  a.zcom_medium = 0.5167;
+  z.zcom_medium = 0.5168;
+  a.medium_upper = z.medium_upper = 5;
+  r.series = {a, z};
+  const std::string quiet = outcome_sentence(r, s, spec);
+  EXPECT_NE(quiet.find("stopped at its budget time after 20 s of a 100 s see schedule"), std::string::npos) << quiet;
+  EXPECT_NE(quiet.find("never accelerates faster than gravity"), std::string::npos) << quiet;
+  EXPECT_NE(quiet.find("no boulder moved measurably"), std::string::npos) << quiet;
+  // Complete, thrown, and a boulder up at rest.
+  r.stop_reason = "schedule complete";
+  r.events_done = 1;
+  Tap t;
+  t.gamma = 9.5;
+  t.at_rest = true;
+  t.metrics = z;
+  t.metrics.medium_upper = 6;
+  t.metrics.zcom_medium = 0.59;
+  r.taps = {t};
+  const std::string loud = outcome_sentence(r, s, spec);
+  EXPECT_NE(loud.find("The whole see schedule was played (1 event)"), std::string::npos) << loud;
+  EXPECT_NE(loud.find("threw the bed"), std::string::npos) << loud;
+  EXPECT_NE(loud.find("boulders rose into the upper layer (M 5 -> 6"), std::string::npos) << loud;
+}

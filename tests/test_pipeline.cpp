@@ -115,6 +115,11 @@ TEST(Pipeline, ChainRunsAndReportsTheDocumentedKeys) {
   const std::string md((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   for (const char* s : {"## Inputs", "## Stages", "## Outcome", "Gamma_eq", "D_min", "upper layer", "z-COM", "wall time"})
     EXPECT_NE(md.find(s), std::string::npos) << s;
+  // It opens with one sentence: where the run stopped, and why nothing (or something) moved.
+  const std::string first = md.substr(md.find("\n\n") + 2, md.find("\n", md.find("\n\n") + 2) - md.find("\n\n") - 2);
+  EXPECT_EQ(first.rfind("The ", 0), 0u) << first;
+  EXPECT_NE(first.find("Gamma"), std::string::npos) << first;
+  EXPECT_NE(first.find("schedule"), std::string::npos) << first;
   // parameters.prm as used runs again to the same result
   const auto again = run_rubblequake("run --preset ci --no-figures --parameters " + (out / "parameters.prm").string() +
                                      " --out " + (dir() / "again").string() + " --json");

@@ -1371,6 +1371,63 @@ void require_playable(const ShakingSchedule& given, const ShakeSpec& shake) {
                      "<= " + format_number(max_wall_amplitude) + " m");
 }
 
+std::string outcome_sentence(const ShakeResult& r, const ShakingSchedule& schedule, const ShakeSpec& shake) {
+  std::ostringstream s;
+  auto f = [](double v) { return format_number(v); };
+  // The loudest event played: its tap's Gamma, or (stopped within the first event) the schedule's.
+  // The loudest event played: the taps' Gammas and, for a run stopped within an event, that
+  // event's (the background's added), as the bin played them (after cap and elision).
+  double gmax = 0.0;
+  for (const Tap& t : r.taps) gmax = std::max(gmax, t.gamma);
+  if (r.stop_reason != "schedule complete") {
+    long capped = 0;
+    Elision e;
+    const ShakingSchedule played = elide_quiet(cap_amplitudes(schedule, shake, capped), shake, e);
+    auto g = [&](const ShakingEvent& ev) { return ev.amplitude * std::pow(2 * kPi * ev.frequency, 2) / shake.gravity; };
+    double g_bg = 0.0;
+    std::vector<const ShakingEvent*> fg;
+    for (const ShakingEvent& ev : played.events) {
+      if (ev.background && shake.background) g_bg += g(ev);
+      if (!ev.background) fg.push_back(&ev);
+    }
+    if (fg.empty()) {
+      gmax = std::max(gmax, g_bg);
+    } else if (r.events_done < static_cast<long>(fg.size())) {
+      gmax = std::max(gmax, g(*fg[static_cast<std::size_t>(r.events_done)]) + g_bg);
+    }
+  }
+  if (r.stop_reason == "schedule complete")
+    s << "The whole " << schedule.kind << " schedule was played (" << r.events_done << " event"
+      << (r.events_done == 1 ? "" : "s") << (r.events_elided > 0 ? ", " + std::to_string(r.events_elided) + " quiet ones elided" : "")
+      << ")";
+  else
+    s << "The run stopped at its " << r.stop_reason << " after " << f(r.shaken_time) << " s of a "
+      << f(schedule.total_duration()) << " s " << schedule.kind << " schedule (" << f(r.energy_fraction)
+      << " of its energy, " << r.events_done << " of " << r.events_total << " events)";
+  if (gmax < 1.0)
+    s << "; at Gamma <= " << f(gmax) << " the wall never accelerates faster than gravity, so the bed stayed on it";
+  else
+    s << "; the loudest event (Gamma = " << f(gmax) << " at the wall) threw the bed off it";
+  if (r.series.empty()) return s.str() + ".";
+  const Metrics& a = r.series.front();
+  const Metrics& z = r.taps.empty() || !r.taps.back().at_rest ? r.series.back() : r.taps.back().metrics;
+  const double dz = z.zcom_medium - a.zcom_medium;
+  s << ", and ";
+  if (z.medium_upper > a.medium_upper || z.large_upper > a.large_upper)
+    s << "boulders rose into the upper layer (M " << a.medium_upper << " -> " << z.medium_upper << ", L " << a.large_upper
+      << " -> " << z.large_upper << "; z-COM(M)/depth " << f(a.zcom_medium) << " -> " << f(z.zcom_medium) << ")";
+  else if (z.medium_upper < a.medium_upper || z.large_upper < a.large_upper)
+    s << "boulders left the upper layer (M " << a.medium_upper << " -> " << z.medium_upper << ", L " << a.large_upper
+      << " -> " << z.large_upper << "; z-COM(M)/depth " << f(a.zcom_medium) << " -> " << f(z.zcom_medium) << ")";
+  else if (std::abs(dz) < 0.01)
+    s << "no boulder moved measurably (z-COM(M)/depth " << f(a.zcom_medium) << " -> " << f(z.zcom_medium) << ")";
+  else
+    s << "the M boulders' height changed (z-COM(M)/depth " << f(a.zcom_medium) << " -> " << f(z.zcom_medium)
+      << ") with the upper-layer counts unchanged";
+  s << (!r.taps.empty() && !r.taps.back().at_rest && shake.between_events == "settle" ? ", measured with the bed still moving." : ".");
+  return s.str();
+}
+
 std::string taps_json(const std::vector<Tap>& taps) {
   json a = json::array();
   for (const Tap& t : taps)

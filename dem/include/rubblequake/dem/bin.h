@@ -176,6 +176,11 @@ std::string taps_json(const std::vector<Tap>& taps);
 /// same; `shake` and `run` call it before the bed is prepared, so that nothing is left behind.
 void require_playable(const ShakingSchedule& schedule, const ShakeSpec& shake);
 
+/// One sentence for a newcomer, the first line of summary.md: what happened in the bin and why
+/// (whether the schedule was complete or where it stopped, whether the wall ever out-accelerated
+/// gravity, and what the boulders did).  `schedule` is the one given to Bin::shake.
+std::string outcome_sentence(const ShakeResult& r, const ShakingSchedule& schedule, const ShakeSpec& shake);
+
 /// What elide_quiet removed.
 struct Elision {
   long events = 0;
