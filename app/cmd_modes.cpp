@@ -9,6 +9,7 @@
 #include "cli.h"
 #include "rubblequake/core/constants.h"
 #include "rubblequake/core/errors.h"
+#include "rubblequake/core/physical_ranges.h"
 #include "rubblequake/core/properties.h"
 #include "rubblequake/modal/fem_modes.h"
 #include "rubblequake/modal/lamb.h"
@@ -75,14 +76,14 @@ int modes_impl(const std::vector<std::string>& args) {
   if (shape == "sphere") {
     if (o.given("axes")) throw InputError("--axes", "applies to --shape ellipsoid", "--radius R for a sphere");
     const double R = o.number("radius");
-    require_positive("--radius", R, "m");
+    physical::require("--radius", R, physical::domain_length);
     full = {2 * R, 2 * R, 2 * R};
   } else {
     if (o.given("radius")) throw InputError("--radius", "applies to --shape sphere", "--axes a,b,c for an ellipsoid");
     if (!o.given("axes")) throw InputError("--axes", "is required for --shape ellipsoid", "a,b,c > 0 in m");
     const auto a = o.list("axes");
     if (a.size() != 3) throw InputError("--axes", "needs three lengths", "a,b,c > 0 in m");
-    for (double x : a) require_positive("--axes", x, "m");
+    for (double x : a) physical::require("--axes", x, physical::domain_length);
     full = {a[0], a[1], a[2]};
   }
   const double quoted_vp = o.number("vp");
@@ -92,9 +93,9 @@ int modes_impl(const std::vector<std::string>& args) {
 
   double vp = 0.0;
   try {
-    require_positive("vp", quoted_vp, "m/s");
+    physical::require("vp", quoted_vp, physical::wave_speed);
     if (!(nu > -1.0 && nu < 0.5)) throw InputError("poisson", "got " + fmt(nu), "-1 < nu < 0.5");
-    require_positive("density", rho, "kg/m^3");
+    physical::require("density", rho, physical::density);
     vp = p_wave_speed(quoted_vp, nu, conv == "bar" ? SpeedConvention::Bar : SpeedConvention::PWave);
   } catch (const InputError& e) {
     rethrow_as_option(e);

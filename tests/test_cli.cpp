@@ -313,3 +313,9 @@ TEST(InputRanges, CommandLineOptionsHaveTheSameRanges) {
   expect_input_error("gravity --density 1e9 --point X2", "--density");
   expect_input_error("history --d-max 1e300", "--d-max");
 }
+
+TEST(InputRanges, MeshAndModeLengthsHaveTheirRangesToo) {
+  expect_input_error("mesh --shape ellipsoid --axes 1e300,2,2 --size 1 --out " + rq_test::temp_path("big.msh"), "--axes");
+  expect_input_error("modes --radius 1e300", "--radius");
+  expect_input_error("modes --radius 100 --poisson 0.25 --vp 1e300", "vp");
+}

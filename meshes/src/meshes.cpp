@@ -15,6 +15,7 @@
 #include "gmsh_session.h"
 #include "rubblequake/core/constants.h"
 #include "rubblequake/core/errors.h"
+#include "rubblequake/core/physical_ranges.h"
 
 namespace rubblequake::meshes {
 
@@ -65,9 +66,9 @@ double smallest_extent(const MeshSpec& spec) {
 void MeshSpec::validate() const {
   // Named as the `mesh` options: --dims L,W,H, --axes A,B,C (full lengths), --radius R = D/2.
   if (shape == Shape::Sphere)
-    require_positive("radius", semi_axes(*this)[0], "m");
+    physical::require("radius", semi_axes(*this)[0], physical::domain_length);
   else
-    for (int i = 0; i < 3; ++i) require_positive(shape == Shape::Cuboid ? "dims" : "axes", axes[i], "m");
+    for (int i = 0; i < 3; ++i) physical::require(shape == Shape::Cuboid ? "dims" : "axes", axes[i], physical::domain_length);
   require_positive("size", size, "m");
   // A mesh with fewer than ~2 elements across its thinnest direction cannot represent the
   // body; a size below 1e-4 of the thinnest extent would need > 1e12 elements.
