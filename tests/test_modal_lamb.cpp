@@ -42,7 +42,7 @@ TEST(LambRadial, RootsSatisfyTheCotangentForm) {
   }
 }
 
-// Physics-notes item 2: for nu = 1/4, f0 = 0.40798 v_p / R.  The reference has five digits,
+// docs/paper-reproduction.md, checked item 2: for nu = 1/4, f0 = 0.40798 v_p / R.  The reference has five digits,
 // so the tolerance is half a unit in the fifth: 5e-6.
 TEST(LambRadial, BreathingModeForQuarterPoissonIs040798VpOverR) {
   const double xi = lamb_radial_roots(0.25, 1)[0];
@@ -93,7 +93,7 @@ TEST(LambSpheroidal, QuadrupoleForQuarterPoissonIs26399) {
   EXPECT_LT(std::fabs(spheroidal_determinant(2, eta, 0.25)), 1e-10);
 }
 
-// Physics-notes item 2: for nu = 1/4 the quadrupole 0S2 lies below the breathing mode 0S0
+// docs/paper-reproduction.md, checked item 2: for nu = 1/4 the quadrupole 0S2 lies below the breathing mode 0S0
 // (omega R / v_p = 2.6399 / sqrt 3 = 1.524 against 2.563), and the toroidal 0T2 (a nu-free
 // root of j2(x) = x j3(x), 2.5011) lies lower still: "first mode" is neither 0S0 nor 0S2.
 TEST(LambSpheroidal, QuadrupoleLiesBelowTheBreathingModeForQuarterPoisson) {
