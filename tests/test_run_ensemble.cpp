@@ -5,6 +5,8 @@
 // (one line), and ends with the result of an uninterrupted run.  The bin is the ci preset with a
 // bed of 150 fines and 2 M and 2 s of shaking (seconds per member).
 #include <gtest/gtest.h>
+
+#include "support.h"
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -22,12 +24,7 @@ using nlohmann::json;
 
 namespace {
 const fs::path& dir() {
-  static fs::path d;
-  if (d.empty()) {
-    d = fs::temp_directory_path() / ("rq_ensemble_" + std::to_string(::getpid()));
-    fs::remove_all(d);
-    fs::create_directories(d);
-  }
+  static const fs::path d = rq_test::fresh_dir("work");
   return d;
 }
 struct Result {

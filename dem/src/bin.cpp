@@ -890,7 +890,7 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
   Impl& s = *impl_;
   const DemParameters& p = s.p;
   if (!s.have_box) throw RunError("shake: no bed (prepare or load one first)");
-  given.validate();
+  require_playable(given, p.shake);  // the schedule as given, then the wall inside the box
   long events_capped = 0;
   Elision elided;
   const ShakingSchedule schedule = elide_quiet(cap_amplitudes(given, p.shake, events_capped), p.shake, elided);
@@ -905,12 +905,10 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
     (schedule.events[i].background ? bg : fg).push_back(i);
   if (fg.empty()) std::swap(fg, bg);
   if (!p.shake.background) bg.clear();
-  // The wall must stay inside the box bottom (kWallLow) and leave the bed room.
-  double amax = 0.0, vwall = 0.0, fmax = 0.0;  // vwall: the wall's peak speed
+  double vwall = 0.0, fmax = 0.0;  // vwall: the wall's peak speed
   for (size_t i : fg) {
     double a = schedule.events[i].amplitude;
     for (size_t b : bg) a += schedule.events[b].amplitude;
-    amax = std::max(amax, a);
     vwall = std::max(vwall, 2 * kPi * schedule.events[i].frequency * a);
     fmax = std::max(fmax, schedule.events[i].frequency);
   }
@@ -928,12 +926,6 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
               format_number(p.shake.gravity) + " m/s^2, above the box height " + format_number(p.bed.box_height) +
               " m: a long run may stop with 'launched beyond the box top' (raise 'Box height')");
   static_assert(max_wall_amplitude <= 0.8 * -kWallLow, "the wall must stay inside the box bottom");
-  if (amax > max_wall_amplitude * (1 + 1e-12))
-    throw InputError("schedule",
-                     "amplitude " + format_number(amax) +
-                         " m (events plus background) moves the wall below the box bottom (Shaking/Amplitude cap plays "
-                         "such events capped)",
-                     "<= " + format_number(max_wall_amplitude) + " m");
   if (hooks.log && elided.events > 0)
     hooks.log("quiet events: " + std::to_string(elided.events) + " of " + std::to_string(given.events.size()) +
               " below Gamma " + format_number(p.shake.quiet_gamma) + " at the wall elided (largest " +
