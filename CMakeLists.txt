@@ -132,6 +132,7 @@ add_subdirectory(history)
 add_subdirectory(modal)
 add_subdirectory(output)
 add_subdirectory(dem)  # the regolith bin (LAMMPS); before app/, which links RQ_APP_LIBS
+add_subdirectory(pipeline)  # the whole chain as a library, before app/ (its command line)
 add_subdirectory(app)
 add_subdirectory(validation)
 add_subdirectory(tests)

@@ -1,19 +1,11 @@
 # The command line.  rq_appsupport holds the executable's shared parts (option parsing, JSON,
-# parameter files via deal.II's ParameterHandler, the `signature` subcommand's job); run directories and figures
-# are rubblequake::output (output/), which the validation programs use as well.  Every
+# options built from the declared parameters, the `signature` subcommand's job); the run's
+# parameters and the whole chain are rubblequake::pipeline (pipeline/), run directories and
+# figures rubblequake::output (output/), which the validation programs use as well.  Every
 # app/cmd_*.cpp is a self-registering subcommand.
-add_library(rq_appsupport STATIC cli.cpp parameters.cpp signature_job.cpp signal_options.cpp)
+add_library(rq_appsupport STATIC cli.cpp parameter_options.cpp signature_job.cpp signal_options.cpp)
 target_include_directories(rq_appsupport PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(rq_appsupport PUBLIC rq_diffusion rq_history rq_gravity rq_modal rq_output PRIVATE rq_core_prm rq_diffusion_prm rq_history_prm rq_gravity_prm rq_modal_fem rq_hdf5io rq_dealii rq_warnings)
-
-# The stages' parameter-file declarers (stage_parameters.h): every app/prm_<stage>.cpp registers
-# one.  An object library, so that the registrations are linked into whatever uses it (a static
-# library would drop them).  A stage whose declarer lives in its own rq_<stage>_prm target adds
-# that target to the global property RQ_PRM_LIBS.
-file(GLOB RQ_STAGE_PARAMETER_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/prm_*.cpp)
-add_library(rq_stage_parameters OBJECT ${RQ_STAGE_PARAMETER_FILES})
-get_property(RQ_PRM_LIBS GLOBAL PROPERTY RQ_PRM_LIBS)
-target_link_libraries(rq_stage_parameters PUBLIC rq_appsupport rq_core_prm rq_diffusion_prm ${RQ_PRM_LIBS} PRIVATE rq_warnings)
+target_link_libraries(rq_appsupport PUBLIC rq_pipeline rq_diffusion rq_history rq_gravity rq_modal rq_output PRIVATE rq_core_prm rq_diffusion_prm rq_history_prm rq_gravity_prm rq_modal_fem rq_hdf5io rq_dealii rq_warnings)
 
 file(GLOB RQ_SUBCOMMANDS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
 add_executable(rubblequake main.cpp ${RQ_SUBCOMMANDS})

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "rubblequake/core/vec3.h"
+#include "rubblequake/output/progress.h"
 
 namespace rubblequake::app {
 
@@ -92,18 +93,6 @@ class Json {
 std::string json_number(double v);
 std::string json_string(const std::string& s);
 
-/// Progress on long runs: a bar on a terminal, plain lines otherwise (every 10 %).
-class Progress {
- public:
-  Progress(std::string label, long total);
-  void update(long done);
-  void finish();
-
- private:
-  std::string label_;
-  long total_;
-  int last_percent_ = -1;
-  bool tty_;
-};
+using output::Progress;  ///< progress on long runs (rubblequake/output/progress.h)
 
 }  // namespace rubblequake::app

@@ -1,4 +1,4 @@
-rq_add_library(core SOURCES src/errors.cpp src/properties.cpp src/schedule.cpp)
+rq_add_library(core SOURCES src/errors.cpp src/properties.cpp src/schedule.cpp src/content_key.cpp)
 
 # HDF5 writing helpers for run outputs.  A separate target so that rubblequake::core and
 # rubblequake::diffusion see neither HDF5's nor MPI's headers (hdf5_file.h does not include

@@ -3,6 +3,6 @@
 # several bin runs (fig:difficA) and reads finished shake directories (nlohmann/json.hpp, header
 # only from the system include directory: no link item, so the exported package needs nothing more).
 rq_add_library(output
-  SOURCES src/output.cpp src/zcom_compare.cpp
+  SOURCES src/output.cpp src/zcom_compare.cpp src/progress.cpp
   PUBLIC_DEPS rq_core rq_hdf5io)
 rq_add_test(test_output_zcom_compare SOURCES ${PROJECT_SOURCE_DIR}/tests/test_output_zcom_compare.cpp LIBS rq_output)

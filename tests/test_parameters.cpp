@@ -12,7 +12,7 @@
 
 #include "parameters.h"
 #include "rubblequake/core/errors.h"
-#include "stage_parameters.h"
+#include "rubblequake/pipeline/stage_parameters.h"
 
 using namespace rubblequake;
 using namespace rubblequake::app;

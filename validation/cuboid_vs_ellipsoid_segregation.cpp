@@ -44,6 +44,7 @@
 #include <string>
 #include <vector>
 
+#include "rubblequake/core/content_key.h"
 #include "rubblequake/core/errors.h"
 #include "rubblequake/dem/bin.h"
 #include "rubblequake/dem/options.h"
@@ -78,15 +79,6 @@ std::string num(double v, const char* fmt = "%.4g") {
   return b;
 }
 
-std::uint64_t fnv1a(const std::string& s, std::uint64_t h = 1469598103934665603ull) {
-  for (unsigned char ch : s) h = (h ^ ch) * 1099511628211ull;
-  return h;
-}
-std::string hex_key(const std::string& s) {
-  char k[17];
-  std::snprintf(k, sizeof k, "%016llx", static_cast<unsigned long long>(fnv1a(s)));
-  return k;
-}
 
 std::vector<std::string> split(const std::string& s, char sep) {
   std::vector<std::string> out;
@@ -168,7 +160,7 @@ TableInfo table_for(const Settings& s, double h, double h0, const Body& body, co
      << " lambda=" << dp.damping_rate() << " sigma=" << dp.source_width << " end=" << o.end_time
      << " spd=" << o.samples_per_decade << " degree=" << o.degree << " solver=" << o.linear_solver
      << " rtol=" << o.relative_tolerance << " atol=" << o.absolute_tolerance << " cg=" << o.cg_tolerance;
-  const std::string key = hex_key(in.str());
+  const std::string key = content_key(in.str());
   fs::create_directories(s.cache);
   info.file = (fs::path(s.cache) / ("ellipsoid-table-" + key + ".h5")).string();
   if (fs::exists(info.file)) {
@@ -216,7 +208,7 @@ std::string table_at(const Settings& s, const std::string& file, double lambda) 
   std::ostringstream k;
   k.precision(17);
   k << fs::absolute(file).string() << " " << fs::file_size(file) << " lambda=" << lambda;
-  const std::string out = (fs::path(s.cache) / ("ellipsoid-table-" + hex_key(k.str()) + ".h5")).string();
+  const std::string out = (fs::path(s.cache) / ("ellipsoid-table-" + content_key(k.str()) + ".h5")).string();
   if (!fs::exists(out)) {
     diffusion::save_transfer_table(diffusion::with_damping_rate(t, lambda), out + ".tmp");
     fs::rename(out + ".tmp", out);
@@ -544,7 +536,7 @@ int main(int argc, char** argv) {
         // keys its beds), so a changed bin or preset prepares a new bed.
         const fs::path bed_dir =
             fs::path(s.cache) / ("bed-" + s.preset + "-" + std::to_string(seed) + "-" +
-                                 hex_key(dem::preparation_inputs(dp_bed) + " | cuboid_vs_ellipsoid_segregation v1"));
+                                 content_key(dem::preparation_inputs(dp_bed) + " | cuboid_vs_ellipsoid_segregation v1"));
         if (!fs::exists(bed_dir / "bed.json")) {
           progress("bed " + std::to_string(seed) + " (" + s.preset + "): preparing...");
           dem::Bin prep(dp_bed, work);

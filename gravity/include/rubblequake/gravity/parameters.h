@@ -11,7 +11,7 @@
 //
 // The constant value is not an entry here: Model = constant means Body/Surface gravity (the one
 // constant g of the file; the paper's 8.5e-5 m/s^2, sec:slope), which the reader of the whole
-// file (app/parameters.cpp) copies into GravityChoice::constant_value.
+// file (pipeline/src/run_parameters.cpp) copies into GravityChoice::constant_value.
 // Model = local takes the body (axes FULL lengths, bulk density, spin period) from the Body
 // subsection of the same file, via GravityChoice::at(body, point).
 #include "rubblequake/gravity/gravity.h"

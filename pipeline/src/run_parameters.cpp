@@ -1,4 +1,4 @@
-#include "parameters.h"
+#include "rubblequake/pipeline/run_parameters.h"
 
 #include <deal.II/base/parameter_handler.h>
 
@@ -21,9 +21,9 @@
 #include "rubblequake/gravity/parameters.h"
 #include "rubblequake/history/parameters.h"
 #include "rubblequake/modal/seismic_frequency.h"
-#include "stage_parameters.h"
+#include "rubblequake/pipeline/stage_parameters.h"
 
-namespace rubblequake::app {
+namespace rubblequake::pipeline {
 namespace {
 using dealii::ParameterHandler;
 namespace P = dealii::Patterns;
@@ -418,24 +418,4 @@ void write_parameters(const RunParameters& p, std::ostream& out) {
   print_handler(h, out, notes);
 }
 
-void option_from_parameter(Options& o, const std::string& option, const std::string& metavar, const std::string& path) {
-  // The declarations, once: the JSON listing of a handler with every stage declared.
-  static const nlohmann::ordered_json tree = [] {
-    ParameterHandler h;
-    declare_all(h);
-    std::ostringstream js;
-    h.print_parameters(js, ParameterHandler::OutputStyle(ParameterHandler::JSON | ParameterHandler::KeepDeclarationOrder));
-    return nlohmann::ordered_json::parse(js.str());
-  }();
-  const nlohmann::ordered_json* node = &tree;
-  std::stringstream ss(path);
-  std::string part;
-  while (std::getline(ss, part, '/')) {
-    if (!node->contains(part)) throw RunError("option --" + option + ": no declared parameter " + path);
-    node = &(*node)[part];
-  }
-  if (!node->contains("default_value")) throw RunError("option --" + option + ": " + path + " is a subsection");
-  o.value(option, metavar, (*node)["documentation"].get<std::string>(), (*node)["default_value"].get<std::string>());
-}
-
-}  // namespace rubblequake::app
+}  // namespace rubblequake::pipeline

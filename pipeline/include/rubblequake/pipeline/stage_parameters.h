@@ -1,8 +1,9 @@
 #pragma once
 // The registry of the stages' parameter-file declarers, built like the subcommand registry: each
 // stage's subsections are declared by its own declare_parameters (rubblequake/<stage>/
-// parameters.h), and one app/prm_<stage>.cpp file per stage registers it with
-// RQ_REGISTER_STAGE_PARAMETERS (app/CMakeLists.txt globs them into the executable).  A new
+// parameters.h), and one pipeline/prm_<stage>.cpp file per stage registers it with
+// RQ_REGISTER_STAGE_PARAMETERS (pipeline/CMakeLists.txt globs them into an object library that
+// the executable, the tests and the consumers link).  A new
 // stage adds its subsection with one such file; --print-parameters, the parameter-file reader
 // and the run's parameters.prm all iterate the registry.  No deal.II in this header.
 #include <string>
@@ -12,7 +13,7 @@ namespace dealii {
 class ParameterHandler;
 }
 
-namespace rubblequake::app {
+namespace rubblequake::pipeline {
 
 using DeclareParametersFn = void (*)(dealii::ParameterHandler&);
 
@@ -30,6 +31,6 @@ void declare_all_parameters(dealii::ParameterHandler& prm);
 
 #define RQ_REGISTER_STAGE_PARAMETERS(ORDER, STAGE, FN)                     \
   static const bool rq_stage_parameters_##ORDER [[maybe_unused]] = \
-      ::rubblequake::app::register_stage_parameters({ORDER, STAGE, FN})
+      ::rubblequake::pipeline::register_stage_parameters({ORDER, STAGE, FN})
 
-}  // namespace rubblequake::app
+}  // namespace rubblequake::pipeline

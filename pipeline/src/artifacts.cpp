@@ -1,0 +1,142 @@
+#include "artifacts.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+#include "rubblequake/core/content_key.h"
+#include "rubblequake/core/errors.h"
+#include "rubblequake/dem/bin.h"
+#include "rubblequake/diffusion/fem/fem_diffusion.h"
+#include "rubblequake/diffusion/fem/transfer_table_io.h"
+#include "rubblequake/meshes/meshes.h"
+#include "rubblequake/output/output.h"
+
+namespace fs = std::filesystem;
+
+namespace rubblequake::pipeline {
+namespace {
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+}  // namespace
+
+std::string cached_transfer_table(const std::string& mesh, const diffusion::DiffusionParameters& diffusion_params,
+                                  const Vec3& patch, double body_length, const std::optional<Vec3>& curved_axes,
+                                  const fs::path& cache_dir, bool& reused, std::ostream& log, const Ranks& ranks) {
+  diffusion::fem::FemOptions opt;
+  opt.curved_axes = curved_axes;  // the built-in ellipsoid: its quadratic (curved) boundary
+  // The table must end on the plateau eps = exp(-lambda t) (the loading model checks it): the
+  // slowest diffusive mode across the body's longest axis L decays as exp(-pi^2 K t / L^2), so
+  // T = 10 L^2 / K leaves it at exp(-99); at least 200 s (as test_transfer_cli's small body).
+  opt.end_time = std::max(200.0, 10.0 * body_length * body_length / diffusion_params.diffusivity);
+  opt.samples_per_decade = 20;
+  std::ostringstream inputs;
+  inputs.precision(17);
+  inputs << "K=" << diffusion_params.diffusivity << " f=" << diffusion_params.frequency << " Q=" << diffusion_params.quality
+         << " sigma=" << diffusion_params.source_width << " patch=" << patch[0] << "," << patch[1] << "," << patch[2]
+         << " end=" << opt.end_time << " spd=" << opt.samples_per_decade << " degree=" << opt.degree
+         << " solver=" << opt.linear_solver << " rtol=" << opt.relative_tolerance << " atol=" << opt.absolute_tolerance
+         << " format=2";  // 2: quadratic tables
+  if (curved_axes) inputs << " curved=" << (*curved_axes)[0] << "," << (*curved_axes)[1] << "," << (*curved_axes)[2];
+  const std::string key = hex_key(fnv1a64(inputs.str(), fnv1a64(read_text(mesh))));
+  const fs::path file = cache_dir / ("transfer-" + key + ".h5");
+  reused = ranks.broadcast(ranks.world_rank == 0 && fs::exists(file) ? 1 : 0) != 0;
+  if (reused) {
+    log << "transfer table: reusing " << file.string() << " (key " << key << ")\n";
+    return file.string();
+  }
+  if (ranks.world_rank == 0) fs::create_directories(cache_dir);
+  const diffusion::fem::FemDiffusion solver(mesh, diffusion_params, opt);
+  log << "transfer table: solving on " << solver.n_dofs() << " DoFs (key " << key << ")\n";
+  diffusion::fem::TransferTable table = solver.transfer_table(patch);
+  table.volume = solver.volume();
+  if (ranks.world_rank == 0) {
+    const std::string tmp = file.string() + ".tmp";
+    diffusion::fem::save_transfer_table(table, tmp);
+    fs::rename(tmp, file);
+    output::write_file_atomically(file.string() + ".inputs", "mesh=" + mesh + " " + inputs.str() + "\n");
+  }
+  ranks.barrier();
+  return file.string();
+}
+
+// As cuboid_vs_ellipsoid_segregation, whose tables converge there to 0.36 % impact by impact
+// from H = 40 m to 20 m (docs/fem-diffusion.md section 7c).
+std::optional<double> builtin_ellipsoid_size(const std::string& loading) {
+  const std::string name = "fem-table:ellipsoid";
+  if (loading.rfind(name, 0) != 0 || (loading.size() > name.size() && loading[name.size()] != ':')) return std::nullopt;
+  if (loading.size() == name.size()) return 40.0;
+  const std::string v = loading.substr(name.size() + 1);
+  char* end = nullptr;
+  const double h = std::strtod(v.c_str(), &end);
+  if (v.empty() || *end != '\0' || !(h > 0) || !std::isfinite(h))
+    throw InputError("History/Loading", "'" + loading + "'", "fem-table:ellipsoid or fem-table:ellipsoid:H with a mesh size H > 0 m");
+  return h;
+}
+
+std::string cached_ellipsoid_mesh(const Vec3& axes, double h, double sigma, const Vec3& patch, const fs::path& cache_dir,
+                                  std::ostream& log, const Ranks& ranks) {
+  const meshes::MeshSpec spec = meshes::ellipsoid_refined_near(axes, h, patch, h / 8, 3 * sigma);
+  std::ostringstream in;
+  in.precision(17);
+  in << "ellipsoid axes=" << axes[0] << "," << axes[1] << "," << axes[2] << " h=" << h << " h0=" << h / 8
+     << " radius=" << 3 * sigma << " near=" << patch[0] << "," << patch[1] << "," << patch[2] << " format=1";
+  const std::string key = content_key(in.str());
+  const fs::path file = cache_dir / ("ellipsoid-" + key + ".msh");
+  if (ranks.world_rank == 0 && !fs::exists(file)) {
+    fs::create_directories(cache_dir);
+    const fs::path tmp = cache_dir / ("ellipsoid-" + key + ".tmp-" + std::to_string(::getpid()) + ".msh");
+    const meshes::MeshInfo info = meshes::generate_mesh(spec, tmp.string());
+    fs::rename(tmp, file);
+    output::write_file_atomically(file.string() + ".inputs", in.str() + "\n");
+    log << "built-in ellipsoid: meshed " << file.string() << " (" << info.n_tetrahedra << " tetrahedra)\n";
+  } else if (ranks.world_rank == 0) {
+    log << "built-in ellipsoid: reusing " << file.string() << "\n";
+  }
+  ranks.barrier();
+  return file.string();
+}
+
+BedCacheEntry bed_cache_entry(const dem::DemParameters& bed_params, int ranks_per_member, const fs::path& cache_dir) {
+  BedCacheEntry e;
+  e.inputs = dem::preparation_inputs(bed_params) + " | ranks=" + std::to_string(ranks_per_member) + " | format=2";
+  e.dir = cache_dir / ("bed-" + content_key(e.inputs));
+  return e;
+}
+
+bool bed_cache_has(const BedCacheEntry& entry) {
+  try {
+    dem::check_bed_files(entry.dir.string());
+    return true;
+  } catch (const InputError&) {  // no such entry (or not a bed)
+    return false;
+  }
+}
+
+void copy_bed_files(const fs::path& from, const fs::path& to) {
+  fs::create_directories(to);
+  for (const auto& e : fs::directory_iterator(from))
+    if (e.is_regular_file()) fs::copy_file(e.path(), to / e.path().filename(), fs::copy_options::overwrite_existing);
+}
+
+void bed_cache_store(const BedCacheEntry& entry, const fs::path& bed_dir, int bed_index) {
+  // Into a temporary beside the entry, renamed at once: a reader sees a whole entry or none
+  // (two runs that prepared the same bed: the second rename fails and its copy is dropped).
+  const fs::path tmp = entry.dir.string() + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(bed_index);
+  std::error_code ec;
+  fs::remove_all(tmp, ec);
+  copy_bed_files(bed_dir, tmp);
+  output::write_file_atomically((tmp / "inputs.txt").string(), entry.inputs + "\n");
+  fs::rename(tmp, entry.dir, ec);
+  if (ec) fs::remove_all(tmp, ec);
+}
+
+}  // namespace rubblequake::pipeline

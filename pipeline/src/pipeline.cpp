@@ -1,0 +1,967 @@
+// The chain of docs/pipeline.md (rubblequake/pipeline/pipeline.h): frequency choice -> loading
+// model -> collision history -> shaking schedule -> regolith bin (LAMMPS, at a preset) ->
+// segregation metrics.  Every stage is the library call its own subcommand makes
+// (resolve_frequency, history::make_loading / run_history, dem::Bin); each stage's result is
+// saved in DIR.partial as it finishes, so that a resume continues from the last finished stage
+// (or the bin's own checkpoint).  DIR appears only when the run is complete.
+#include "rubblequake/pipeline/pipeline.h"
+
+#include <mpi.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "artifacts.h"
+#include "ranks.h"
+#include "rubblequake/core/errors.h"
+#include "rubblequake/core/hdf5_file.h"
+#include "rubblequake/core/schedule_hdf5.h"
+#include "rubblequake/dem/bin.h"
+#include "rubblequake/dem/lammps.h"
+#include "rubblequake/dem/parameters.h"
+#include "rubblequake/history/ellipsoid.h"
+#include "rubblequake/history/history.h"
+#include "rubblequake/meshes/meshes.h"
+#include "rubblequake/output/output.h"
+#include "rubblequake/output/progress.h"
+#include "rubblequake/output/zcom_compare.h"
+#include "rubblequake/pipeline/run_parameters.h"
+
+namespace fs = std::filesystem;
+
+namespace rubblequake::pipeline {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using output::Progress;
+using ojson = nlohmann::ordered_json;
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+constexpr int kStageCount = 6;
+
+// Member m of an ensemble of H histories x B beds is (history m / B, bed m % B): its seeds are
+// functions of m alone (history seed ensemble_seed(History/Seed, m / B), bed seed
+// Regolith bin/Bed/Seed + m % B), never of the rank or group that runs it.
+std::string member_name(int m, int members) {
+  const int width = std::max(2, static_cast<int>(std::to_string(members - 1).size()));
+  std::string n = std::to_string(m);
+  return "member-" + std::string(static_cast<std::size_t>(std::max(0, width - static_cast<int>(n.size()))), '0') + n;
+}
+
+// A number of a member.json: NaN where it holds null (nlohmann writes NaN, e.g. the z-COM of L
+// in a bed without L, as null).
+double num_of(const nlohmann::json& j) { return j.is_null() ? std::nan("") : j.get<double>(); }
+
+double mean_of(const std::vector<double>& v) {
+  double s = 0.0;
+  for (double x : v) s += x;
+  return v.empty() ? 0.0 : s / static_cast<double>(v.size());
+}
+// Sample standard deviation (n - 1): the spread of the members as an estimate of that of the
+// population of histories or beds; 0 for a single member.
+double std_of(const std::vector<double>& v) {
+  if (v.size() < 2) return 0.0;
+  const double m = mean_of(v);
+  double s = 0.0;
+  for (double x : v) s += (x - m) * (x - m);
+  return std::sqrt(s / static_cast<double>(v.size() - 1));
+}
+// A double for result.json: null where it is not finite (as the run always wrote it).
+ojson number(double v) { return std::isfinite(v) ? ojson(v) : ojson(nullptr); }
+
+// The bin's log and progress hooks for one bed or member, with the progress bar they drive.
+struct BinHooks {
+  dem::Hooks hooks;
+  std::shared_ptr<Progress> bar;
+};
+BinHooks hooks_for(std::ofstream* file, const std::string& bar_label) {
+  auto bar = std::make_shared<Progress>(bar_label, 1000);
+  dem::Hooks h;
+  h.log = [file](const std::string& line) {
+    if (file && file->is_open()) *file << line << "\n" << std::flush;
+  };
+  h.progress = [bar](const dem::ShakeProgress& pr) { bar->update(static_cast<long>(1000.0 * std::min(1.0, pr.fraction))); };
+  return BinHooks{h, bar};
+}
+
+// The columns of members.csv and run.h5's /members.
+constexpr int kColumnCount = 15;
+const char* const kColumns[kColumnCount] = {"member", "history", "bed", "bed_seed", "m_upper", "m_total", "l_upper", "l_total",
+                                            "zcom_m_start", "zcom_m_end", "zcom_l_end", "energy_fraction", "shaken_time_s",
+                                            "steps", "wall_s"};
+const char* const kColumnUnits[kColumnCount] = {"1", "1", "1", "1", "1", "1", "1", "1", "1", "1", "1", "1", "s", "1", "s"};
+
+}  // namespace
+
+// Everything a run carries from one stage to the next.
+struct Pipeline::State {
+  Clock::time_point t_run = Clock::now();
+  dem::DemParameters dem_params;
+  RunParameters p;
+  Ranks ranks;
+  bool root = true;
+  std::string out;
+  fs::path partial;
+  bool resume = false;
+  int n_hist = 1, n_beds = 1, n_members = 1;
+  bool ensemble = false;
+  std::string given_prm;  ///< the parameters as given: they identify the run for a resume
+  std::unique_ptr<output::RunDirectory> rd;
+  std::string work;
+  std::unique_ptr<Progress> stages;
+  std::vector<double> wall = std::vector<double>(kStageCount, 0.0);
+  std::vector<std::string> resumed;
+  std::ofstream runlog;
+  // products of the stages
+  std::string frequency_from;
+  history::HistoryConfig c;
+  std::string cache_note;
+  std::unique_ptr<diffusion::PatchSignal> loading;
+  std::string loading_name;
+  std::vector<ShakingSchedule> schedules;
+  nlohmann::json hist;
+  std::string bed_note;
+  dem::ShakeResult sr;       ///< single run: the bin's result (an ensemble: member 0's, from member.json)
+  std::string taps_text = "[]";  ///< member 0's taps as JSON
+  dem::BedDescription bed;
+  std::vector<nlohmann::json> members;
+
+  void log(const std::string& line) {
+    if (!root) return;
+    std::fprintf(stderr, "\nrubblequake: %s\n", line.c_str());
+    runlog << line << "\n" << std::flush;
+  }
+  fs::path sched_file(int k) const {
+    return partial / (k == 0 ? std::string("schedule.h5") : "schedule-" + std::to_string(k) + ".h5");
+  }
+  fs::path bed_dir(int b) const { return partial / (n_beds == 1 ? std::string("bed") : "bed-" + std::to_string(b)); }
+  dem::DemParameters bed_parameters(int b) const {
+    dem::DemParameters bed_params = dem_params;
+    bed_params.bed.seed = dem_params.bed.seed + static_cast<unsigned>(b);
+    return bed_params;
+  }
+};
+
+Pipeline::Pipeline(RunOptions options) : options_(std::move(options)), state_(std::make_unique<State>()) {}
+Pipeline::~Pipeline() = default;
+
+RunOutcome run(const RunOptions& options) { return Pipeline(options).run(); }
+
+namespace {
+
+void after(const RunOptions& o, const std::string& stage) {
+  if (o.after_stage) o.after_stage(stage);
+}
+
+}  // namespace
+
+void Pipeline::check_inputs() {
+  State& s = *state_;
+  const RunOptions& o = options_;
+  const dem::DemParameters dem_defaults = dem::preset(o.preset);
+  s.dem_params = dem_defaults;
+  s.p = read_parameters(
+      o.parameters_file, [&](dealii::ParameterHandler& h) { dem::declare_parameters(h, dem_defaults); },
+      [&](dealii::ParameterHandler& h) { s.dem_params = dem::parse_parameters(h, dem_defaults); });
+  RunParameters& p = s.p;
+  dem::DemParameters& dem_params = s.dem_params;
+  if (!o.out.empty()) p.output_directory = o.out;
+  if (!o.figures) p.figures = false;
+  dem_params.validate();
+  if (o.ranks_per_member < 1)
+    throw InputError("--ranks-per-member", std::to_string(o.ranks_per_member), "an integer 1 ... 1048576");
+  s.ranks = split_ranks(o.ranks_per_member);
+  s.root = s.ranks.world_rank == 0;
+  s.out = p.output_directory;
+  {
+    const history::HistoryConfig c = history_config(p);
+    try {
+      history::parse_surface_point("History/Patch", c.patch, history::Ellipsoid::from_full_axes(c.body.axes));
+    } catch (const InputError&) {
+      throw InputError("History/Patch", "'" + c.patch + "' is not on the body's surface", "X1 | X2 | X3 | x,y,z on it");
+    }
+    if (c.loading.rfind("table:", 0) == 0 && !fs::is_regular_file(c.loading.substr(6)))
+      throw InputError("History/Loading", "no transfer table '" + c.loading.substr(6) + "'", "table:FILE.h5 of an existing file");
+    if (c.loading.rfind("fem-table:", 0) == 0) {
+      if (!builtin_ellipsoid_size(c.loading) && !fs::is_regular_file(c.loading.substr(10)))
+        throw InputError("History/Loading", "no mesh file '" + c.loading.substr(10) + "'",
+                         "fem-table:MESH.msh of an existing mesh, or fem-table:ellipsoid[:H]");
+      // The built-in ellipsoid's mesh size first: a size the machine cannot mesh and solve is the
+      // problem to report, whatever the source width.
+      if (const auto h = builtin_ellipsoid_size(c.loading)) {
+        const Vec3 x = history::parse_surface_point("History/Patch", c.patch, history::Ellipsoid::from_full_axes(c.body.axes));
+        const meshes::MeshSpec spec =
+            meshes::ellipsoid_refined_near(c.body.axes, *h, x, *h / 8, 3 * p.diffusion_parameters().source_width);
+        try {
+          spec.validate();
+        } catch (const InputError& e) {
+          throw InputError("History/Loading", "'" + c.loading + "': mesh " + e.parameter() + " " + e.problem(), e.allowed());
+        }
+        meshes::require_fits_in_memory(spec, "History/Loading ('" + c.loading + "')", true);
+      }
+      if (!(p.diffusion_parameters().source_width > 0))
+        throw InputError("Source/Width", "0 with the loading " + c.loading,
+                         "> 0 m: the transfer table's finite-element solve needs a Gaussian source");
+    }
+  }
+  s.n_hist = p.history.histories;
+  s.n_beds = p.beds;
+  s.n_members = s.n_hist * s.n_beds;
+  s.ensemble = s.n_members > 1;
+  std::ostringstream given_prm;
+  write_parameters(p, given_prm);
+  dem::print_parameters(given_prm, dem_params);
+  s.given_prm = given_prm.str();
+  s.partial = s.out + ".partial";
+  s.resume = o.resume;
+  if (s.resume) {
+    if (!fs::exists(s.partial / "parameters.prm"))
+      throw InputError("--resume", "'" + s.partial.string() + "' holds no interrupted run", "the DIR of an interrupted run");
+    if (read_text(s.partial / "parameters.prm") != s.given_prm)
+      throw InputError("--resume", "the parameters differ from those of the interrupted run in '" + s.partial.string() + "'",
+                       "the same parameter file and preset");
+  }
+}
+
+void Pipeline::open_run_directory() {
+  State& s = *state_;
+  const Ranks& ranks = s.ranks;
+  const bool root = s.root, resume = s.resume;
+  const fs::path& partial = s.partial;
+  // Rank 0 makes the run directory (a temporary until commit(); stale temporaries of DIR that a
+  // killed run left are removed there, with one line) and tells the others its path.
+  {
+    std::string failure;
+    if (root) {
+      try {
+        s.rd = std::make_unique<output::RunDirectory>(s.out);
+        if (!resume) {
+          std::error_code ec;
+          fs::remove_all(partial, ec);
+          fs::create_directories(partial);
+          output::write_file_atomically((partial / "parameters.prm").string(), s.given_prm);
+        }
+        s.work = s.rd->path("");
+      } catch (const InputError& e) {
+        failure = e.what();
+        if (!ranks.mpi || ranks.world_size == 1) throw;
+      }
+    }
+    s.work = ranks.broadcast(s.work);
+    if (s.work.empty()) {
+      if (root) throw InputError("output directory", failure, "a writable path");
+      throw InputError("output directory", "refused on rank 0", "a writable path");
+    }
+  }
+  dem::Lammps::remove_on_fatal_error(s.work);
+}
+
+RunOutcome Pipeline::run() {
+  State& s = *state_;
+  check_inputs();
+  open_run_directory();
+  const Ranks& ranks = s.ranks;
+  const bool root = s.root;
+  const std::string& work = s.work;
+  // Bad input found only by a stage (a mesh the FEM solver rejects, ...) leaves nothing behind
+  // either; a run failure (RunError) keeps DIR.partial for the resume.
+  try {
+    s.stages = std::make_unique<Progress>("stages", kStageCount);
+    if (root) s.runlog.open((fs::path(work) / "run.log").string());
+    s.stages->update(0);
+    if (s.ensemble || ranks.world_size > 1)
+      s.log("ensemble: " + std::to_string(s.n_hist) + " histories x " + std::to_string(s.n_beds) + " beds = " +
+            std::to_string(s.n_members) + " members; " + std::to_string(ranks.world_size) + " ranks in " +
+            std::to_string(ranks.groups) + " groups of " + std::to_string(ranks.per_member));
+    stage_frequency();
+    stage_loading();
+    stage_history();
+    stage_beds();
+    stage_shake();
+    if (!root) {
+      ranks.barrier();  // until rank 0 has committed DIR
+      dem::Lammps::forget_on_fatal_error(work);
+      return RunOutcome{s.out, "", ""};
+    }
+    return stage_outputs();
+  } catch (const InputError&) {
+    if (!s.resume && root) {
+      std::error_code ec;
+      fs::remove_all(s.partial, ec);
+    }
+    throw;
+  }
+}
+
+
+// ---- 1. frequency (every rank: the modal stage may be collective; rank 0 saves it) ----
+void Pipeline::stage_frequency() {
+  State& s = *state_;
+  RunParameters& p = s.p;
+  Clock::time_point t0 = Clock::now();
+  const fs::path freq_file = s.partial / "frequency.json";
+  s.frequency_from = p.frequency_choice;
+  if (s.resume && fs::exists(freq_file)) {
+    const auto j = nlohmann::json::parse(read_text(freq_file));
+    p.seismic.frequency = j.at("frequency_hz").get<double>();
+    p.frequency_resolved_from = j.at("from").get<std::string>();
+    p.frequency_choice = "paper";
+    s.frequency_from = j.at("from").get<std::string>();
+    s.resumed.push_back("frequency");
+  } else {
+    std::ostringstream flog;
+    resolve_frequency(p, flog);
+    if (s.root && !flog.str().empty()) s.runlog << flog.str();
+    if (s.root)
+      output::write_file_atomically(freq_file.string(),
+                                    nlohmann::json{{"frequency_hz", p.seismic.frequency}, {"from", s.frequency_from}}.dump() + "\n");
+  }
+  s.wall[0] = seconds_since(t0);
+  s.log("frequency f = " + format_number(p.seismic.frequency) + " Hz (" + s.frequency_from + ")");
+  s.stages->update(1);
+  after(options_, "frequency");
+}
+
+// ---- 2. loading model ----
+void Pipeline::stage_loading() {
+  State& s = *state_;
+  const RunParameters& p = s.p;
+  Clock::time_point t0 = Clock::now();
+  s.c = history_config(p);
+  history::HistoryConfig& c = s.c;
+  if (c.loading.rfind("fem-table:", 0) == 0) {
+    bool reused = false;
+    std::ostringstream tlog;
+    const Vec3 x = history::parse_surface_point("History/Patch", c.patch, history::Ellipsoid::from_full_axes(c.body.axes));
+    std::string mesh = c.loading.substr(10);
+    std::optional<Vec3> curved;
+    if (const auto h = builtin_ellipsoid_size(c.loading)) {
+      mesh = cached_ellipsoid_mesh(c.body.axes, *h, p.diffusion_parameters().source_width, x, options_.cache, tlog, s.ranks);
+      curved = c.body.axes;
+    }
+    c.loading = "table:" + cached_transfer_table(mesh, p.diffusion_parameters(), x,
+                                                    std::max({c.body.axes[0], c.body.axes[1], c.body.axes[2]}), curved,
+                                                    options_.cache, reused, tlog, s.ranks);
+    if (s.root) s.runlog << tlog.str();
+    s.cache_note = reused ? "transfer table reused from the cache" : "transfer table computed and cached";
+  }
+  s.loading = history::make_loading(c);
+  s.loading_name = s.loading->model_name();
+  s.wall[1] = seconds_since(t0);
+  s.log("loading model " + s.loading_name + " at " + c.patch + ", volume " + format_number(s.loading->volume()) + " m^3" +
+        (s.cache_note.empty() ? "" : "; " + s.cache_note));
+  s.stages->update(2);
+  after(options_, "loading");
+}
+
+// ---- 3. history and schedules (every rank computes them, deterministically from the seeds;
+// rank 0 saves them).  History k's schedule: schedule.h5 (k = 0), schedule-k.h5 ----
+void Pipeline::stage_history() {
+  State& s = *state_;
+  const history::HistoryConfig& c = s.c;
+  const int n_hist = s.n_hist;
+  Clock::time_point t0 = Clock::now();
+  const fs::path hist_file = s.partial / "history.json";
+  s.schedules.assign(static_cast<std::size_t>(n_hist), ShakingSchedule{});
+  auto& schedules = s.schedules;
+  nlohmann::json& hist = s.hist;
+  bool have_saved = s.resume && fs::exists(hist_file);
+  for (int k = 0; k < n_hist && have_saved; ++k) have_saved = fs::exists(s.sched_file(k));
+  if (have_saved) {
+    for (int k = 0; k < n_hist; ++k) schedules[k] = read_schedule_hdf5(s.sched_file(k).string());
+    hist = nlohmann::json::parse(read_text(hist_file));
+    s.resumed.push_back("history");
+  } else {
+    const history::HistoryResult r = history::run_history(c);
+    if (r.no_impacts)
+      throw RunError("no impactor sizes between D_min = " + format_number(r.bins.d_min) + " m and D_max = " +
+                     format_number(r.bins.d_max) + " m: the history is empty");
+    const auto& t = r.ensemble[0].totals;
+    nlohmann::json per_history = nlohmann::json::array();
+    for (const auto& e : r.ensemble)
+      per_history.push_back({{"seed", e.seed}, {"sampled_impacts", {e.totals.impacts[0], e.totals.impacts[1]}}});
+    hist = {{"d_min_m", r.bins.d_min},
+            {"d_cut_m", r.bins.d_cut},
+            {"d_max_m", r.bins.d_max},
+            {"expected_impacts", {r.populations.expected[0], r.populations.expected[1]}},
+            {"sampled_impacts", {t.impacts[0], t.impacts[1]}},
+            {"normalisation_factor", r.normalisation_factor},
+            {"gamma1", r.gamma1},
+            {"gamma2", r.gamma2},
+            {"gamma3", r.gamma3},
+            {"gamma3_bin2", r.gamma3_bin2},
+            {"gamma_eq", r.gamma_eq},
+            {"gamma_eq_choice", history::to_string(c.gamma_eq)},
+            {"schedule_kind", r.schedule.kind},
+            {"histories", c.histories},
+            {"seed", c.seed},
+            {"per_history", per_history}};
+    for (int k = 0; k < n_hist; ++k) schedules[k] = history::member_schedule(c, r, k);
+    if (s.root) {
+      for (int k = 0; k < n_hist; ++k) {
+        const std::string tmp = s.sched_file(k).string() + ".tmp";
+        write_schedule_hdf5(schedules[k], tmp);
+        fs::rename(tmp, s.sched_file(k));
+      }
+      output::write_file_atomically(hist_file.string(), hist.dump() + "\n");
+    }
+  }
+  for (const auto& sch : schedules) sch.validate();
+  const ShakingSchedule& schedule = schedules[0];
+  // The bin's g_A follows the one gravity choice (docs/gravity.md): under Gravity/Model = local
+  // it is the effective gravity at the patch, the g the schedule's Gamma was computed with.
+  if (s.p.gravity.model == gravity::GravityModel::Local) {
+    s.dem_params.shake.gravity = schedule.gravity;
+    s.dem_params.prep.final_gravity = schedule.gravity;
+  }
+  s.wall[2] = seconds_since(t0);
+  s.log("history: impacts " + std::to_string(hist["sampled_impacts"][0].get<long>()) + " (bin 1), " +
+        std::to_string(hist["sampled_impacts"][1].get<long>()) + " (bin 2); Gamma_eq = " +
+        format_number(hist["gamma_eq"].get<double>()) + "; schedule " + schedule.kind + ", " +
+        std::to_string(schedule.events.size()) + " events, " + format_number(schedule.total_duration()) + " s" +
+        (n_hist > 1 ? " (history 0 of " + std::to_string(n_hist) + ")" : ""));
+  s.stages->update(3);
+  s.ranks.barrier();
+  after(options_, "history");
+
+  // A schedule the bin would refuse (an amplitude beyond the box) is refused before any bed is
+  // prepared; DIR.partial is removed with the error.
+  for (const ShakingSchedule& sch : schedules) dem::require_playable(sch, s.dem_params.shake);
+}
+
+// ---- 4. the beds: bed b by group b mod groups (bed b seeded Bed/Seed + b) ----
+// Prepared beds are cached like transfer tables (docs/pipeline.md, "Caches"; artifacts.h): a
+// later run with the same inputs copies the bed instead of preparing it again, so that the
+// examples at one preset share their bed and the bin then costs only its shaking.
+void Pipeline::stage_beds() {
+  State& s = *state_;
+  const Ranks& ranks = s.ranks;
+  const int n_beds = s.n_beds;
+  Clock::time_point t0 = Clock::now();
+  const bool bed_cache = options_.bed_cache;
+  const fs::path cache_dir = options_.cache;
+  int beds_from_cache = 0, beds_prepared = 0;
+  bool any_bed_resumed = false;
+  for (int b = ranks.group; b < n_beds; b += ranks.groups) {
+    if (s.resume && fs::exists(s.bed_dir(b) / "bed.json")) {
+      any_bed_resumed = true;
+      continue;
+    }
+    const BedCacheEntry entry = bed_cache_entry(s.bed_parameters(b), ranks.per_member, cache_dir);
+    const int hit = ranks.group_broadcast(bed_cache && ranks.group_rank == 0 && bed_cache_has(entry) ? 1 : 0);
+    if (hit) {
+      if (ranks.group_rank == 0) copy_bed_files(entry.dir, s.bed_dir(b));
+      ranks.group_barrier();
+      ++beds_from_cache;
+      continue;
+    }
+    const std::string prep_work = s.ensemble ? (s.partial / ("prep-" + std::to_string(b))).string() : s.work;
+    std::ofstream prep_log;
+    if (ranks.group_rank == 0 && s.ensemble) {
+      fs::create_directories(prep_work);
+      prep_log.open((fs::path(prep_work) / "prep.log").string());
+    }
+    auto bin_hooks = hooks_for(s.ensemble ? &prep_log : (s.root ? &s.runlog : nullptr), "bed " + std::to_string(b));
+    dem::Bin prep(s.bed_parameters(b), prep_work, ranks.fortran_comm);
+    prep.prepare(bin_hooks.hooks);
+    prep.save_bed(s.bed_dir(b).string());
+    ++beds_prepared;
+    if (bed_cache && ranks.group_rank == 0) bed_cache_store(entry, s.bed_dir(b), b);
+  }
+  if (ranks.mpi) {
+    int counts[2] = {ranks.group_rank == 0 ? beds_from_cache : 0, ranks.group_rank == 0 ? beds_prepared : 0};
+    MPI_Allreduce(MPI_IN_PLACE, counts, 2, MPI_INT, MPI_SUM, MPI_COMM_WORLD);
+    beds_from_cache = counts[0];
+    beds_prepared = counts[1];
+  }
+  if (beds_from_cache > 0)
+    s.bed_note = (n_beds == 1 ? std::string("bed") : std::to_string(beds_from_cache) + " of " + std::to_string(n_beds) + " beds") +
+                 " reused from the cache " + cache_dir.string();
+  else if (beds_prepared > 0)
+    s.bed_note = bed_cache ? "prepared and cached" : "prepared (--no-bed-cache)";
+  if (!s.bed_note.empty()) s.log("bed: " + s.bed_note);
+  ranks.barrier();
+  if (s.resume && ranks.broadcast(any_bed_resumed ? 1 : 0)) s.resumed.push_back(n_beds == 1 ? "bed" : "beds");
+  s.wall[3] = seconds_since(t0);
+  s.stages->update(4);
+  after(options_, "bed");
+}
+
+// ---- 5. shaking: member m by group m mod groups, always from its saved bed (so that a
+// resumed run and an uninterrupted one start the bin from the same restart file).  A single
+// run writes into DIR itself; an ensemble member into DIR.partial/member-NN/, which a resume
+// keeps (a finished member is not run again) and which moves into DIR at the end ----
+void Pipeline::stage_shake() {
+  State& s = *state_;
+  const Ranks& ranks = s.ranks;
+  const int n_beds = s.n_beds, n_members = s.n_members;
+  const bool ensemble = s.ensemble;
+  const fs::path& partial = s.partial;
+  const nlohmann::json& hist = s.hist;
+  Clock::time_point t0 = Clock::now();
+  std::vector<int> members_resumed;
+  for (int m = ranks.group; m < n_members; m += ranks.groups) {
+    const int h = m / n_beds, b = m % n_beds;
+    const fs::path mdir = ensemble ? partial / member_name(m, n_members) : fs::path(s.work);
+    if (ensemble && s.resume && fs::exists(mdir / "member.json")) {
+      members_resumed.push_back(m);
+      continue;
+    }
+    if (ensemble) {
+      std::error_code ec;
+      fs::create_directories(mdir, ec);
+    }
+    const Clock::time_point tm = Clock::now();
+    std::ofstream member_log;
+    if (ensemble && ranks.group_rank == 0) member_log.open((mdir / "run.log").string());
+    auto bin_hooks = hooks_for(ensemble ? &member_log : (s.root ? &s.runlog : nullptr),
+                               ensemble ? "bin " + member_name(m, n_members) : std::string("bin"));
+    const ShakingSchedule& sch = s.schedules[static_cast<std::size_t>(h)];
+    dem::Bin bin(s.bed_parameters(b), mdir.string(), ranks.fortran_comm);
+    const dem::BedDescription mbed = bin.load_bed(s.bed_dir(b).string());
+    bin.save_bed((mdir / "bed").string());
+    bin.dump((mdir / "initial.dump").string());
+    const fs::path ckpt = ensemble ? partial / ("bin-" + std::to_string(m)) : partial / "bin";
+    if (ranks.group_rank == 0) fs::create_directories(ckpt);
+    ranks.group_barrier();
+    const bool bin_resume = s.resume && fs::exists(ckpt / "current" / "state.json");
+    if (bin_resume) s.resumed.push_back(ensemble ? "shake " + member_name(m, n_members) + " (checkpoint)" : "shake (checkpoint)");
+    const dem::ShakeResult msr = bin.shake(sch, bin_hooks.hooks, ckpt.string(), bin_resume);
+    bin_hooks.bar->finish();
+    bin.dump((mdir / "final.dump").string());
+    bin.write_deck((mdir / "in.lammps").string());
+    if (!ensemble) {
+      s.sr = msr;
+      s.taps_text = dem::taps_json(msr.taps);
+      s.bed = mbed;
+    } else if (ranks.group_rank == 0) {
+      // The member's own files, then member.json last (its presence marks the member done).
+      dem::write_series_csv(msr, (mdir / "metrics.csv").string());
+      dem::write_series_hdf5(msr, mbed, (mdir / "metrics.h5").string());
+      write_schedule_hdf5(sch, (mdir / "schedule.h5").string());
+      write_schedule_csv(sch, (mdir / "schedule.csv").string());
+      nlohmann::json series = {{"time", nlohmann::json::array()}, {"zcom_medium", nlohmann::json::array()},
+                               {"zcom_large", nlohmann::json::array()}, {"medium_upper", nlohmann::json::array()},
+                               {"large_upper", nlohmann::json::array()}};
+      for (const auto& x : msr.series) {
+        series["time"].push_back(x.time);
+        series["zcom_medium"].push_back(x.zcom_medium);
+        series["zcom_large"].push_back(x.zcom_large);
+        series["medium_upper"].push_back(x.medium_upper);
+        series["large_upper"].push_back(x.large_upper);
+      }
+      const dem::Metrics& f = msr.series.front();
+      const dem::Metrics& l = msr.series.back();
+      const nlohmann::json mj = {
+          {"member", m}, {"history", h}, {"bed", b},
+          {"history_seed", hist["per_history"].is_array() ? hist["per_history"][h]["seed"] : nlohmann::json(nullptr)},
+          {"bed_seed", mbed.seed},
+          {"impacts_per_bin", hist["per_history"].is_array() ? hist["per_history"][h]["sampled_impacts"] : nlohmann::json(nullptr)},
+          {"schedule_events", sch.events.size()}, {"schedule_duration_s", sch.total_duration()},
+          {"grains", {{"S", mbed.counts[0]}, {"M", mbed.counts[1]}, {"L", mbed.counts[2]}}},
+          {"bed_depth_m", mbed.surface},
+          {"boulders_in_upper_layer", {{"M", l.medium_upper}, {"L", l.large_upper}}},
+          {"boulders_total", {{"M", msr.medium_total}, {"L", msr.large_total}}},
+          {"zcom_medium_initial", f.zcom_medium}, {"zcom_medium_final", l.zcom_medium}, {"zcom_large_final", l.zcom_large},
+          {"energy_fraction_delivered", msr.energy_fraction}, {"shaken_time_s", msr.shaken_time},
+          {"stop_reason", msr.stop_reason}, {"steps", msr.steps}, {"ranks", ranks.per_member},
+          {"events_total", msr.events_total}, {"events_played", msr.events_done}, {"events_elided", msr.events_elided},
+          {"taps", nlohmann::json::parse(dem::taps_json(msr.taps))}, {"taps_not_at_rest", msr.taps_not_at_rest},
+          {"simulated_time_s", msr.run_time},
+          {"energy_elided_J_per_kg", msr.energy_elided}, {"gamma_elided_max", msr.gamma_elided_max},
+          {"wall_s", seconds_since(tm)}, {"series", series}};
+      output::write_file_atomically((mdir / "member.json").string(), mj.dump() + "\n");
+      member_log.close();
+    }
+    after(options_, "member");
+  }
+  {
+    int n = static_cast<int>(members_resumed.size());
+    if (ranks.mpi && ranks.world_size > 1) MPI_Allreduce(MPI_IN_PLACE, &n, 1, MPI_INT, MPI_SUM, MPI_COMM_WORLD);
+    if (n > 0) s.resumed.push_back(std::to_string(n) + " finished member" + (n > 1 ? "s" : ""));
+  }
+  ranks.barrier();
+  s.wall[4] = seconds_since(t0);
+  s.stages->update(5);
+  after(options_, "shake");
+}
+
+
+// ---- 6. outputs (rank 0 gathers the members from their member.json and writes the run) ----
+RunOutcome Pipeline::stage_outputs() {
+  State& s = *state_;
+  const RunOptions& o = options_;
+  const RunParameters& p = s.p;
+  const dem::DemParameters& dem_params = s.dem_params;
+  const Ranks& ranks = s.ranks;
+  const int n_hist = s.n_hist, n_beds = s.n_beds, n_members = s.n_members;
+  const bool ensemble = s.ensemble;
+  const fs::path& partial = s.partial;
+  const nlohmann::json& hist = s.hist;
+  const history::HistoryConfig& c = s.c;
+  const ShakingSchedule& schedule = s.schedules[0];
+  output::RunDirectory& rd = *s.rd;
+  dem::ShakeResult& sr = s.sr;
+  dem::BedDescription& bed = s.bed;
+  std::vector<nlohmann::json>& members = s.members;
+  auto& wall = s.wall;
+  Clock::time_point t0 = Clock::now();
+  if (ensemble) {
+    for (int m = 0; m < n_members; ++m) {
+      const fs::path f = partial / member_name(m, n_members) / "member.json";
+      if (!fs::exists(f)) throw RunError("member " + std::to_string(m) + " left no result in '" + f.string() + "'");
+      members.push_back(nlohmann::json::parse(read_text(f)));
+    }
+    // The first member stands for the run in the keys of a single run (bed, schedule, outcome).
+    bed = dem::BedDescription{};
+    const auto& m0 = members.front();
+    bed.counts[0] = m0["grains"]["S"].get<long>();
+    bed.counts[1] = m0["grains"]["M"].get<long>();
+    bed.counts[2] = m0["grains"]["L"].get<long>();
+    bed.surface = num_of(m0["bed_depth_m"]);
+    nlohmann::json bj = nlohmann::json::parse(read_text(s.bed_dir(0) / "bed.json"));
+    bed.box_x = bj.at("box_m").at(0).get<double>();
+    bed.box_y = bj.at("box_m").at(1).get<double>();
+    bed.packing_core = bj.value("packing_core", 0.0);
+    sr.medium_total = m0["boulders_total"]["M"].get<long>();
+    sr.large_total = m0["boulders_total"]["L"].get<long>();
+    sr.energy_fraction = num_of(m0["energy_fraction_delivered"]);
+    sr.shaken_time = num_of(m0["shaken_time_s"]);
+    sr.stop_reason = m0["stop_reason"].get<std::string>();
+    sr.steps = m0["steps"].get<long>();
+    sr.events_total = m0.value("events_total", 0L);
+    sr.events_done = m0.value("events_played", 0L);
+    sr.events_elided = m0.value("events_elided", 0L);
+    sr.energy_elided = m0.value("energy_elided_J_per_kg", 0.0);
+    sr.gamma_elided_max = m0.value("gamma_elided_max", 0.0);
+    sr.run_time = m0.value("simulated_time_s", 0.0);
+    sr.taps_not_at_rest = m0.value("taps_not_at_rest", 0L);
+    s.taps_text = m0.contains("taps") ? m0["taps"].dump() : "[]";
+    dem::Metrics a, z;
+    a.zcom_medium = num_of(m0["zcom_medium_initial"]);
+    z.zcom_medium = num_of(m0["zcom_medium_final"]);
+    z.zcom_large = num_of(m0["zcom_large_final"]);
+    z.medium_upper = m0["boulders_in_upper_layer"]["M"].get<long>();
+    z.large_upper = m0["boulders_in_upper_layer"]["L"].get<long>();
+    sr.series = {a, z};
+  }
+  const dem::Metrics& first = sr.series.front();
+  const dem::Metrics& last = sr.series.back();
+  if (!ensemble) {
+    dem::write_series_csv(sr, rd.path("metrics.csv"));
+    dem::write_series_hdf5(sr, bed, rd.path("metrics.h5"));
+    write_schedule_hdf5(schedule, rd.path("schedule.h5"));
+    write_schedule_csv(schedule, rd.path("schedule.csv"));
+  }
+  std::ostringstream used;
+  write_parameters(p, used);
+  dem::print_parameters(used, dem_params);
+  output::write_file_atomically(rd.path("parameters.prm"), used.str());
+
+  // The member table and the spread across members.
+  std::vector<output::ZcomRun> member_series;  // for the z-COM comparison figure
+  std::vector<double> col[kColumnCount];
+  for (const auto& m : members) {
+    const double v[kColumnCount] = {num_of(m["member"]), num_of(m["history"]), num_of(m["bed"]),
+                                    num_of(m["bed_seed"]), num_of(m["boulders_in_upper_layer"]["M"]),
+                                    num_of(m["boulders_total"]["M"]), num_of(m["boulders_in_upper_layer"]["L"]),
+                                    num_of(m["boulders_total"]["L"]), num_of(m["zcom_medium_initial"]),
+                                    num_of(m["zcom_medium_final"]), num_of(m["zcom_large_final"]),
+                                    num_of(m["energy_fraction_delivered"]), num_of(m["shaken_time_s"]),
+                                    num_of(m["steps"]), num_of(m["wall_s"])};
+    for (int i = 0; i < kColumnCount; ++i) col[i].push_back(v[i]);
+    output::ZcomRun zr;
+    zr.label = member_name(m["member"].get<int>(), n_members) + " history " + std::to_string(m["history"].get<int>()) +
+               " bed " + std::to_string(m["bed"].get<int>());
+    zr.time = m["series"]["time"].get<std::vector<double>>();
+    for (const auto& x : m["series"]["zcom_medium"]) zr.zcom_m.push_back(num_of(x));
+    zr.m_upper = m["boulders_in_upper_layer"]["M"].get<int>();
+    zr.l_upper = m["boulders_in_upper_layer"]["L"].get<int>();
+    zr.m_total = m["boulders_total"]["M"].get<int>();
+    zr.l_total = m["boulders_total"]["L"].get<int>();
+    member_series.push_back(std::move(zr));
+  }
+  std::vector<double> zcom_change;
+  for (std::size_t i = 0; i < col[9].size(); ++i) zcom_change.push_back(col[9][i] - col[8][i]);
+  struct Spread {
+    const char* key;
+    const char* what;
+    std::vector<double> v;
+  };
+  const std::vector<Spread> spread = {{"m_upper", "M in the upper layer", col[4]},
+                                      {"l_upper", "L in the upper layer", col[6]},
+                                      {"zcom_m_end", "z-COM(M)/depth at the end", col[9]},
+                                      {"zcom_m_change", "z-COM(M)/depth change", zcom_change},
+                                      {"energy_fraction", "energy fraction delivered", col[11]}};
+  ojson spread_json = ojson::object();
+  for (const auto& sp : spread) spread_json[sp.key] = ojson{{"mean", number(mean_of(sp.v))}, {"std", number(std_of(sp.v))}};
+  if (ensemble) {
+    std::vector<std::string> comments = {
+        "rubblequake run: one row per ensemble member (history index, bed index; bed seed = Regolith bin/Bed/Seed + bed)",
+        "m_upper, l_upper: boulders within the upper layer at the end; zcom: z-COM / bed depth; wall_s: the member's wall time"};
+    for (const auto& sp : spread)
+      comments.push_back(std::string(sp.key) + ": mean " + format_number(mean_of(sp.v)) + ", std " +
+                         format_number(std_of(sp.v)) + " (sample, n - 1)");
+    std::vector<std::vector<double>> columns(col, col + kColumnCount);
+    output::write_csv(rd.path("members.csv"), comments, std::vector<std::string>(kColumns, kColumns + kColumnCount), columns);
+  }
+
+  bool png = false;
+  if (p.figures) {
+    std::ofstream g(rd.path("figures.gp"));
+    g << "set terminal pngcairo size 800,500\nset datafile separator ','\nset grid\n";
+    if (!ensemble) {
+      g << "set output 'fig_zcom.png'\nset xlabel 'shaking time (s)'\nset ylabel 'z-COM / bed depth'\nset key bottom right\n"
+        << "plot 'metrics.csv' every ::2 using 1:7 with linespoints lw 2 title 'M', '' every ::2 using 1:8 with linespoints title 'L'\n"
+        << "set output 'fig_upper_layer.png'\nset ylabel 'boulders in the upper layer'\n"
+        << "plot 'metrics.csv' every ::2 using 1:5 with linespoints lw 2 title 'M', '' every ::2 using 1:6 with linespoints title 'L'\n";
+    } else {
+      // the members' z-COM: fig_zcom_compare.png (write_zcom_comparison below)
+      g << "set output 'fig_upper_layer.png'\nset xlabel 'shaking time (s)'\nset ylabel 'M in the upper layer'\n"
+        << "set key outside right\nplot ";
+      for (int m = 0; m < n_members; ++m)
+        g << (m ? ", " : "") << "'" << member_name(m, n_members) << "/metrics.csv' every ::2 using 1:5 with lines lw 2 title '"
+          << member_name(m, n_members) << "'";
+      g << "\n";
+    }
+    g.close();
+    if (ensemble) {  // the members' directories move into DIR first (the script reads them there)
+      for (int m = 0; m < n_members; ++m) fs::rename(partial / member_name(m, n_members), rd.path(member_name(m, n_members)));
+    }
+    png = output::run_gnuplot(rd.path("figures.gp"));
+  } else if (ensemble) {
+    for (int m = 0; m < n_members; ++m) fs::rename(partial / member_name(m, n_members), rd.path(member_name(m, n_members)));
+  }
+  // fig:difficA / fig:diffchA: every member's z-COM(M)/depth in one figure, with the spread
+  // (output/zcom_compare.h: fig_zcom_compare.png, zcom_runs.csv, zcom_spread.csv).
+  std::string zcom_note;
+  if (ensemble && p.figures) {
+    zcom_note = output::write_zcom_comparison(rd.path(""), member_series);
+    s.log("z-COM comparison of the members: " + zcom_note);
+  }
+  wall[5] = seconds_since(t0);
+  const double total_wall = seconds_since(s.t_run);
+
+  // Shaking/Amplitude cap: what the bin played of the schedule (history 0's, for an ensemble).
+  long events_capped = 0;
+  const double energy_kept = schedule.total_energy() > 0
+                                 ? dem::cap_amplitudes(schedule, dem_params.shake, events_capped).total_energy() / schedule.total_energy()
+                                 : 1.0;
+  const std::string cap_note =
+      dem_params.shake.amplitude_cap > 0
+          ? "; amplitude cap " + format_number(dem_params.shake.amplitude_cap) + " m: " + std::to_string(events_capped) +
+                " events capped, energy played " + format_number(energy_kept) + " of the schedule's"
+          : "";
+  const double energy_elided_fraction = schedule.total_energy() > 0 ? sr.energy_elided / schedule.total_energy() : 0.0;
+
+  ojson stage_wall = ojson::object();
+  for (int i = 0; i < kStageCount; ++i) stage_wall[stage_names()[static_cast<std::size_t>(i)]] = number(wall[i]);
+  const ojson resumed_json = s.resumed;
+  ojson j;
+  j["output"] = s.out;
+  j["preset"] = dem_params.preset;
+  j["frequency_hz"] = number(p.seismic.frequency);
+  j["frequency_choice"] = s.frequency_from;
+  j["loading"] = s.loading_name;
+  j["patch"] = c.patch;
+  j["transfer_table_cache"] = s.cache_note;
+  j["bed_cache"] = s.bed_note;
+  j["d_min_m"] = number(hist["d_min_m"].get<double>());
+  j["d_cut_m"] = number(hist["d_cut_m"].get<double>());
+  j["d_max_m"] = number(hist["d_max_m"].get<double>());
+  j["impacts_per_bin"] = {hist["sampled_impacts"][0].get<long>(), hist["sampled_impacts"][1].get<long>()};
+  j["expected_impacts_per_bin"] = {number(hist["expected_impacts"][0].get<double>()),
+                                   number(hist["expected_impacts"][1].get<double>())};
+  j["gamma_eq"] = ojson{{"gamma1", number(hist["gamma1"].get<double>())},
+                        {"gamma2", number(hist["gamma2"].get<double>())},
+                        {"gamma3", number(hist["gamma3"].get<double>())},
+                        {"gamma3_bin2", number(hist.value("gamma3_bin2", 0.0))},
+                        {"used", hist["gamma_eq_choice"].get<std::string>()},
+                        {"value", number(hist["gamma_eq"].get<double>())}};
+  j["schedule_kind"] = schedule.kind;
+  j["schedule_events"] = schedule.events.size();
+  j["schedule_duration_s"] = number(schedule.total_duration());
+  j["amplitude_cap_m"] = number(dem_params.shake.amplitude_cap);
+  j["events_capped"] = events_capped;
+  j["schedule_energy_played_fraction"] = number(energy_kept);
+  j["quiet_gamma"] = number(dem_params.shake.quiet_gamma);
+  j["events_played"] = sr.events_done;
+  j["events_elided"] = sr.events_elided;
+  j["energy_elided_fraction"] = number(energy_elided_fraction);
+  j["gamma_elided_max"] = number(sr.gamma_elided_max);
+  j["simulated_time_s"] = number(sr.run_time);
+  j["taps"] = ojson::parse(s.taps_text);
+  j["taps_not_at_rest"] = sr.taps_not_at_rest;
+  j["grains"] = ojson{{"S", bed.counts[0]}, {"M", bed.counts[1]}, {"L", bed.counts[2]}};
+  j["bed_depth_m"] = number(bed.surface);
+  j["boulders_in_upper_layer"] = ojson{{"M", last.medium_upper}, {"L", last.large_upper}};
+  j["boulders_total"] = ojson{{"M", sr.medium_total}, {"L", sr.large_total}};
+  j["upper_layer_m"] = number(dem_params.shake.upper_layer);
+  j["zcom_medium_initial"] = number(first.zcom_medium);
+  j["zcom_medium_final"] = number(last.zcom_medium);
+  j["zcom_large_final"] = number(last.zcom_large);
+  j["energy_fraction_delivered"] = number(sr.energy_fraction);
+  j["shaken_time_s"] = number(sr.shaken_time);
+  j["stop_reason"] = sr.stop_reason;
+  j["steps"] = sr.steps;
+  j["stage_wall_s"] = stage_wall;
+  j["wall_seconds"] = number(total_wall);
+  j["resumed"] = resumed_json;
+  if (ensemble) {
+    ojson mj = ojson::array();
+    for (auto m : members) {
+      m.erase("series");
+      mj.push_back(ojson::parse(m.dump()));
+    }
+    j["histories"] = n_hist;
+    j["beds"] = n_beds;
+    j["members"] = mj;
+    j["spread"] = spread_json;
+    j["ranks"] = ranks.world_size;
+    j["ranks_per_member"] = ranks.per_member;
+    j["groups"] = ranks.groups;
+  }
+  const std::string json_text = j.dump();
+  output::write_file_atomically(rd.path("result.json"), json_text + "\n");
+
+  {  // run.h5: the outcome with units, every parameter as an attribute of /parameters
+    Hdf5File h5(rd.path("run.h5"));
+    write_parameters_hdf5(h5, used.str());
+    h5.scalar("/frequency", p.seismic.frequency, "Hz", "seismic frequency f used by the run");
+    h5.scalar("/d_min", hist["d_min_m"].get<double>(), "m", "smallest impactor diameter of bin 1");
+    h5.scalar("/d_cut", hist["d_cut_m"].get<double>(), "m", "diameter between bin 1 and bin 2");
+    h5.scalar("/d_max", hist["d_max_m"].get<double>(), "m", "largest impactor diameter of bin 2");
+    h5.scalar("/gamma_eq", hist["gamma_eq"].get<double>(), "1", "Gamma_eq of the schedule (History/Gamma eq)");
+    h5.scalar("/medium_in_upper_layer", static_cast<double>(last.medium_upper), "1", "M boulders in the upper layer at the end");
+    h5.scalar("/large_in_upper_layer", static_cast<double>(last.large_upper), "1", "L boulders in the upper layer at the end");
+    h5.scalar("/zcom_medium_final", last.zcom_medium, "1", "z-COM of the M boulders / bed depth at the end");
+    std::vector<double> w(wall.begin(), wall.end());
+    h5.dataset("/stage_wall", w, "s", "wall time of the stages frequency, loading, history, bed, shake, outputs");
+    if (ensemble) {
+      h5.group("/members");
+      for (int i = 0; i < kColumnCount; ++i)
+        h5.dataset(std::string("/members/") + kColumns[i], col[i], kColumnUnits[i], std::string("per member: ") + kColumns[i]);
+    }
+    h5.close();
+  }
+
+  std::string resumed_text = "[";
+  for (std::size_t i = 0; i < s.resumed.size(); ++i) resumed_text += (i ? ", " : "") + ojson(s.resumed[i]).dump();
+  resumed_text += "]";
+  std::ostringstream md;
+  md << "# rubblequake run\n\n"
+     << (ensemble ? "" : dem::outcome_sentence(sr, schedule, dem_params.shake) + "\n\n") << "## Inputs\n\n"
+     << "- body " << format_number(p.body.axes[0]) << " x " << format_number(p.body.axes[1]) << " x "
+     << format_number(p.body.axes[2]) << " m (full axes), bulk density " << format_number(p.body.bulk_density)
+     << " kg/m^3, g = " << format_number(p.body.surface_gravity) << " m/s^2\n"
+     << "- K_s = " << format_number(p.seismic.diffusivity) << " m^2/s, Q = " << format_number(p.seismic.quality)
+     << ", v_p = " << format_number(p.seismic.p_wave_speed) << " m/s\n"
+     << "- patch " << c.patch << ", loading " << s.loading_name << ", seed " << c.seed << ", " << c.histories << " histories\n"
+     << "- bin preset " << dem_params.preset << ": " << bed.counts[0] << " S, " << bed.counts[1] << " M, " << bed.counts[2]
+     << " L in " << format_number(bed.box_x) << " m x " << format_number(bed.box_y) << " m\n"
+     << (ensemble ? "- ensemble: " + std::to_string(n_hist) + " histories x " + std::to_string(n_beds) + " beds (bed seeds " +
+                        std::to_string(dem_params.bed.seed) + ".." + std::to_string(dem_params.bed.seed + n_beds - 1) + ") = " +
+                        std::to_string(n_members) + " members, on " + std::to_string(ranks.world_size) + " rank(s) in " +
+                        std::to_string(ranks.groups) + " group(s) of " + std::to_string(ranks.per_member) + "\n"
+                  : std::string())
+     << (!o.parameters_file.empty() ? "- parameter file " + o.parameters_file + "\n" : "- the built-in defaults\n")
+     << "\n## Stages\n\n| stage | key numbers | wall time (s) |\n|---|---|---|\n"
+     << "| frequency | f = " << format_number(p.seismic.frequency) << " Hz (" << s.frequency_from << ") | " << format_number(wall[0]) << " |\n"
+     << "| loading | " << s.loading_name << ", volume " << format_number(s.loading->volume()) << " m^3"
+     << (s.cache_note.empty() ? "" : "; " + s.cache_note) << " | " << format_number(wall[1]) << " |\n"
+     << "| history | D_min " << format_number(hist["d_min_m"].get<double>()) << " m, D_c " << format_number(hist["d_cut_m"].get<double>())
+     << " m, D_max " << format_number(hist["d_max_m"].get<double>()) << " m; impacts " << hist["sampled_impacts"][0].get<long>()
+     << " (bin 1), " << hist["sampled_impacts"][1].get<long>() << " (bin 2); Gamma_1 " << format_number(hist["gamma1"].get<double>())
+     << ", Gamma_2 " << format_number(hist["gamma2"].get<double>()) << ", Gamma_3 " << format_number(hist["gamma3"].get<double>())
+     << "; Gamma_eq " << format_number(hist["gamma_eq"].get<double>()) << " (" << hist["gamma_eq_choice"].get<std::string>() << ")"
+     << (n_hist > 1 ? " (history 0)" : "") << " | " << format_number(wall[2]) << " |\n"
+     << "| schedule | " << schedule.kind << ", " << schedule.events.size() << " events, " << format_number(schedule.total_duration())
+     << " s" << cap_note << (n_hist > 1 ? " (history 0)" : "") << " | (in history) |\n"
+     << "| bed | depth " << format_number(bed.surface) << " m" << (ensemble ? " (member 0)" : ", packing " + format_number(bed.packing_core) + " (core)")
+     << (s.bed_note.empty() ? "" : "; " + s.bed_note) << " | " << format_number(wall[3]) << " |\n"
+     << "| shake | " << format_number(sr.shaken_time) << " s shaken (" << sr.stop_reason << "), " << sr.steps
+     << " steps, energy fraction delivered " << format_number(sr.energy_fraction)
+     << (dem_params.shake.quiet_gamma > 0
+             ? "; " + std::to_string(sr.events_done) + " of " + std::to_string(sr.events_total) + " events played, " +
+                   std::to_string(sr.events_elided) + " quiet ones elided (Gamma at the wall below " +
+                   format_number(dem_params.shake.quiet_gamma) + ", largest " + format_number(sr.gamma_elided_max) + ", " +
+                   format_number(energy_elided_fraction) + " of the energy)"
+             : "")
+     << (ensemble ? " (member 0)" : "") << " | "
+     << format_number(wall[4]) << " |\n"
+     << "| outputs | | " << format_number(wall[5]) << " |\n";
+  if (!ensemble) {
+    md << "\n## Outcome\n\n"
+       << "- boulders in the upper layer (" << format_number(dem_params.shake.upper_layer) << " m): M " << last.medium_upper << "/"
+       << sr.medium_total << ", L " << last.large_upper << "/" << sr.large_total << "\n"
+       << "- z-COM of M / depth: " << format_number(first.zcom_medium) << " -> " << format_number(last.zcom_medium) << "\n";
+    md << "- taps (events played, the bed measured after each" << (dem_params.shake.between_events == "settle" ? " at rest" : "")
+       << "): " << j["taps"].size()
+       << (sr.taps_not_at_rest > 0 && dem_params.shake.between_events == "settle"
+               ? ", " + std::to_string(sr.taps_not_at_rest) + " of them STILL MOVING at their settling limit"
+               : "")
+       << "\n";
+  } else {
+    md << "\n## Members\n\n| member | history | bed (seed) | M upper | L upper | z-COM(M)/depth start -> end | energy fraction | wall (s) |\n"
+       << "|---|---|---|---|---|---|---|---|\n";
+    for (std::size_t i = 0; i < members.size(); ++i)
+      md << "| " << member_name(static_cast<int>(i), n_members) << " | " << col[1][i] << " | " << col[2][i] << " ("
+         << col[3][i] << ") | " << col[4][i] << "/" << col[5][i] << " | " << col[6][i] << "/" << col[7][i] << " | "
+         << format_number(col[8][i]) << " -> " << format_number(col[9][i]) << " | " << format_number(col[11][i]) << " | "
+         << format_number(col[14][i]) << " |\n";
+    md << "\n## Spread across the " << n_members << " members (mean, sample std)\n\n";
+    for (const auto& sp : spread)
+      md << "- " << sp.what << ": " << format_number(mean_of(sp.v)) << " +- " << format_number(std_of(sp.v)) << "\n";
+    md << "- upper layer " << format_number(dem_params.shake.upper_layer) << " m\n";
+  }
+  md << "- total wall time " << format_number(total_wall) << " s"
+     << (s.resumed.empty() ? std::string() : " (this invocation; resumed: " + resumed_text + ")") << "\n\n";
+  if (!ensemble) {
+    md << "Files: result.json, run.h5, schedule.h5, schedule.csv, metrics.csv, metrics.h5, initial.dump, final.dump (OVITO), "
+          "in.lammps, log.lammps, run.log, bed/, parameters.prm"
+       << (png ? ", fig_zcom.png, fig_upper_layer.png" : "");
+  } else {
+    md << "Files: result.json, run.h5, members.csv, run.log, parameters.prm" << (png ? ", fig_upper_layer.png" : "")
+       << (p.figures ? ", zcom_runs.csv, zcom_spread.csv" : "")
+       << (zcom_note.rfind("fig_zcom_compare.png", 0) == 0 ? ", fig_zcom_compare.png" : "")
+       << "; per member in member-NN/: schedule.h5, schedule.csv, metrics.csv, metrics.h5, initial.dump, final.dump "
+          "(OVITO), in.lammps, log.lammps, run.log, bed/, member.json";
+  }
+  md << "\n";
+  output::write_file_atomically(rd.path("summary.md"), md.str());
+  s.runlog.close();
+  rd.commit();
+  ranks.barrier();
+  dem::Lammps::forget_on_fatal_error(s.work);
+  s.stages->finish();
+  std::error_code ec;
+  fs::remove_all(partial, ec);
+
+  RunOutcome outcome{s.out, json_text, ""};
+  if (!ensemble) {
+    outcome.line = "wrote " + s.out + ": upper layer M " + std::to_string(last.medium_upper) + "/" + std::to_string(sr.medium_total) +
+                   ", L " + std::to_string(last.large_upper) + "/" + std::to_string(sr.large_total) + "; z-COM(M)/depth " +
+                   format_number(first.zcom_medium) + " -> " + format_number(last.zcom_medium) + " (" + sr.stop_reason + ")";
+  } else {
+    outcome.line = "wrote " + s.out + ": " + std::to_string(n_members) + " members; M in the upper layer " +
+                   format_number(mean_of(col[4])) + " +- " + format_number(std_of(col[4])) + ", z-COM(M)/depth at the end " +
+                   format_number(mean_of(col[9])) + " +- " + format_number(std_of(col[9]));
+  }
+  return outcome;
+}
+
+}  // namespace rubblequake::pipeline
