@@ -64,6 +64,30 @@ TEST(DemBed, LoadedBedIsAtRestAndMeasuresAsDescribed) {
   for (size_t i = 0; i < r.size(); ++i) EXPECT_GT(x[3 * i + 2] - r[i], -0.00125);
 }
 
+// A bed is handed over at rest at g_A (its KE ratio below Settle KE threshold, recorded in
+// bed.json), or the preparation fails and names the time cap: with Final relax time shorter than
+// the first quenches (4 contact times per gravity step, 0.8 s for the seven steps of this bed) the
+// descent cannot end at rest.
+TEST(DemBed, BedIsAtRestAtGaOrThePreparationFails) {
+  {
+    Bin bin(small_bed(), rq_test::fresh_dir("rest1").string());
+    const BedDescription b = bin.load_bed(prepared().string());
+    EXPECT_GE(b.prep_ke_ratio, 0.0);
+    EXPECT_LT(b.prep_ke_ratio, small_bed().shake.settle_ke_threshold);
+  }
+  DemParameters p = small_bed();
+  p.prep.final_relax_time = 1e-3;
+  p.shake.settle_ke_threshold = 1e-12;  // far below what four quenches per step leave
+  Bin bin(p, rq_test::fresh_dir("rest2").string());
+  try {
+    bin.prepare();
+    FAIL() << "a bed still moving at its time cap was handed over";
+  } catch (const RunError& e) {
+    EXPECT_NE(std::string(e.what()).find("not at rest"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("Final relax time"), std::string::npos) << e.what();
+  }
+}
+
 TEST(DemBed, DifferentSeedsGiveDifferentBeds) {
   DemParameters p = small_bed();
   p.bed.seed = 7;

@@ -512,6 +512,7 @@ struct Bin::Impl {
     j["diameters_m"] = {p.bed.classes[0].diameter, p.bed.classes[1].diameter, p.bed.classes[2].diameter};
     j["preparation_time_s"] = bed.prep_time;
     j["preparation_steps"] = bed.prep_steps;
+    j["preparation_ke_ratio"] = bed.prep_ke_ratio;
     return j;
   }
 
@@ -643,13 +644,21 @@ BedDescription Bin::prepare(const Hooks& hooks) {
       if (g <= p.prep.final_gravity) break;
       g = std::max(p.prep.final_gravity, 0.1 * g);
     }
-    s.lmp->command("velocity all set 0 0 0 units box");
-    s.lmp->command("set group all omega 0 0 0");
     if (hooks.log)
       hooks.log("prepare: working contacts, gravity lowered to " + format_number(p.prep.final_gravity) + " m/s^2 in " +
                 std::to_string(stages) + " steps with " + std::to_string(quenches) + " quenches over " +
                 format_number(t) + " s, last KE ratio " + format_number(ratio) +
-                (capped ? " (time cap 'final relax time' reached)" : ""));
+                (capped ? " (time cap 'final relax time' reached in an earlier step)" : ""));
+    // A bed is handed over at rest at g_A, or not at all: a bed still moving would move its
+    // grains in an unshaken control, and no quiet threshold could be measured against it.
+    if (ratio > p.shake.settle_ke_threshold)
+      throw RunError("the bed is not at rest at g_A = " + format_number(p.prep.final_gravity) + " m/s^2 after " +
+                     format_number(t) + " s (Regolith bin/Preparation/Final relax time): KE ratio " + format_number(ratio) +
+                     " above Regolith bin/Shaking/Settle KE threshold " + format_number(p.shake.settle_ke_threshold) +
+                     "; raise Final relax time");
+    s.bed.prep_ke_ratio = ratio;
+    s.lmp->command("velocity all set 0 0 0 units box");
+    s.lmp->command("set group all omega 0 0 0");
   }
   s.bed.prep_steps = s.lmp->timestep() - step0;
   s.bed.prep_time = s.run_time;
@@ -731,6 +740,7 @@ BedDescription Bin::load_bed(const std::string& path) {
     s.bed.preset = j.value("preset", "");
     s.bed.prep_time = j.value("preparation_time_s", 0.0);
     s.bed.prep_steps = j.value("preparation_steps", 0L);
+    s.bed.prep_ke_ratio = j.value("preparation_ke_ratio", -1.0);
   } catch (const std::exception& e) {
     throw InputError("--bed", "'" + desc.string() + "' lacks a field (" + e.what() + ")", "a complete bed.json");
   }

@@ -187,7 +187,7 @@ DemParameters preset(const std::string& name) {
     p.bed.box_x = p.bed.box_y = 3.0;
     p.bed.box_height = 30.0;
     p.prep.ke_threshold = 1e-5;
-    p.prep.final_relax_time = 30.0;
+    p.prep.final_relax_time = 300.0;  // the bed is at rest after 41 s (seed 12345)
     p.shake.budget_time = 10.0;
     p.shake.between_events = "immediate";
     // The ci bed is 1.24 m deep (M centres from 0.375 m up): 0.75 m would hold the upper half

@@ -81,7 +81,8 @@ void declare_parameters(dealii::ParameterHandler& prm, const DemParameters& d) {
                       "The randomising rotation about y and the resettling.");
     prm.declare_entry("Final gravity", num(d.prep.final_gravity), ranged(physical::bin_gravity), "g_A left on the bed, m/s^2.");
     prm.declare_entry("Final relax time", num(d.prep.final_relax_time), ranged(physical::duration),
-                      "Cap of the stepwise descent to g_A with the working contacts, s.");
+                      "Cap of the stepwise descent to g_A with the working contacts, s. A bed whose KE ratio is still above "
+                      "Shaking/Settle KE threshold at the cap is refused: the preparation fails and says so.");
     prm.leave_subsection();
   }
   {

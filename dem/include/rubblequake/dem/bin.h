@@ -30,6 +30,9 @@ struct BedDescription {
   std::string preset;
   double prep_time = 0;        ///< simulated preparation time, s
   long prep_steps = 0;
+  /// The KE ratio (mean translational KE per grain / m_S g_A d_S) when the bed was handed over at
+  /// g_A: below ShakeSpec::settle_ke_threshold (Bin::prepare fails otherwise); -1 if not recorded.
+  double prep_ke_ratio = -1;
 };
 
 /// One sample of the segregation metrics.

@@ -81,7 +81,10 @@ struct PreparationSpec {
   double max_time = 20.0;           ///< simulated settling time cap per phase, s (error past it)
   bool rotate = true;               ///< the randomising rotation about y and the resettling
   double final_gravity = 8.5e-5;    ///< g_A switched on at the end, m/s^2
-  double final_relax_time = 120.0;   ///< cap of the quenched descent to g_A with the working contacts, s
+  /// Cap of the quenched descent to g_A with the working contacts, s: the descent ends when the bed
+  /// is at rest (KE ratio below ShakeSpec::settle_ke_threshold), and a bed still moving at the cap
+  /// is refused (Bin::prepare fails).  The ci bed needs 41 s.
+  double final_relax_time = 600.0;
   void validate() const;
 };
 
