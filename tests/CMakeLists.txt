@@ -14,6 +14,12 @@ if(TARGET test_pipeline)
   target_compile_definitions(test_pipeline PRIVATE RQ_EXE="$<TARGET_FILE:rubblequake>")
   add_dependencies(test_pipeline rubblequake)
 endif()
+# rubblequake::pipeline in-process: equal to the command line, stopped and resumed by its option.
+rq_add_test(test_pipeline_library SOURCES test_pipeline_library.cpp LIBS rq_stage_parameters TIMEOUT 300)
+if(TARGET test_pipeline_library)
+  target_compile_definitions(test_pipeline_library PRIVATE RQ_EXE="$<TARGET_FILE:rubblequake>")
+  add_dependencies(test_pipeline_library rubblequake)
+endif()
 # rubblequake run on ensembles: every member shakes a bin; 1 rank and mpirun -np 2 (two groups of
 # one rank) give bit-identical members; a killed run's temporary is removed by --resume.
 rq_add_test(test_run_ensemble SOURCES test_run_ensemble.cpp LIBS rq_output TIMEOUT 300 PROCESSORS 2)
