@@ -47,6 +47,10 @@ endif()
 add_executable(dem_brazil_nut ${PROJECT_SOURCE_DIR}/validation/dem_brazil_nut.cpp)
 target_link_libraries(dem_brazil_nut PRIVATE rubblequake::dem rq_warnings)
 set_target_properties(dem_brazil_nut PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+# The quiet threshold of the bin (docs/dem.md § 4): shaken beds against an unshaken control.
+add_executable(dem_quiet_threshold ${PROJECT_SOURCE_DIR}/validation/dem_quiet_threshold.cpp)
+target_link_libraries(dem_quiet_threshold PRIVATE rubblequake::dem rq_warnings)
+set_target_properties(dem_quiet_threshold PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 # The Brazil-nut validation as a test (about 30 s on the shared 2-core machine).
 add_test(NAME DemValidation.BrazilNutRisesAtGamma3NotBelowOne COMMAND dem_brazil_nut --cycles 40
          --work ${CMAKE_CURRENT_BINARY_DIR}/brazil_nut)
