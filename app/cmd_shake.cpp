@@ -368,6 +368,10 @@ int run_shake(const std::vector<std::string>& in_args) {
       .num("gamma_elided_max", r.gamma_elided_max)
       .num("simulated_time_s", r.run_time).raw("taps", dem::taps_json(r.taps))
       .num("taps_not_at_rest", static_cast<double>(r.taps_not_at_rest))
+      .num("escape_speed_m_per_s", r.escape_speed)
+      .raw("grains_escaped", "{\"S\": " + std::to_string(r.escaped[0]) + ", \"M\": " + std::to_string(r.escaped[1]) +
+                                 ", \"L\": " + std::to_string(r.escaped[2]) + "}")
+      .num("escaped_energy_J", r.escaped_energy)
       .num("shaken_time_s", r.shaken_time).num("events_done", static_cast<double>(r.events_done))
       .num("events_total", static_cast<double>(r.events_total))
       .raw("grains", "{\"S\": " + std::to_string(bed.counts[0]) + ", \"M\": " + std::to_string(bed.counts[1]) +
@@ -409,6 +413,9 @@ int run_shake(const std::vector<std::string>& in_args) {
                : "")
        << (r.taps.empty() ? "" : "; z-COM(M)/depth after the last: " + format_number(r.taps.back().metrics.zcom_medium))
        << "\n"
+       << "- grains escaped (upward faster than " << format_number(r.escape_speed) << " m/s above the bed"
+       << (r.escape_speed > 0 ? "" : ": removal off") << "): S " << r.escaped[0] << ", M " << r.escaped[1] << ", L "
+       << r.escaped[2] << "\n"
        << "- upper layer (" << p.shake.upper_layer << " m): M " << last.medium_upper << "/" << r.medium_total << ", L "
        << last.large_upper << "/" << r.large_total << "\n- z-COM(M)/depth: " << r.series.front().zcom_medium << " -> "
        << last.zcom_medium << "\n";

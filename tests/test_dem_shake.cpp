@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <algorithm>
 #include <fstream>
+#include <nlohmann/json.hpp>
 
 #include "rubblequake/core/errors.h"
 #include "rubblequake/dem/bin.h"
@@ -568,4 +569,83 @@ TEST(DemShake, OutcomeSentenceSaysWhatHappenedAndWhy) {
   EXPECT_NE(loud.find("The whole see schedule was played (1 event)"), std::string::npos) << loud;
   EXPECT_NE(loud.find("threw the bed"), std::string::npos) << loud;
   EXPECT_NE(loud.find("boulders rose into the upper layer (M 5 -> 6"), std::string::npos) << loud;
+}
+
+// Escape (docs/dem.md § 4): a grain above the bed's surface moving up faster than the escape speed
+// leaves the bin, counted by class per tap and in total, its energy taken out of the ledger.  One
+// cycle at Gamma = 149 (A = 8 mm at 0.2 Hz: the wall at up to 10 mm/s) throws fines off the bed,
+// and a near-still minute after it lets them rise clear of the surface; an escape speed of 5 mm/s
+// removes some, none go with removal off (grains moving with the wall inside the bed are never
+// taken), the counts, the atoms left and the taps agree, and a run killed after a removal resumes
+// to the same grains, bit for bit.
+TEST(DemShake, GrainsFasterThanTheEscapeSpeedAboveTheBedLeaveAndAreCounted) {
+  const fs::path sched_dir = rq_test::fresh_dir("sched-esc");
+  const std::string sched = (sched_dir / "throw.csv").string();
+  std::ofstream(sched) << "# rubblequake shaking schedule, format 1 (docs/schedule-format.md)\n# kind = manual\n"
+                          "# gravity_m_per_s2 = 8.5e-05\n"
+                          "start_s,duration_s,frequency_hz,amplitude_m,gamma,bin,impact_index,energy_J_per_kg,background\n"
+                          "0,5,0.2,0.008,148.6,2,0,1.0,0\n5,60,0.2,0.00001,0.186,2,1,0.0,0\n";
+  DemParameters p = small_bed();
+  p.shake.escape_speed = 0.0;
+  long grains = 0;
+  {
+    Bin bin(p, rq_test::fresh_dir("esc0").string());
+    const BedDescription b = bin.load_bed(prepared().string());
+    grains = b.counts[0] + b.counts[1] + b.counts[2];
+    const ShakeResult r = bin.shake(read_schedule_file(sched));
+    EXPECT_EQ(r.escaped[0] + r.escaped[1] + r.escaped[2], 0);
+    EXPECT_EQ(r.natoms, grains);
+  }
+  p.shake.escape_speed = 5e-3;
+  p.shake.checkpoint_interval = 10.0;
+  ShakeResult ra;
+  std::vector<double> final_a;
+  {
+    Bin bin(p, rq_test::fresh_dir("esc-a").string());
+    bin.load_bed(prepared().string());
+    Hooks h;
+    h.log = [](const std::string& l) {
+      if (l.rfind("escape:", 0) == 0) std::printf("  %s\n", l.c_str());
+    };
+    ra = bin.shake(read_schedule_file(sched), h, rq_test::fresh_dir("esc-a-ckpt").string());
+    final_a = bin.lammps().gather("x", 3);
+  }
+  const long escaped = ra.escaped[0] + ra.escaped[1] + ra.escaped[2];
+  std::printf("  escaped: S %ld, M %ld, L %ld; %.3g J carried away\n", ra.escaped[0], ra.escaped[1], ra.escaped[2],
+              ra.escaped_energy);
+  EXPECT_GT(escaped, 0);
+  EXPECT_EQ(ra.natoms, grains - escaped);
+  EXPECT_EQ(ra.escape_speed, 5e-3);
+  EXPECT_GT(ra.escaped_energy, 0.0);
+  long in_taps[3] = {0, 0, 0};
+  for (const Tap& t : ra.taps)
+    for (int k = 0; k < 3; ++k) in_taps[k] += t.escaped[k];
+  for (int k = 0; k < 3; ++k) EXPECT_EQ(in_taps[k], ra.escaped[k]) << k;
+  const auto taps = nlohmann::json::parse(taps_json(ra.taps));
+  EXPECT_EQ(taps.back()["escaped"]["S"].get<long>(), ra.taps.back().escaped[0]);
+
+  // Killed after 45 s, then resumed from the checkpoint of 40 s: one removal (38.7 s) is in the
+  // checkpoint, the other (59.3 s) happens after the resume.
+  const fs::path ck = rq_test::fresh_dir("esc-b-ckpt");
+  {
+    Bin bin(p, rq_test::fresh_dir("esc-b1").string());
+    bin.load_bed(prepared().string());
+    Hooks h;
+    h.progress = [](const ShakeProgress& pr) {
+      if (pr.schedule_time > 45.0) throw std::runtime_error("killed");
+    };
+    EXPECT_THROW(bin.shake(read_schedule_file(sched), h, ck.string()), std::runtime_error);
+  }
+  Bin bin(p, rq_test::fresh_dir("esc-b2").string());
+  bin.load_bed(prepared().string());
+  const ShakeResult rb = bin.shake(read_schedule_file(sched), {}, ck.string(), true);
+  const auto final_b = bin.lammps().gather("x", 3);
+  ASSERT_EQ(final_a.size(), final_b.size());
+  for (size_t i = 0; i < final_a.size(); ++i) ASSERT_EQ(final_a[i], final_b[i]) << i;
+  for (int k = 0; k < 3; ++k) EXPECT_EQ(ra.escaped[k], rb.escaped[k]) << k;
+  EXPECT_EQ(ra.escaped_energy, rb.escaped_energy);
+
+  // "auto" outside a run: sqrt(2 g R) with R = 160 m, the paper's body's equal-volume radius.
+  ShakeSpec s;
+  EXPECT_NEAR(s.resolved_escape_speed(), std::sqrt(2 * 8.5e-5 * std::cbrt(535.0 * 294 * 209 / 8)), 1e-15);
 }

@@ -5,6 +5,7 @@
 #include <boost/math/special_functions/ellint_rf.hpp>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "rubblequake/core/constants.h"
 #include "rubblequake/core/errors.h"
@@ -211,4 +212,28 @@ TEST(GravityChoice, ConstantAndLocalAndTheirErrors) {
     EXPECT_EQ(e.parameter(), "spin-period");
   }
   EXPECT_THROW(HomogeneousEllipsoid({1, 1, 1}, 0.0), InputError);
+}
+
+// The escape speed against the sphere's closed forms: sqrt(2 G M / R) without spin,
+// sqrt(2 (G M / R - omega^2 R^2 / 2)) at the equator of a spinning sphere (Jacobi's integral in
+// the rotating frame), the pole unaffected by the spin, and sqrt(2 g R) under a constant g.
+TEST(EscapeSpeed, SphereClosedFormsWithAndWithoutSpinAndUnderConstantGravity) {
+  Body sphere;
+  sphere.axes = {300.0, 300.0, 300.0};  // R = 150 m
+  sphere.bulk_density = 1900.0;
+  sphere.spin_period = 12.132 * 3600.0;
+  const double R = 150.0, GM = rubblequake::gravity::G * sphere.bulk_density * 4.0 / 3.0 * pi * R * R * R;
+  const double w = 2 * pi / sphere.spin_period;
+  const GravityChoice local = parse_gravity_choice("local"), no_spin = parse_gravity_choice("local:no-spin");
+  EXPECT_NEAR(escape_speed(sphere, {0, 0, R}, no_spin), std::sqrt(2 * GM / R), 1e-12);
+  EXPECT_NEAR(escape_speed(sphere, {0, 0, R}, local), std::sqrt(2 * GM / R), 1e-12);  // on the spin axis
+  EXPECT_NEAR(escape_speed(sphere, {R, 0, 0}, local), std::sqrt(2 * (GM / R - 0.5 * w * w * R * R)), 1e-12);
+  EXPECT_NEAR(escape_speed(sphere, {R, 0, 0}, parse_gravity_choice("constant:8.5e-5")), std::sqrt(2 * 8.5e-5 * R), 1e-15);
+  // The paper's body: about 0.16 m/s, the speed at which surface fines leave the wall at Gamma_3.
+  const Body itokawa;
+  const Vec3 x2 = named_point(itokawa, "X2");
+  EXPECT_NEAR(escape_speed(itokawa, x2, local), 0.162, 0.001);
+  EXPECT_NEAR(escape_speed(itokawa, x2, parse_gravity_choice("constant")), std::sqrt(2 * 8.5e-5 * std::cbrt(535.0 * 294 * 209 / 8)), 1e-15);
+  std::printf("escape speed at X2: local %.4f m/s, constant %.4f m/s\n", escape_speed(itokawa, x2, local), escape_speed(itokawa, x2, parse_gravity_choice("constant")));
+  EXPECT_THROW(escape_speed(itokawa, {1, 2, 3}, local), InputError);  // not on the surface
 }

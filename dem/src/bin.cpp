@@ -191,6 +191,44 @@ struct Bin::Impl {
     return e;
   }
 
+  // Escape: grains above the bed's measured surface moving up faster than v_esc leave the body
+  // (ballistic above the bed, nothing left to stop them).  They are deleted (IDs compressed, so
+  // that the gathers stay in ID order) and counted by class; `energy` gets the kinetic (with
+  // rotation) and potential energy at gravity g they carry away, `mass` their mass.
+  struct Escape {
+    long counts[3] = {0, 0, 0};
+    double energy = 0.0, mass = 0.0;
+    long total() const { return counts[0] + counts[1] + counts[2]; }
+  };
+  Escape remove_escaped(double v_esc, double g) {
+    Escape e;
+    if (!(v_esc > 0)) return e;
+    const auto v = lmp->gather("v", 3);
+    bool any = false;
+    for (size_t i = 2; i < v.size() && !any; i += 3) any = v[i] > v_esc;
+    if (!any) return e;
+    const double surface = measure().surface;
+    const auto x = lmp->gather("x", 3), r = lmp->gather("radius", 1), m = lmp->gather("rmass", 1),
+               w = lmp->gather("omega", 3);
+    const auto type = lmp->gather_type();
+    std::string ids;
+    for (size_t i = 0; i < r.size(); ++i) {
+      if (!(v[3 * i + 2] > v_esc && x[3 * i + 2] - r[i] > surface)) continue;
+      ids += " " + std::to_string(i + 1);
+      if (type[i] >= 1 && type[i] <= 3) ++e.counts[type[i] - 1];
+      const double v2 = v[3 * i] * v[3 * i] + v[3 * i + 1] * v[3 * i + 1] + v[3 * i + 2] * v[3 * i + 2];
+      const double w2 = w[3 * i] * w[3 * i] + w[3 * i + 1] * w[3 * i + 1] + w[3 * i + 2] * w[3 * i + 2];
+      e.energy += 0.5 * m[i] * v2 + 0.2 * m[i] * r[i] * r[i] * w2 + m[i] * g * x[3 * i + 2];  // I = (2/5) m r^2
+      e.mass += m[i];
+    }
+    if (ids.empty()) return e;
+    lmp->command("group rqescaped id" + ids);
+    lmp->command("delete_atoms group rqescaped compress yes");
+    lmp->command("group rqescaped delete");
+    expected_atoms -= e.total();
+    return e;
+  }
+
   // Elastic energy of the normal contact springs (Hertz: F = K sqrt(R_eff) delta^(3/2), energy
   // (2/5) K sqrt(R_eff) delta^(5/2)) and a bound of the tangential springs' energy, from the
   // gathered positions: a cell list of cells >= the largest diameter, periodic in x and y (every
@@ -790,6 +828,9 @@ struct ShakeState {
   std::vector<Metrics> series;
   std::vector<double> event_shaken;  // per event of the schedule, s
   std::string stop_reason;
+  long escaped[3] = {0, 0, 0};       // grains escaped so far, S M L
+  long tap_escaped[3] = {0, 0, 0};   // of them, since the last tap
+  double escaped_energy = 0.0;       // J carried away
 };
 
 json metrics_json(const Metrics& m) {
@@ -830,8 +871,11 @@ json to_json(const ShakeState& st) {
   json taps = json::array();
   for (const Tap& t : st.taps)
     taps.push_back({t.event, num(t.gamma), num(t.time), num(t.settle_limit), num(t.up_speed), t.at_rest,
-                    metrics_json(t.metrics)});
+                    metrics_json(t.metrics), {t.escaped[0], t.escaped[1], t.escaped[2]}});
   j["taps"] = taps;
+  j["escaped"] = {st.escaped[0], st.escaped[1], st.escaped[2]};
+  j["tap_escaped"] = {st.tap_escaped[0], st.tap_escaped[1], st.tap_escaped[2]};
+  j["escaped_energy"] = num(st.escaped_energy);
   return j;
 }
 
@@ -889,8 +933,16 @@ ShakeState from_json(const json& j) {
     tap.up_speed = number_from_json(t.at(4));
     tap.at_rest = t.at(5);
     tap.metrics = metrics_from(t.at(6));
+    if (t.size() > 7)
+      for (int k = 0; k < 3; ++k) tap.escaped[k] = t.at(7).at(k);
     st.taps.push_back(tap);
   }
+  if (j.contains("escaped"))  // absent in checkpoints written before escape was counted
+    for (int k = 0; k < 3; ++k) {
+      st.escaped[k] = j.at("escaped").at(k);
+      st.tap_escaped[k] = j.at("tap_escaped").at(k);
+    }
+  if (j.contains("escaped_energy")) st.escaped_energy = number_from_json(j.at("escaped_energy"));
   return st;
 }
 }  // namespace
@@ -952,9 +1004,11 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
   const double out_dt = p.shake.output_interval > 0 ? p.shake.output_interval : 0.125 / fmax;
   const long out_steps = std::max<long>(1, std::lround(out_dt / dt));
 
+  // The bed's weight, for the wall's power (its mass falls as grains escape; recomputed then).
   double total_mass = 0.0;
   for (double m : s.lmp->gather("rmass", 1)) total_mass += m;
-  const double mg = total_mass * p.shake.gravity;
+  double mg = total_mass * p.shake.gravity;
+  const double v_esc = p.shake.resolved_escape_speed();
 
   ShakeState st;
   if (resume) {
@@ -980,6 +1034,7 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
     s.lmp->command("read_restart " + rst);
     s.interactions(p.shake.gravity, 1.0, dt);
     s.run_time = st.run_time;
+    s.expected_atoms -= st.escaped[0] + st.escaped[1] + st.escaped[2];  // they left before the checkpoint
     if (hooks.log) hooks.log("resume: event " + std::to_string(st.event) + " of " + std::to_string(fg.size()) +
                              ", schedule time " + format_number(st.shaken) + " s");
   } else {
@@ -1058,6 +1113,21 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
     st.steps += nsteps;
     st.run_time = s.run_time;
     ++st.chunks;
+    const Impl::Escape e = s.remove_escaped(v_esc, p.shake.gravity);
+    if (e.total() > 0) {
+      for (int k = 0; k < 3; ++k) {
+        st.escaped[k] += e.counts[k];
+        st.tap_escaped[k] += e.counts[k];
+      }
+      st.escaped_energy += e.energy;
+      double mass = 0.0;
+      for (double m : s.lmp->gather("rmass", 1)) mass += m;
+      mg = mass * p.shake.gravity;
+      if (hooks.log)
+        hooks.log("escape: " + std::to_string(e.counts[0]) + " S, " + std::to_string(e.counts[1]) + " M, " +
+                  std::to_string(e.counts[2]) + " L left the body (upward faster than " + format_number(v_esc) +
+                  " m/s above the bed) at t = " + format_number(st.run_time) + " s");
+    }
   };
 
   auto record = [&] {
@@ -1172,6 +1242,10 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
     t.settle_limit = st.settle_limit;
     t.up_speed = st.up_speed;
     t.at_rest = at_rest;
+    for (int k = 0; k < 3; ++k) {
+      t.escaped[k] = st.tap_escaped[k];
+      st.tap_escaped[k] = 0;
+    }
     t.metrics = s.measure();
     t.metrics.time = st.shaken;
     t.metrics.run_time = st.run_time;
@@ -1301,6 +1375,9 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
   r.events_total = static_cast<long>(fg.size()) + elided.events;  // as given, the elided ones included
   r.events_done = static_cast<long>(std::min(st.event, fg.size()));
   r.stop_reason = st.stop_reason;
+  for (int k = 0; k < 3; ++k) r.escaped[k] = st.escaped[k];
+  r.escaped_energy = st.escaped_energy;
+  r.escape_speed = v_esc;
   r.timestep = dt;
   r.steps = st.steps;
   r.natoms = static_cast<long>(s.lmp->natoms());
@@ -1426,7 +1503,12 @@ std::string outcome_sentence(const ShakeResult& r, const ShakingSchedule& schedu
   else
     s << "the M boulders' height changed (z-COM(M)/depth " << f(a.zcom_medium) << " -> " << f(z.zcom_medium)
       << ") with the upper-layer counts unchanged";
-  s << (!r.taps.empty() && !r.taps.back().at_rest && shake.between_events == "settle" ? ", measured with the bed still moving." : ".");
+  s << (!r.taps.empty() && !r.taps.back().at_rest && shake.between_events == "settle" ? ", measured with the bed still moving" : "");
+  const long escaped = r.escaped[0] + r.escaped[1] + r.escaped[2];
+  if (escaped > 0)
+    s << "; " << escaped << " grain" << (escaped == 1 ? "" : "s") << " (S " << r.escaped[0] << ", M " << r.escaped[1] << ", L "
+      << r.escaped[2] << ") left the body faster than its escape speed " << f(r.escape_speed) << " m/s";
+  s << ".";
   return s.str();
 }
 
@@ -1441,7 +1523,8 @@ std::string taps_json(const std::vector<Tap>& taps) {
                  {"up_speed_m_per_s", t.up_speed},
                  {"zcom_medium", t.metrics.zcom_medium},
                  {"depth_m", t.metrics.depth},
-                 {"upper_layer", {{"M", t.metrics.medium_upper}, {"L", t.metrics.large_upper}}}});
+                 {"upper_layer", {{"M", t.metrics.medium_upper}, {"L", t.metrics.large_upper}}},
+                 {"escaped", {{"S", t.escaped[0]}, {"M", t.escaped[1]}, {"L", t.escaped[2]}}}});
   return a.dump();
 }
 

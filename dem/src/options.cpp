@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "rubblequake/core/errors.h"
+#include "rubblequake/core/properties.h"
 
 namespace rubblequake::dem {
 
@@ -142,6 +143,8 @@ void ShakeSpec::validate() const {
   if (between_events != "settle" && between_events != "immediate")
     throw InputError("between events", "'" + between_events + "'", "settle | immediate");
   require_positive("shake settle ke threshold", settle_ke_threshold, "");
+  if (!std::isfinite(escape_speed) || escape_speed > 1e4)
+    throw InputError("escape speed", format_number(escape_speed) + " m/s", "< 0 (auto), 0 (none) or a speed up to 1e4 m/s");
   require_non_negative("shake settle margin", settle_margin, "s");
   if (plateau_taps < 0 || plateau_taps == 1)
     throw InputError("plateau taps", "got " + std::to_string(plateau_taps), "0 (off) or >= 2");
@@ -196,6 +199,13 @@ DemParameters preset(const std::string& name) {
     return p;
   }
   throw InputError("--preset", "unknown preset '" + name + "'", "ci | laptop | paper");
+}
+
+double ShakeSpec::resolved_escape_speed() const {
+  if (escape_speed >= 0) return escape_speed;
+  const Body body;  // the paper's Itokawa: full axes 535 x 294 x 209 m
+  const double r = std::cbrt(body.axes[0] * body.axes[1] * body.axes[2] / 8.0);
+  return std::sqrt(2.0 * gravity * r);
 }
 
 std::string preparation_inputs(const DemParameters& p) {

@@ -115,6 +115,12 @@ void declare_parameters(dealii::ParameterHandler& prm, const DemParameters& d) {
                       "Events whose Gamma at the wall (background included, at this bin's g) is below this are "
                       "elided: not simulated, but counted (number, energy, largest Gamma elided) in the log, "
                       "summary.md and the JSON.  0: none elided.  Applied after the amplitude cap.");
+    prm.declare_entry("Escape speed", num(d.shake.escape_speed), P::Double(-1, 1e4),
+                      "Grains above the bed's surface moving up faster than this leave the body: removed from the "
+                      "bin and counted by class per tap and in total (grains_escaped), m/s.  0: none removed; "
+                      "-1 (auto): rubblequake run takes the local escape speed at the patch from the gravity stage "
+                      "(sqrt(2 |Phi_eff|) under Gravity/Model = local, sqrt(2 g R) of the equal-volume sphere "
+                      "under constant); shake takes sqrt(2 g R) with this bin's Gravity and R = 160 m.");
     prm.declare_entry("Budget time", num(d.shake.budget_time), ranged(physical::duration),
                       "Stop after this much schedule time shaken, s (0: none).");
     prm.declare_entry("Budget wall", num(d.shake.budget_wall), ranged(physical::duration),
@@ -187,6 +193,7 @@ DemParameters parse_parameters(dealii::ParameterHandler& prm, const DemParameter
   p.shake.background = prm.get_bool("Background");
   p.shake.amplitude_cap = prm.get_double("Amplitude cap");
   p.shake.quiet_gamma = prm.get_double("Quiet gamma");
+  p.shake.escape_speed = prm.get_double("Escape speed");
   p.shake.budget_time = prm.get_double("Budget time");
   p.shake.budget_wall = prm.get_double("Budget wall");
   p.shake.plateau_window = prm.get_double("Plateau window");

@@ -172,6 +172,21 @@ double GravityChoice::at(const Body& body, const Vec3& p) const {
   return include_spin ? s.g_effective_magnitude() : s.g_magnitude();
 }
 
+double escape_speed(const Body& body, const Vec3& p, const GravityChoice& choice) {
+  choice.validate();
+  if (choice.model == GravityModel::Constant) {
+    const double r = std::cbrt(body.axes[0] * body.axes[1] * body.axes[2] / 8.0);  // equal-volume sphere
+    return std::sqrt(2.0 * choice.constant_value * r);
+  }
+  const SurfaceGravity s = ellipsoid_surface_gravity(body, p);
+  double phi = s.potential;  // U > 0: the depth of the attraction's well
+  if (choice.include_spin) {
+    const double w = spin_rate(body.spin_period);
+    phi -= 0.5 * w * w * (p[0] * p[0] + p[1] * p[1]);
+  }
+  return phi > 0 ? std::sqrt(2.0 * phi) : 0.0;  // phi <= 0: the spin alone throws a grain off
+}
+
 std::string GravityChoice::name() const {
   if (model == GravityModel::Local) return include_spin ? "local" : "local:no-spin";
   if (constant_value == 8.5e-5) return "constant";

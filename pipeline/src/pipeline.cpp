@@ -26,6 +26,7 @@
 #include "rubblequake/dem/bin.h"
 #include "rubblequake/dem/lammps.h"
 #include "rubblequake/dem/parameters.h"
+#include "rubblequake/gravity/gravity.h"
 #include "rubblequake/history/ellipsoid.h"
 #include "rubblequake/history/history.h"
 #include "rubblequake/meshes/meshes.h"
@@ -226,6 +227,12 @@ void Pipeline::check_inputs() {
   write_parameters(p, given_prm);
   dem::print_parameters(given_prm, dem_params);
   s.given_prm = given_prm.str();
+  // Escape speed "auto": the gravity stage's local escape speed at the patch (docs/gravity.md).
+  if (dem_params.shake.escape_speed < 0) {
+    const history::HistoryConfig c = history_config(p);
+    const Vec3 x = history::parse_surface_point("History/Patch", c.patch, history::Ellipsoid::from_full_axes(c.body.axes));
+    dem_params.shake.escape_speed = gravity::escape_speed(p.body, x, p.gravity);
+  }
   s.partial = s.out + ".partial";
   s.resume = o.resume;
   if (s.resume) {
@@ -581,6 +588,8 @@ void Pipeline::stage_shake() {
           {"stop_reason", msr.stop_reason}, {"steps", msr.steps}, {"ranks", ranks.per_member},
           {"events_total", msr.events_total}, {"events_played", msr.events_done}, {"events_elided", msr.events_elided},
           {"taps", nlohmann::json::parse(dem::taps_json(msr.taps))}, {"taps_not_at_rest", msr.taps_not_at_rest},
+          {"grains_escaped", {{"S", msr.escaped[0]}, {"M", msr.escaped[1]}, {"L", msr.escaped[2]}}},
+          {"escape_speed_m_per_s", msr.escape_speed},
           {"simulated_time_s", msr.run_time},
           {"energy_elided_J_per_kg", msr.energy_elided}, {"gamma_elided_max", msr.gamma_elided_max},
           {"wall_s", seconds_since(tm)}, {"series", series}};
@@ -650,6 +659,9 @@ RunOutcome Pipeline::stage_outputs() {
     sr.gamma_elided_max = m0.value("gamma_elided_max", 0.0);
     sr.run_time = m0.value("simulated_time_s", 0.0);
     sr.taps_not_at_rest = m0.value("taps_not_at_rest", 0L);
+    if (m0.contains("grains_escaped"))
+      for (int k = 0; k < 3; ++k) sr.escaped[k] = m0["grains_escaped"][std::string(1, "SML"[k])].get<long>();
+    sr.escape_speed = m0.value("escape_speed_m_per_s", 0.0);
     s.taps_text = m0.contains("taps") ? m0["taps"].dump() : "[]";
     dem::Metrics a, z;
     a.zcom_medium = num_of(m0["zcom_medium_initial"]);
@@ -806,6 +818,8 @@ RunOutcome Pipeline::stage_outputs() {
   j["simulated_time_s"] = number(sr.run_time);
   j["taps"] = ojson::parse(s.taps_text);
   j["taps_not_at_rest"] = sr.taps_not_at_rest;
+  j["escape_speed_m_per_s"] = number(sr.escape_speed);
+  j["grains_escaped"] = ojson{{"S", sr.escaped[0]}, {"M", sr.escaped[1]}, {"L", sr.escaped[2]}};
   j["grains"] = ojson{{"S", bed.counts[0]}, {"M", bed.counts[1]}, {"L", bed.counts[2]}};
   j["bed_depth_m"] = number(bed.surface);
   j["boulders_in_upper_layer"] = ojson{{"M", last.medium_upper}, {"L", last.large_upper}};
@@ -914,7 +928,9 @@ RunOutcome Pipeline::stage_outputs() {
        << (sr.taps_not_at_rest > 0 && dem_params.shake.between_events == "settle"
                ? ", " + std::to_string(sr.taps_not_at_rest) + " of them STILL MOVING at their settling limit"
                : "")
-       << "\n";
+       << "\n"
+       << "- grains escaped (upward faster than the escape speed " << format_number(sr.escape_speed)
+       << " m/s above the bed): S " << sr.escaped[0] << ", M " << sr.escaped[1] << ", L " << sr.escaped[2] << "\n";
   } else {
     md << "\n## Members\n\n| member | history | bed (seed) | M upper | L upper | z-COM(M)/depth start -> end | energy fraction | wall (s) |\n"
        << "|---|---|---|---|---|---|---|---|\n";

@@ -73,6 +73,7 @@ struct Tap {
   double settle_limit = 0;    ///< the settling limit the event's flight gave, s (0 in "immediate")
   double up_speed = 0;        ///< the largest upward grain speed at the event's end, m/s
   bool at_rest = false;       ///< the KE threshold was met before the limit
+  long escaped[3] = {0, 0, 0};  ///< S, M, L grains that left the body during this tap (ShakeSpec::escape_speed)
   Metrics metrics;            ///< z-COM(M)/depth, M and L in the upper layer, depth, ...
 };
 
@@ -92,6 +93,11 @@ struct ShakeResult {
   double shaken_time = 0;       ///< schedule time covered, s
   double run_time = 0;          ///< simulated time, s (shaking + settling)
   long events_done = 0, events_total = 0;
+  /// S, M, L grains removed as escaped (above the bed's surface, moving up faster than
+  /// escape_speed), and the kinetic + potential energy they carried away, J.
+  long escaped[3] = {0, 0, 0};
+  double escaped_energy = 0;
+  double escape_speed = 0;      ///< the escape speed used, m/s (0: no removal)
   std::string stop_reason;      ///< "schedule complete" | "budget time" | "budget taps" | "budget wall" | "plateau"
   double timestep = 0;
   long steps = 0;
@@ -103,7 +109,7 @@ struct ShakeResult {
   // energy is left out of the balance; tangential_bound bounds it (the larger of start and end).
   double wall_work = 0, kinetic_change = 0, potential_change = 0, elastic_change = 0;
   double tangential_bound = 0;
-  double dissipated() const { return wall_work - kinetic_change - potential_change - elastic_change; }
+  double dissipated() const { return wall_work - kinetic_change - potential_change - elastic_change - escaped_energy; }
 };
 
 struct ShakeProgress {

@@ -103,6 +103,12 @@ struct ShakeSpec {
   /// is below this are elided: not simulated, counted (number, energy, largest Gamma elided) in
   /// ShakeResult (0: none elided).  Applied after the amplitude cap.  docs/dem.md § 4.
   double quiet_gamma = 0.0;
+  /// Grains above the bed's surface moving up faster than this leave the body: they are removed
+  /// from the bin and counted by class, per tap and in total (ShakeResult::escaped), m/s.  0: no
+  /// removal; < 0 (the default, "auto"): `rubblequake run` takes the local escape speed of the
+  /// gravity stage at the patch (gravity::escape_speed), other callers sqrt(2 g R) with g this
+  /// spec's gravity and R = 160 m, the equal-volume radius of the paper's body (0.165 m/s at g_A).
+  double escape_speed = -1.0;
   std::string between_events = "settle";  ///< "settle" (to the KE threshold) or "immediate" (the paper)
   double settle_ke_threshold = 1e-4;    ///< as PreparationSpec::ke_threshold, at g_A
   /// Settling after an event ("settle") lasts until the KE ratio is below settle_ke_threshold, at
@@ -131,6 +137,9 @@ struct ShakeSpec {
   double dump_interval = 0.0;           ///< LAMMPS dumps (OVITO) into WORK/dumps/ every this many s of simulated time (0: none; the run writes initial and final dumps anyway)
   double timestep = 0.0;                ///< s (0: contact time of two small fines / steps_per_contact)
   double steps_per_contact = 25.0;
+  /// The escape speed the bin uses, m/s: escape_speed, or the auto value (sqrt(2 g R), R the
+  /// equal-volume radius of the default Body) when it is negative; 0 = no removal.
+  double resolved_escape_speed() const;
   void validate() const;
 };
 

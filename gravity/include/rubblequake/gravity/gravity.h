@@ -115,6 +115,14 @@ struct GravityChoice {
   void validate() const;     ///< InputError("gravity") for a non-positive constant
 };
 
+/// The local escape speed at a body-frame surface point, m/s: the launch speed (relative to the
+/// surface) above which a grain leaves the body.  Local: sqrt(2 |Phi_eff|), Phi_eff = -U -
+/// omega^2 (x^2 + y^2) / 2 the effective potential of the body's ellipsoid with its spin (Jacobi's
+/// integral in the rotating frame; local:no-spin leaves the spin out); Constant: sqrt(2 g R) of the
+/// sphere of the body's volume, g the constant.  Itokawa's ellipsoid at X2: 0.162 m/s (local),
+/// 0.165 m/s (constant 8.5e-5 m/s^2, R = 160 m).  InputError("point") off the surface under Local.
+double escape_speed(const Body& body, const Vec3& body_frame_point, const GravityChoice& choice);
+
 /// Parses "constant", "constant:VALUE", "local" or "local:no-spin".  InputError(parameter, ...).
 GravityChoice parse_gravity_choice(const std::string& text, const std::string& parameter = "gravity");
 
