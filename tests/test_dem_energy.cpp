@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <string>
 #include <vector>
 
 #include "rubblequake/dem/bin.h"
@@ -145,6 +146,41 @@ TEST(DemEnergy, LosslessBedBalancesToTheIntegratorsOrder) {
   const double order = sxy / sxx;
   std::printf("order of the residual in dt: %.2f\n", order);
   EXPECT_GT(order, 1.5);
+}
+
+// Gravity falling off with height, g (R / (R + z))^2 with R = 5 m over a bed 0.8 m deep (g at its
+// surface 0.74 of the wall's): the lossless bed still balances, W = dKE + dPE + dE_el with the
+// potential m g R z / (R + z), to the tolerance of the uniform case at dt = 2e-4 s (1e-3 of W) -
+// the per-atom force, the wall's work (its force less the grains' weights, summed per step) and
+// the potential are one field.  The uniform potential m g z would leave a residual far above it.
+TEST(DemEnergy, LosslessBedBalancesUnderGravityFallingOffWithHeight) {
+  DemParameters p = earth_bed(true);
+  p.shake.timestep = 2e-4;
+  p.shake.gravity_radius = 5.0;
+  Bin bin(p, rq_test::fresh_dir("lossless_height").string());
+  bin.load_bed(earth_bed_dir().string());
+  const auto x0 = bin.lammps().gather("x", 3), m = bin.lammps().gather("rmass", 1);
+  std::vector<std::string> log;
+  Hooks h;
+  h.log = [&](const std::string& l) { log.push_back(l); };
+  const ShakeResult r = bin.shake(gamma3(p.shake.gravity), h);
+  const double res = r.wall_work - r.kinetic_change - r.potential_change - r.elastic_change;
+  // The same end state measured with the uniform potential: the change it would report.
+  const auto x1 = bin.lammps().gather("x", 3);
+  double uniform_change = 0.0;
+  for (size_t i = 0; i < m.size(); ++i) uniform_change += m[i] * p.shake.gravity * (x1[3 * i + 2] - x0[3 * i + 2]);
+  std::printf("R = 5 m: W = %.6g J, dKE = %.6g J, dPE = %.6g J (uniform reading %.6g J), dE_el = %.6g J, residual %.3g of W\n",
+              r.wall_work, r.kinetic_change, r.potential_change, uniform_change, r.elastic_change, res / r.wall_work);
+  ASSERT_GT(r.wall_work, 0.0);
+  EXPECT_LT(std::abs(res) / r.wall_work, 1e-3);
+  EXPECT_GT(std::abs(uniform_change - r.potential_change) / r.wall_work, 1e-2);
+  bool said = false;
+  for (const auto& l : log) said |= l.find("gravity falls off with height") != std::string::npos;
+  EXPECT_TRUE(said);
+  // "auto" leaves a schedule whose apex is far below the radius on uniform gravity.
+  ShakeSpec s;
+  EXPECT_EQ(s.resolved_gravity_radius(0.5), 0.0);
+  EXPECT_NEAR(s.resolved_gravity_radius(10.0), std::cbrt(535.0 * 294 * 209 / 8), 1e-9);
 }
 
 TEST(DemEnergy, AGrainStruckByTheWallDissipatesTheRestitutionLoss) {

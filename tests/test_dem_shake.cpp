@@ -587,6 +587,7 @@ TEST(DemShake, GrainsFasterThanTheEscapeSpeedAboveTheBedLeaveAndAreCounted) {
                           "0,5,0.2,0.008,148.6,2,0,1.0,0\n5,60,0.2,0.00001,0.186,2,1,0.0,0\n";
   DemParameters p = small_bed();
   p.shake.escape_speed = 0.0;
+  p.shake.gravity_radius = 0.0;  // uniform g, as the removal times below were measured
   long grains = 0;
   {
     Bin bin(p, rq_test::fresh_dir("esc0").string());

@@ -237,3 +237,21 @@ TEST(EscapeSpeed, SphereClosedFormsWithAndWithoutSpinAndUnderConstantGravity) {
   std::printf("escape speed at X2: local %.4f m/s, constant %.4f m/s\n", escape_speed(itokawa, x2, local), escape_speed(itokawa, x2, parse_gravity_choice("constant")));
   EXPECT_THROW(escape_speed(itokawa, {1, 2, 3}, local), InputError);  // not on the surface
 }
+
+// The inverse-square radius of the gravity above a surface point: the sphere's own radius without
+// spin (the one-sided difference over 1 m on R = 150 m: its error is about 4 (1 m / R)^2 = 1.8e-4
+// relative, 0.026 m; 0.05 m allowed), the
+// equal-volume radius under a constant g; the paper's body at X2 printed for docs/gravity.md.
+TEST(GravityRadius, SphereRadiusWithoutSpinAndTheEqualVolumeRadiusUnderConstantGravity) {
+  Body sphere;
+  sphere.axes = {300.0, 300.0, 300.0};
+  EXPECT_NEAR(gravity_radius(sphere, {0, 0, 150.0}, parse_gravity_choice("local:no-spin")), 150.0, 0.05);
+  EXPECT_NEAR(gravity_radius(sphere, {0, 0, 150.0}, parse_gravity_choice("local")), 150.0, 0.05);  // pole: no spin term
+  EXPECT_NEAR(gravity_radius(sphere, {150.0, 0, 0}, parse_gravity_choice("constant")), 150.0, 1e-12);
+  const Body itokawa;
+  const double r = gravity_radius(itokawa, named_point(itokawa, "X2"), parse_gravity_choice("local"));
+  std::printf("gravity radius at X2: %.4g m (local), %.4g m (constant)\n", r,
+              gravity_radius(itokawa, named_point(itokawa, "X2"), parse_gravity_choice("constant")));
+  EXPECT_GT(r, 100.0);
+  EXPECT_LT(r, 1000.0);
+}

@@ -128,17 +128,34 @@ struct Bin::Impl {
     lmp->command("region rqwall plane 0 0 0 0 0 1 side in move NULL NULL v_rqzw units box");
     lmp->command("fix rqwall all wall/gran/region granular " + contact_args(kscale) + " region rqwall");
     lmp->command("fix rqnve all nve/sphere");
-    lmp->command("fix rqgrav all gravity " + num(g) + " vector 0 0 -1");
+    define_gravity(g);
     lmp->command("timestep " + num(timestep));
     lmp->command("thermo_style custom step atoms");
     lmp->command("thermo_modify lost ignore norm no");
     lmp->command("thermo 100000000");
   }
 
+  // Gravity: uniform (fix gravity), or falling off with height above the wall's rest position,
+  // g(z) = g (R / (R + z))^2 with R = gravity_radius (a per-atom force, fix addforce of the
+  // atom-style variable rqgz; `mass` is the per-atom mass of the spheres).
+  double gravity_radius = 0.0;
+  void define_gravity(double g) {
+    if (gravity_radius > 0) {
+      lmp->command("variable rqgz atom \"-mass*" + num(g) + "*(" + num(gravity_radius) + "/(" + num(gravity_radius) +
+                   "+z))^2\"");
+      lmp->command("fix rqgrav all addforce 0.0 0.0 v_rqgz");
+    } else {
+      lmp->command("fix rqgrav all gravity " + num(g) + " vector 0 0 -1");
+    }
+  }
   void change_gravity(double g) {
     gravity = g;
     lmp->command("unfix rqgrav");
-    lmp->command("fix rqgrav all gravity " + num(g) + " vector 0 0 -1");
+    define_gravity(g);
+  }
+  // The potential energy of mass m at height z in that field (0 at the wall's rest position).
+  double potential_of(double m, double z, double g) const {
+    return gravity_radius > 0 ? m * g * gravity_radius * z / (gravity_radius + z) : m * g * z;
   }
 
   void change_contacts(double kscale_now) {
@@ -187,7 +204,7 @@ struct Bin::Impl {
   double potential_energy(double g) {
     const auto x = lmp->gather("x", 3), m = lmp->gather("rmass", 1);
     double e = 0.0;
-    for (size_t i = 0; i < m.size(); ++i) e += m[i] * g * x[3 * i + 2];
+    for (size_t i = 0; i < m.size(); ++i) e += potential_of(m[i], x[3 * i + 2], g);
     return e;
   }
 
@@ -218,7 +235,7 @@ struct Bin::Impl {
       if (type[i] >= 1 && type[i] <= 3) ++e.counts[type[i] - 1];
       const double v2 = v[3 * i] * v[3 * i] + v[3 * i + 1] * v[3 * i + 1] + v[3 * i + 2] * v[3 * i + 2];
       const double w2 = w[3 * i] * w[3 * i] + w[3 * i + 1] * w[3 * i + 1] + w[3 * i + 2] * w[3 * i + 2];
-      e.energy += 0.5 * m[i] * v2 + 0.2 * m[i] * r[i] * r[i] * w2 + m[i] * g * x[3 * i + 2];  // I = (2/5) m r^2
+      e.energy += 0.5 * m[i] * v2 + 0.2 * m[i] * r[i] * r[i] * w2 + potential_of(m[i], x[3 * i + 2], g);  // I = (2/5) m r^2
       e.mass += m[i];
     }
     if (ids.empty()) return e;
@@ -981,11 +998,15 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
   // A grain leaving the wall at v rises v^2 / (2 g); surface fines leave at up to ~2.4 times the
   // wall's peak speed (measured on the laptop bed at Gamma_3: 0.17 m/s against 0.070 m/s).  Say so
   // before the run rather than stopping it at "launched beyond the box top" hours later.
-  const double apex = std::pow(2.5 * vwall, 2) / (2.0 * p.shake.gravity);
+  const double apex_uniform = ballistic_apex(2.5 * vwall, p.shake.gravity, 0.0);
+  const double gravity_radius = p.shake.resolved_gravity_radius(apex_uniform);
+  const double apex = ballistic_apex(2.5 * vwall, p.shake.gravity, gravity_radius);
   if (hooks.log && apex > p.bed.box_height)
     hooks.log("warning: the strongest event moves the wall at up to " + format_number(vwall) +
               " m/s; grains thrown at 2.5 times that rise " + format_number(apex) + " m at g = " +
-              format_number(p.shake.gravity) + " m/s^2, above the box height " + format_number(p.bed.box_height) +
+              format_number(p.shake.gravity) + " m/s^2" +
+              (gravity_radius > 0 ? " falling off with height (R = " + format_number(gravity_radius) + " m)" : "") +
+              ", above the box height " + format_number(p.bed.box_height) +
               " m: a long run may stop with 'launched beyond the box top' (raise 'Box height')");
   static_assert(max_wall_amplitude <= 0.8 * -kWallLow, "the wall must stay inside the box bottom");
   if (hooks.log && elided.events > 0)
@@ -1000,7 +1021,14 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
   const double dt = p.shake.timestep > 0 ? p.shake.timestep : s.auto_timestep(1.0, vmax);
   s.dt = dt;
   s.lmp->command("timestep " + num(dt));
-  if (std::abs(s.gravity - p.shake.gravity) > 0) s.change_gravity(p.shake.gravity);
+  if (std::abs(s.gravity - p.shake.gravity) > 0 || gravity_radius != s.gravity_radius) {
+    s.gravity_radius = gravity_radius;
+    s.change_gravity(p.shake.gravity);
+  }
+  if (hooks.log && gravity_radius > 0)
+    hooks.log("gravity falls off with height: g (R / (R + z))^2 with R = " + format_number(gravity_radius) +
+              " m (the strongest event's estimated apex " + format_number(apex_uniform) + " m under uniform g, " +
+              format_number(apex) + " m under this field)");
   const double out_dt = p.shake.output_interval > 0 ? p.shake.output_interval : 0.125 / fmax;
   const long out_steps = std::max<long>(1, std::lround(out_dt / dt));
 
@@ -1100,7 +1128,14 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
       // The wall's power F_w v_w at every step of the chunk, with the trapezoidal rule's weights
       // (1/2 at the set-up step 0 and at the last step N, 1 between): fix ave/time's running
       // mean over the N + 1 samples times (N + 1) dt is the chunk's work to O(dt^2).
-      s.lmp->command("variable rqpw equal \"(fcm(all,z)+" + num(mg) + ")*v_rqvw*(1-0.5*(elapsed==0)-0.5*(elapsed==" +
+      // The wall's force is the grains' total force less their weight: m g (uniform), or the sum
+      // of the height-dependent gravity forces (compute rqgw of v_rqgz, negative).
+      std::string weight = "+" + num(mg);
+      if (gravity_radius > 0) {
+        s.lmp->command("compute rqgw all reduce sum v_rqgz");
+        weight = "-c_rqgw";
+      }
+      s.lmp->command("variable rqpw equal \"(fcm(all,z)" + weight + ")*v_rqvw*(1-0.5*(elapsed==0)-0.5*(elapsed==" +
                      std::to_string(nsteps) + "))\"");
       s.lmp->command("fix rqwork all ave/time 1 1 1 v_rqpw ave running");
     }
@@ -1109,6 +1144,7 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
       const double mean = s.lmp->evaluate("f_rqwork");
       st.wall_work += mean * (nsteps + 1) * dt;
       s.lmp->command("unfix rqwork");
+      if (gravity_radius > 0) s.lmp->command("uncompute rqgw");
     }
     st.steps += nsteps;
     st.run_time = s.run_time;
@@ -1337,7 +1373,8 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
         // The settling limit from this event's flight: a grain leaving at v_up lands after
         // 2 v_up / g, its bounces of restitution e add up to 1/(1 - e) times that.
         st.up_speed = largest_up_speed();
-        st.settle_limit = 2.0 * st.up_speed / p.shake.gravity / (1.0 - restitution) + p.shake.settle_margin;
+        st.settle_limit =
+            ballistic_flight_time(st.up_speed, p.shake.gravity, gravity_radius) / (1.0 - restitution) + p.shake.settle_margin;
         st.settling = true;
         st.settle_time = 0.0;
       } else {

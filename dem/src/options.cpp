@@ -8,6 +8,9 @@
 #include "rubblequake/core/properties.h"
 
 namespace rubblequake::dem {
+namespace {
+constexpr double kPiOptions = 3.14159265358979323846;
+}
 
 namespace {
 constexpr double kPi = 3.14159265358979323846;
@@ -143,6 +146,11 @@ void ShakeSpec::validate() const {
   if (between_events != "settle" && between_events != "immediate")
     throw InputError("between events", "'" + between_events + "'", "settle | immediate");
   require_positive("shake settle ke threshold", settle_ke_threshold, "");
+  if (!std::isfinite(gravity_radius) || gravity_radius > 1e7 || (gravity_radius > 0 && gravity_radius <= max_wall_amplitude))
+    throw InputError("gravity radius", format_number(gravity_radius) + " m",
+                     "< 0 (auto), 0 (uniform gravity) or a radius above " + format_number(max_wall_amplitude) + " m (the wall's reach) up to 1e7 m");
+  if (!(height_gravity_fraction > 0) || !std::isfinite(height_gravity_fraction))
+    throw InputError("height gravity fraction", format_number(height_gravity_fraction), "> 0");
   if (!std::isfinite(escape_speed) || escape_speed > 1e4)
     throw InputError("escape speed", format_number(escape_speed) + " m/s", "< 0 (auto), 0 (none) or a speed up to 1e4 m/s");
   require_non_negative("shake settle margin", settle_margin, "s");
@@ -206,6 +214,28 @@ double ShakeSpec::resolved_escape_speed() const {
   const Body body;  // the paper's Itokawa: full axes 535 x 294 x 209 m
   const double r = std::cbrt(body.axes[0] * body.axes[1] * body.axes[2] / 8.0);
   return std::sqrt(2.0 * gravity * r);
+}
+
+double ShakeSpec::resolved_gravity_radius(double apex) const {
+  if (gravity_radius >= 0) return gravity_radius;
+  const Body body;
+  const double r = auto_gravity_radius > 0 ? auto_gravity_radius : std::cbrt(body.axes[0] * body.axes[1] * body.axes[2] / 8.0);
+  return apex > height_gravity_fraction * r ? r : 0.0;
+}
+
+double ballistic_apex(double v, double g, double radius) {
+  if (!(radius > 0)) return v * v / (2.0 * g);
+  const double d = 2.0 * g * radius - v * v;
+  return d > 0 ? v * v * radius / d : INFINITY;
+}
+
+double ballistic_flight_time(double v, double g, double radius) {
+  if (!(v > 0)) return 0.0;
+  if (!(radius > 0)) return 2.0 * v / g;
+  const double gm = g * radius * radius, inv_a = 2.0 / radius - v * v / gm;
+  if (!(inv_a > 0)) return INFINITY;
+  const double a = 1.0 / inv_a, eta0 = std::acos(1.0 - radius / a);
+  return 2.0 * std::sqrt(a * a * a / gm) * (kPiOptions - eta0 + std::sin(eta0));
 }
 
 std::string preparation_inputs(const DemParameters& p) {

@@ -121,6 +121,14 @@ void declare_parameters(dealii::ParameterHandler& prm, const DemParameters& d) {
                       "-1 (auto): rubblequake run takes the local escape speed at the patch from the gravity stage "
                       "(sqrt(2 |Phi_eff|) under Gravity/Model = local, sqrt(2 g R) of the equal-volume sphere "
                       "under constant); shake takes sqrt(2 g R) with this bin's Gravity and R = 160 m.");
+    prm.declare_entry("Gravity radius", num(d.shake.gravity_radius), P::Double(-1, 1e7),
+                      "Gravity falling off with height: g(z) = Gravity (R / (R + z))^2 above the wall, R this "
+                      "radius, m.  0: uniform.  -1 (auto): R from the gravity stage in rubblequake run "
+                      "(-2 g / (dg/dh) along the patch's normal; 160 m elsewhere), applied only when the strongest "
+                      "event's estimated apex exceeds Height gravity fraction x R.");
+    prm.declare_entry("Height gravity fraction", num(d.shake.height_gravity_fraction), P::Double(0, 1),
+                      "With Gravity radius = -1: the height-dependent gravity is on when the strongest event's "
+                      "estimated apex, (2.5 A omega)^2 / (2 g), exceeds this fraction of R.");
     prm.declare_entry("Budget time", num(d.shake.budget_time), ranged(physical::duration),
                       "Stop after this much schedule time shaken, s (0: none).");
     prm.declare_entry("Budget wall", num(d.shake.budget_wall), ranged(physical::duration),
@@ -194,6 +202,8 @@ DemParameters parse_parameters(dealii::ParameterHandler& prm, const DemParameter
   p.shake.amplitude_cap = prm.get_double("Amplitude cap");
   p.shake.quiet_gamma = prm.get_double("Quiet gamma");
   p.shake.escape_speed = prm.get_double("Escape speed");
+  p.shake.gravity_radius = prm.get_double("Gravity radius");
+  p.shake.height_gravity_fraction = prm.get_double("Height gravity fraction");
   p.shake.budget_time = prm.get_double("Budget time");
   p.shake.budget_wall = prm.get_double("Budget wall");
   p.shake.plateau_window = prm.get_double("Plateau window");

@@ -187,6 +187,26 @@ double escape_speed(const Body& body, const Vec3& p, const GravityChoice& choice
   return phi > 0 ? std::sqrt(2.0 * phi) : 0.0;  // phi <= 0: the spin alone throws a grain off
 }
 
+double gravity_radius(const Body& body, const Vec3& p, const GravityChoice& choice) {
+  choice.validate();
+  if (choice.model == GravityModel::Constant) return std::cbrt(body.axes[0] * body.axes[1] * body.axes[2] / 8.0);
+  const SurfaceGravity at = ellipsoid_surface_gravity(body, p);  // checks that p is on the surface
+  const HomogeneousEllipsoid e({0.5 * body.axes[0], 0.5 * body.axes[1], 0.5 * body.axes[2]}, body.bulk_density);
+  const Vec3 n = at.normal;
+  auto g_n = [&](double h) {
+    const Vec3 x{p[0] + h * n[0], p[1] + h * n[1], p[2] + h * n[2]};
+    Vec3 g = e.acceleration(x);
+    if (choice.include_spin) {
+      const Vec3 c = centrifugal_acceleration(x, body.spin_period);
+      for (int i = 0; i < 3; ++i) g[i] += c[i];
+    }
+    return -(g[0] * n[0] + g[1] * n[1] + g[2] * n[2]);
+  };
+  const double d = 1.0, g0 = g_n(0.0);
+  const double slope = (-3.0 * g0 + 4.0 * g_n(d) - g_n(2.0 * d)) / (2.0 * d);
+  return slope < 0 ? -2.0 * g0 / slope : 0.0;  // 0: gravity not falling off (never on a real body)
+}
+
 std::string GravityChoice::name() const {
   if (model == GravityModel::Local) return include_spin ? "local" : "local:no-spin";
   if (constant_value == 8.5e-5) return "constant";

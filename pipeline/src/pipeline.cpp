@@ -233,6 +233,13 @@ void Pipeline::check_inputs() {
     const Vec3 x = history::parse_surface_point("History/Patch", c.patch, history::Ellipsoid::from_full_axes(c.body.axes));
     dem_params.shake.escape_speed = gravity::escape_speed(p.body, x, p.gravity);
   }
+  // Gravity radius "auto": the inverse-square fall-off that matches the gravity stage's along the
+  // patch's normal (used when a tap's apex is a stated fraction of it; docs/dem.md § 4).
+  {
+    const history::HistoryConfig c = history_config(p);
+    const Vec3 x = history::parse_surface_point("History/Patch", c.patch, history::Ellipsoid::from_full_axes(c.body.axes));
+    dem_params.shake.auto_gravity_radius = gravity::gravity_radius(p.body, x, p.gravity);
+  }
   s.partial = s.out + ".partial";
   s.resume = o.resume;
   if (s.resume) {

@@ -109,6 +109,16 @@ struct ShakeSpec {
   /// gravity stage at the patch (gravity::escape_speed), other callers sqrt(2 g R) with g this
   /// spec's gravity and R = 160 m, the equal-volume radius of the paper's body (0.165 m/s at g_A).
   double escape_speed = -1.0;
+  /// Gravity falling off with height above the patch: g(z) = g (R / (R + z))^2 with z the height
+  /// above the wall's rest position and R this radius, m (a per-atom force; the potential energy
+  /// of the ledger is m g R z / (R + z)).  0: uniform g.  < 0 (the default, "auto"): R from the
+  /// gravity stage in `rubblequake run` (-2 g / (dg/dh) along the patch's normal), 160 m (the
+  /// paper's body's equal-volume radius) elsewhere, and applied only when the strongest event's
+  /// estimated apex, (2.5 A omega)^2 / (2 g), exceeds height_gravity_fraction R.
+  double gravity_radius = -1.0;
+  double height_gravity_fraction = 0.01;
+  /// The R that "auto" uses, m (0: 160 m); `rubblequake run` sets it from the gravity stage.
+  double auto_gravity_radius = 0.0;
   std::string between_events = "settle";  ///< "settle" (to the KE threshold) or "immediate" (the paper)
   double settle_ke_threshold = 1e-4;    ///< as PreparationSpec::ke_threshold, at g_A
   /// Settling after an event ("settle") lasts until the KE ratio is below settle_ke_threshold, at
@@ -140,6 +150,10 @@ struct ShakeSpec {
   /// The escape speed the bin uses, m/s: escape_speed, or the auto value (sqrt(2 g R), R the
   /// equal-volume radius of the default Body) when it is negative; 0 = no removal.
   double resolved_escape_speed() const;
+  /// The radius R of the height-dependent gravity the bin uses for a schedule whose strongest
+  /// event's estimated apex is `apex` m: gravity_radius if > 0; for auto, 160 m when apex >
+  /// height_gravity_fraction * 160 m; 0 (uniform) otherwise.
+  double resolved_gravity_radius(double apex) const;
   void validate() const;
 };
 
@@ -163,6 +177,14 @@ DemParameters preset(const std::string& name);
 /// number of ranks exactly when their lines are equal; the rest of ShakeSpec does not enter.
 /// `rubblequake run` keys its cache of prepared beds by it (docs/pipeline.md).
 std::string preparation_inputs(const DemParameters& p);
+
+/// A grain leaving the wall upward at v under gravity g at the wall: its apex above the wall and
+/// the time until it is back, s.  R = 0: uniform g (v^2 / 2g, 2 v / g).  R > 0: g (R / (R + z))^2,
+/// the radial Kepler orbit of GM = g R^2 (apex v^2 R / (2 g R - v^2); flight 2 sqrt(a^3 / GM)
+/// (pi - eta0 + sin eta0) with a = 1 / (2/R - v^2 / (g R^2)), cos eta0 = 1 - R/a); at or above
+/// sqrt(2 g R) the grain does not come back (infinity).
+double ballistic_apex(double v, double g, double radius);
+double ballistic_flight_time(double v, double g, double radius);
 
 /// Hertz contact time of two spheres (reduced mass m, radius R_eff) at impact speed v without
 /// damping: t_c = 2.868 (m^2 / (R E*^2 v))^(1/5), E* = 3 K / 4.

@@ -123,6 +123,15 @@ struct GravityChoice {
 /// 0.165 m/s (constant 8.5e-5 m/s^2, R = 160 m).  InputError("point") off the surface under Local.
 double escape_speed(const Body& body, const Vec3& body_frame_point, const GravityChoice& choice);
 
+/// The radius R of the inverse-square fall-off g(h) = g (R / (R + h))^2 that matches the gravity
+/// above a body-frame surface point to first order in the height h along the outward normal:
+/// R = -2 g_n / (dg_n/dh) at h = 0, g_n the effective gravity's component into the surface.
+/// Local: from the ellipsoid's field with its spin (local:no-spin without it), the derivative by a
+/// second-order one-sided difference over 1 m; Constant: the equal-volume radius (abc/8)^(1/3).
+/// The sphere's R under Local (test GravityRadius.*).  Itokawa's ellipsoid at X2: 144.5 m (local),
+/// 160.2 m (constant).
+double gravity_radius(const Body& body, const Vec3& body_frame_point, const GravityChoice& choice);
+
 /// Parses "constant", "constant:VALUE", "local" or "local:no-spin".  InputError(parameter, ...).
 GravityChoice parse_gravity_choice(const std::string& text, const std::string& parameter = "gravity");
 
