@@ -13,7 +13,6 @@ packages=(
   gnuplot-nox                          # PNG figures
   nlohmann-json3-dev                   # JSON output (--json) and schedule/bed descriptions
   libnanoflann-dev                     # k-d tree: transfer-table site lookup, surface queries
-  libcli11-dev                         # option parsing
   libboost-dev                         # Boost.Math elliptic integrals: independent reference in the gravity tests
 )
 missing=()
