@@ -372,6 +372,7 @@ int run_shake(const std::vector<std::string>& in_args) {
       .raw("grains_escaped", "{\"S\": " + std::to_string(r.escaped[0]) + ", \"M\": " + std::to_string(r.escaped[1]) +
                                  ", \"L\": " + std::to_string(r.escaped[2]) + "}")
       .num("escaped_energy_J", r.escaped_energy)
+      .num("max_overlap_over_d_s", r.max_overlap_over_d)
       .num("shaken_time_s", r.shaken_time).num("events_done", static_cast<double>(r.events_done))
       .num("events_total", static_cast<double>(r.events_total))
       .raw("grains", "{\"S\": " + std::to_string(bed.counts[0]) + ", \"M\": " + std::to_string(bed.counts[1]) +
@@ -416,6 +417,9 @@ int run_shake(const std::vector<std::string>& in_args) {
        << "- grains escaped (upward faster than " << format_number(r.escape_speed) << " m/s above the bed"
        << (r.escape_speed > 0 ? "" : ": removal off") << "): S " << r.escaped[0] << ", M " << r.escaped[1] << ", L "
        << r.escaped[2] << "\n"
+       << "- largest contact overlap at the samples: " << format_number(r.max_overlap_over_d) << " d_S"
+       << (r.max_overlap_over_d > dem::kOverlapWarning ? " (ABOVE the bound " + format_number(dem::kOverlapWarning) + ")" : "")
+       << "\n"
        << "- upper layer (" << p.shake.upper_layer << " m): M " << last.medium_upper << "/" << r.medium_total << ", L "
        << last.large_upper << "/" << r.large_total << "\n- z-COM(M)/depth: " << r.series.front().zcom_medium << " -> "
        << last.zcom_medium << "\n";

@@ -103,6 +103,7 @@ TEST(DemEnergy, ElasticEnergyOfAGrainOnTheWallIsHertzsStaticSolution) {
   const ContactEnergy e = bin.contact_energy();
   EXPECT_EQ(e.wall_contacts, 1);
   EXPECT_EQ(e.pair_contacts, 0);
+  EXPECT_NEAR(e.max_overlap, r[0] - x[2], 1e-15);  // the largest overlap is this one, r - z
   EXPECT_NEAR(e.wall / (0.4 * m[0] * g * delta), 1.0, 0.025);  // delta^(5/2): 2.5 x the 1 %
   // Tangential bound (mu F_n)^2 / (2 k_t) with F_n = m g.
   const double mu = p.contact.friction();

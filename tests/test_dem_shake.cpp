@@ -87,6 +87,11 @@ TEST(DemShake, PlaysTheScheduleInOrderAndDeliversAllItsEnergy) {
   EXPECT_GT(r.wall_work, 0.0);
   EXPECT_GT(r.dissipated(), 1e-3 * r.wall_work);
   EXPECT_LE(r.dissipated(), r.wall_work * 1.02);
+  // The largest overlap at the samples: positive (the bed rests on its contacts) and within the
+  // warning bound for these working contacts (measured: printed here).
+  std::printf("largest overlap at the samples: %.3g d_S\n", r.max_overlap_over_d);
+  EXPECT_GT(r.max_overlap_over_d, 0.0);
+  EXPECT_LT(r.max_overlap_over_d, kOverlapWarning);
 }
 
 TEST(DemShake, BudgetStopsHalfwayAndRecordsTheFractionDelivered) {

@@ -258,6 +258,7 @@ struct Bin::Impl {
     const double K = p.contact.hertz_k() * kscale, kt = p.contact.kt() * kscale, mu = p.contact.friction();
     const double Lx = p.bed.box_x, Ly = p.bed.box_y;
     auto add = [&](double reff, double delta, double& sum) {
+      e.max_overlap = std::max(e.max_overlap, delta);
       const double f = K * std::sqrt(reff) * std::pow(delta, 1.5);
       sum += 0.4 * f * delta;
       if (kt > 0) e.tangential_bound += mu * mu * f * f / (2.0 * kt);
@@ -848,6 +849,7 @@ struct ShakeState {
   long escaped[3] = {0, 0, 0};       // grains escaped so far, S M L
   long tap_escaped[3] = {0, 0, 0};   // of them, since the last tap
   double escaped_energy = 0.0;       // J carried away
+  double max_overlap = 0.0;          // the largest contact overlap at the samples, m
 };
 
 json metrics_json(const Metrics& m) {
@@ -893,6 +895,7 @@ json to_json(const ShakeState& st) {
   j["escaped"] = {st.escaped[0], st.escaped[1], st.escaped[2]};
   j["tap_escaped"] = {st.tap_escaped[0], st.tap_escaped[1], st.tap_escaped[2]};
   j["escaped_energy"] = num(st.escaped_energy);
+  j["max_overlap"] = num(st.max_overlap);
   return j;
 }
 
@@ -960,6 +963,7 @@ ShakeState from_json(const json& j) {
       st.tap_escaped[k] = j.at("tap_escaped").at(k);
     }
   if (j.contains("escaped_energy")) st.escaped_energy = number_from_json(j.at("escaped_energy"));
+  if (j.contains("max_overlap")) st.max_overlap = number_from_json(j.at("max_overlap"));
   return st;
 }
 }  // namespace
@@ -1167,6 +1171,7 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
   };
 
   auto record = [&] {
+    st.max_overlap = std::max(st.max_overlap, s.contact_energy().max_overlap);
     Metrics m = s.measure();
     m.time = st.shaken;
     m.run_time = st.run_time;
@@ -1415,6 +1420,12 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
   for (int k = 0; k < 3; ++k) r.escaped[k] = st.escaped[k];
   r.escaped_energy = st.escaped_energy;
   r.escape_speed = v_esc;
+  r.max_overlap = st.max_overlap;
+  r.max_overlap_over_d = st.max_overlap / p.bed.classes[0].diameter;
+  if (hooks.log && r.max_overlap_over_d > kOverlapWarning)
+    hooks.log("warning: the largest contact overlap at the samples was " + format_number(r.max_overlap_over_d) +
+              " of a fine's diameter, above " + format_number(kOverlapWarning) +
+              ": the contacts are too soft for this shaking (raise Contact/Stiffness scale or lower the time step)");
   r.timestep = dt;
   r.steps = st.steps;
   r.natoms = static_cast<long>(s.lmp->natoms());

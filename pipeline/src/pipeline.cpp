@@ -596,7 +596,7 @@ void Pipeline::stage_shake() {
           {"events_total", msr.events_total}, {"events_played", msr.events_done}, {"events_elided", msr.events_elided},
           {"taps", nlohmann::json::parse(dem::taps_json(msr.taps))}, {"taps_not_at_rest", msr.taps_not_at_rest},
           {"grains_escaped", {{"S", msr.escaped[0]}, {"M", msr.escaped[1]}, {"L", msr.escaped[2]}}},
-          {"escape_speed_m_per_s", msr.escape_speed},
+          {"escape_speed_m_per_s", msr.escape_speed}, {"max_overlap_over_d_s", msr.max_overlap_over_d},
           {"simulated_time_s", msr.run_time},
           {"energy_elided_J_per_kg", msr.energy_elided}, {"gamma_elided_max", msr.gamma_elided_max},
           {"wall_s", seconds_since(tm)}, {"series", series}};
@@ -669,6 +669,7 @@ RunOutcome Pipeline::stage_outputs() {
     if (m0.contains("grains_escaped"))
       for (int k = 0; k < 3; ++k) sr.escaped[k] = m0["grains_escaped"][std::string(1, "SML"[k])].get<long>();
     sr.escape_speed = m0.value("escape_speed_m_per_s", 0.0);
+    sr.max_overlap_over_d = m0.value("max_overlap_over_d_s", 0.0);
     s.taps_text = m0.contains("taps") ? m0["taps"].dump() : "[]";
     dem::Metrics a, z;
     a.zcom_medium = num_of(m0["zcom_medium_initial"]);
@@ -827,6 +828,7 @@ RunOutcome Pipeline::stage_outputs() {
   j["taps_not_at_rest"] = sr.taps_not_at_rest;
   j["escape_speed_m_per_s"] = number(sr.escape_speed);
   j["grains_escaped"] = ojson{{"S", sr.escaped[0]}, {"M", sr.escaped[1]}, {"L", sr.escaped[2]}};
+  j["max_overlap_over_d_s"] = number(sr.max_overlap_over_d);
   j["grains"] = ojson{{"S", bed.counts[0]}, {"M", bed.counts[1]}, {"L", bed.counts[2]}};
   j["bed_depth_m"] = number(bed.surface);
   j["boulders_in_upper_layer"] = ojson{{"M", last.medium_upper}, {"L", last.large_upper}};
@@ -937,7 +939,12 @@ RunOutcome Pipeline::stage_outputs() {
                : "")
        << "\n"
        << "- grains escaped (upward faster than the escape speed " << format_number(sr.escape_speed)
-       << " m/s above the bed): S " << sr.escaped[0] << ", M " << sr.escaped[1] << ", L " << sr.escaped[2] << "\n";
+       << " m/s above the bed): S " << sr.escaped[0] << ", M " << sr.escaped[1] << ", L " << sr.escaped[2] << "\n"
+       << "- largest contact overlap at the samples: " << format_number(sr.max_overlap_over_d) << " d_S"
+       << (sr.max_overlap_over_d > dem::kOverlapWarning ? " (ABOVE the bound " + format_number(dem::kOverlapWarning) +
+                                                              ": contacts too soft for this shaking)"
+                                                        : "")
+       << "\n";
   } else {
     md << "\n## Members\n\n| member | history | bed (seed) | M upper | L upper | z-COM(M)/depth start -> end | energy fraction | wall (s) |\n"
        << "|---|---|---|---|---|---|---|---|\n";

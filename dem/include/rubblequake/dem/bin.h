@@ -61,6 +61,7 @@ struct ContactEnergy {
   double wall = 0.0;              ///< grain-wall normal springs, J
   double tangential_bound = 0.0;  ///< upper bound of the tangential springs' energy, J
   long pair_contacts = 0, wall_contacts = 0;
+  double max_overlap = 0.0;       ///< the largest grain-grain or grain-wall overlap, m
   double total() const { return pairs + wall; }
 };
 
@@ -98,6 +99,9 @@ struct ShakeResult {
   long escaped[3] = {0, 0, 0};
   double escaped_energy = 0;
   double escape_speed = 0;      ///< the escape speed used, m/s (0: no removal)
+  /// The largest contact overlap at the samples (every output interval), m, and over d_S; a run
+  /// above kOverlapWarning logs a warning (too soft for its shaking).
+  double max_overlap = 0, max_overlap_over_d = 0;
   std::string stop_reason;      ///< "schedule complete" | "budget time" | "budget taps" | "budget wall" | "plateau"
   double timestep = 0;
   long steps = 0;
@@ -111,6 +115,10 @@ struct ShakeResult {
   double tangential_bound = 0;
   double dissipated() const { return wall_work - kinetic_change - potential_change - elastic_change - escaped_energy; }
 };
+
+/// Largest overlap / d_S a run may reach at its samples without a warning: 5 % of a fine's
+/// diameter (the softened-contact studies keep the overlap within a few % of a radius, docs/dem.md § 9).
+inline constexpr double kOverlapWarning = 0.05;
 
 struct ShakeProgress {
   long events_done = 0, events_total = 0;
