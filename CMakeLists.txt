@@ -146,7 +146,8 @@ add_subdirectory(bench)
 # says why static + find_dependency rather than shared libraries).  rq_hdf5io (HDF5 + MPI) and
 # rq_dealii (deal.II as one link item) are exported for that reason only; their headers are not.
 set(RQ_INSTALLED_LIBRARIES rq_core rq_hdf5io rq_gravity rq_diffusion rq_modal rq_history rq_meshes rq_output)
-foreach(t rq_diffusion_fem rq_modal_fem rq_dem rq_dealii)
+foreach(t rq_diffusion_fem rq_modal_fem rq_dem rq_dealii rq_core_prm rq_diffusion_prm rq_gravity_prm rq_history_prm rq_dem_prm
+          rq_pipeline)
   if(TARGET ${t})
     list(APPEND RQ_INSTALLED_LIBRARIES ${t})
   endif()
@@ -158,9 +159,9 @@ install(TARGETS ${RQ_INSTALLED_LIBRARIES} EXPORT rubblequakeTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-# The public headers of every stage.  Excluded: hdf5_file.h (rq_hdf5io's, not exported as an
-# interface) and each stage's parameters.h (the .prm readers live in rq_<stage>_prm, which link
-# deal.II and are part of the command line, not of the library).
+# The public headers of every stage, the .prm readers' parameters.h (rq_<stage>_prm, deal.II
+# private; rubblequake::pipeline reads a .prm through them) and the pipeline's.  Excluded:
+# hdf5_file.h (rq_hdf5io's, not exported as an interface).
 set(RQ_HEADER_DIRS core/include gravity/include diffusion/include meshes/include modal/include
                    history/include output/include)
 if(TARGET rq_diffusion_fem)
@@ -169,9 +170,11 @@ endif()
 if(TARGET rq_dem)
   list(APPEND RQ_HEADER_DIRS dem/include)
 endif()
+if(TARGET rq_pipeline)
+  list(APPEND RQ_HEADER_DIRS pipeline/include)
+endif()
 foreach(d ${RQ_HEADER_DIRS})
-  install(DIRECTORY ${d}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
-          PATTERN hdf5_file.h EXCLUDE PATTERN parameters.h EXCLUDE)
+  install(DIRECTORY ${d}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} PATTERN hdf5_file.h EXCLUDE)
 endforeach()
 if(NOT TARGET rq_modal_fem)  # without deal.II only Lamb's sphere and the material relations
   install(CODE "file(REMOVE \"\$ENV{DESTDIR}\${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_INCLUDEDIR}/rubblequake/modal/fem_modes.h\"

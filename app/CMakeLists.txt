@@ -11,6 +11,6 @@ file(GLOB RQ_SUBCOMMANDS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp
 add_executable(rubblequake main.cpp ${RQ_SUBCOMMANDS})
 target_compile_definitions(rubblequake PRIVATE RQ_VERSION="${PROJECT_VERSION}")
 get_property(RQ_APP_LIBS GLOBAL PROPERTY RQ_APP_LIBS)
-target_link_libraries(rubblequake PRIVATE rq_stage_parameters rq_appsupport ${RQ_APP_LIBS} MPI::MPI_C rq_warnings)
+target_link_libraries(rubblequake PRIVATE rq_pipeline rq_appsupport ${RQ_APP_LIBS} MPI::MPI_C rq_warnings)
 set_target_properties(rubblequake PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 install(TARGETS rubblequake RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

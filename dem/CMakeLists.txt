@@ -13,8 +13,8 @@ set_property(GLOBAL APPEND PROPERTY RQ_APP_LIBS rq_dem)
 # The bin's .prm subsection ("Regolith bin"), deal.II privately (ASPECT pattern).
 if(RQ_WITH_DEALII)
   add_library(rq_dem_prm STATIC src/parameters.cpp)
-  target_include_directories(rq_dem_prm PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-  target_link_libraries(rq_dem_prm PUBLIC rq_dem PRIVATE rq_dealii rq_warnings)
+  target_link_libraries(rq_dem_prm PUBLIC rq_dem PRIVATE rq_dealii $<BUILD_INTERFACE:rq_warnings>)
+  set_target_properties(rq_dem_prm PROPERTIES EXPORT_NAME dem_prm OUTPUT_NAME rubblequake_dem_prm)
   set_property(GLOBAL APPEND PROPERTY RQ_APP_LIBS rq_dem_prm)
 endif()
 

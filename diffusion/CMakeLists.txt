@@ -12,5 +12,6 @@ rq_add_library(diffusion
 # private so that rubblequake::diffusion stays deal.II-free.
 if(TARGET rq_dealii)
   add_library(rq_diffusion_prm STATIC src/parameters.cpp)
-  target_link_libraries(rq_diffusion_prm PUBLIC rq_diffusion rq_core_prm PRIVATE rq_dealii rq_warnings)
+  target_link_libraries(rq_diffusion_prm PUBLIC rq_diffusion rq_core_prm PRIVATE rq_dealii $<BUILD_INTERFACE:rq_warnings>)
+  set_target_properties(rq_diffusion_prm PROPERTIES EXPORT_NAME diffusion_prm OUTPUT_NAME rubblequake_diffusion_prm)
 endif()

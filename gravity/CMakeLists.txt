@@ -18,7 +18,8 @@ rq_add_benchmark(bench_gravity SOURCES ${PROJECT_SOURCE_DIR}/bench/bench_gravity
 # never needs deal.II.
 if(RQ_WITH_DEALII)
   add_library(rq_gravity_prm STATIC src/parameters.cpp)
-  target_link_libraries(rq_gravity_prm PUBLIC rq_gravity PRIVATE rq_dealii rq_warnings)
+  target_link_libraries(rq_gravity_prm PUBLIC rq_gravity PRIVATE rq_dealii $<BUILD_INTERFACE:rq_warnings>)
+  set_target_properties(rq_gravity_prm PROPERTIES EXPORT_NAME gravity_prm OUTPUT_NAME rubblequake_gravity_prm)
   set_property(GLOBAL APPEND PROPERTY RQ_PRM_LIBS rq_gravity_prm)
   rq_add_test(test_gravity_prm SOURCES ${PROJECT_SOURCE_DIR}/tests/test_gravity_prm.cpp LIBS rq_gravity_prm rq_dealii)
 endif()

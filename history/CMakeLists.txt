@@ -14,8 +14,8 @@ rq_add_library(history
 # private to this target, so rubblequake::history itself stays deal.II-free.
 if(TARGET rq_dealii)
   add_library(rq_history_prm STATIC src/parameters.cpp)
-  target_include_directories(rq_history_prm PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-  target_link_libraries(rq_history_prm PUBLIC rq_history PRIVATE rq_dealii rq_warnings)
+  target_link_libraries(rq_history_prm PUBLIC rq_history PRIVATE rq_dealii $<BUILD_INTERFACE:rq_warnings>)
+  set_target_properties(rq_history_prm PROPERTIES EXPORT_NAME history_prm OUTPUT_NAME rubblequake_history_prm)
   set_property(GLOBAL APPEND PROPERTY RQ_PRM_LIBS rq_history_prm)
 endif()
 

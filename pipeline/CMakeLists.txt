@@ -11,10 +11,7 @@ rq_add_library(pipeline
   PRIVATE_DEPS rq_core_prm rq_diffusion_prm ${RQ_PRM_LIBS} rq_modal_fem rq_diffusion_fem rq_meshes rq_dem rq_dem_prm
                rq_hdf5io rq_dealii MPI::MPI_C nlohmann_json::nlohmann_json)
 
-# The stages' parameter-file declarers (stage_parameters.h): every pipeline/prm_<stage>.cpp
-# registers one.  An object library, so that the registrations are linked into whatever links it
-# (a static library would drop them).  A stage whose declarer lives in its own rq_<stage>_prm
-# target adds that target to the global property RQ_PRM_LIBS.
-file(GLOB RQ_STAGE_PARAMETER_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/prm_*.cpp)
-add_library(rq_stage_parameters OBJECT ${RQ_STAGE_PARAMETER_FILES})
-target_link_libraries(rq_stage_parameters PUBLIC rq_pipeline rq_core_prm rq_diffusion_prm ${RQ_PRM_LIBS} PRIVATE rq_warnings)
+# The built-in stages' parameter declarers are listed in the registry itself
+# (src/run_parameters.cpp): a static library drops unreferenced self-registering objects, and the
+# installed rubblequake::pipeline must read a .prm as the command line does.  A research code adds
+# a stage of its own with RQ_REGISTER_STAGE_PARAMETERS in one of its files.

@@ -6,7 +6,7 @@ rq_add_test(test_shaking SOURCES test_shaking.cpp LIBS rubblequake::diffusion)
 rq_add_test(test_schedule SOURCES test_schedule.cpp LIBS rubblequake::core)
 rq_add_test(test_patch_signal SOURCES test_patch_signal.cpp LIBS rubblequake::diffusion)
 rq_add_test(test_transfer_table SOURCES test_transfer_table.cpp LIBS rubblequake::diffusion)
-rq_add_test(test_parameters SOURCES test_parameters.cpp LIBS rq_stage_parameters rq_appsupport)
+rq_add_test(test_parameters SOURCES test_parameters.cpp LIBS rq_pipeline rq_appsupport)
 rq_add_test(test_cli SOURCES test_cli.cpp)
 # rubblequake run: the whole pipeline on a small ci bin (docs/pipeline.md).
 rq_add_test(test_pipeline SOURCES test_pipeline.cpp LIBS rq_hdf5io TIMEOUT 300)  # nlohmann/json.hpp: header only
@@ -15,7 +15,7 @@ if(TARGET test_pipeline)
   add_dependencies(test_pipeline rubblequake)
 endif()
 # rubblequake::pipeline in-process: equal to the command line, stopped and resumed by its option.
-rq_add_test(test_pipeline_library SOURCES test_pipeline_library.cpp LIBS rq_stage_parameters TIMEOUT 300)
+rq_add_test(test_pipeline_library SOURCES test_pipeline_library.cpp LIBS rq_pipeline TIMEOUT 300)
 if(TARGET test_pipeline_library)
   target_compile_definitions(test_pipeline_library PRIVATE RQ_EXE="$<TARGET_FILE:rubblequake>")
   add_dependencies(test_pipeline_library rubblequake)
@@ -92,6 +92,15 @@ if(TARGET rq_dem)
                    -DNAME=consumer_dem -DINSTALL=0 -DARGS=run|. ${_rq_consumer_flags} -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
   set_tests_properties(Install.ConsumerRunsHistoryScheduleAndCiBin PROPERTIES TIMEOUT 120
     FIXTURES_REQUIRED RqInstall FIXTURES_SETUP RqConsumerDem
+    ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1")
+  # An outside program links the installed rubblequake::pipeline, reads a .prm and runs the ci chain
+  # to the result `rubblequake run --preset ci` gives for the same file.
+  add_test(NAME Install.ConsumerPipelineEqualsRubblequakeRun
+           COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR} -DSRC=${CMAKE_CURRENT_SOURCE_DIR}/consumer_pipeline
+                   -DRUN_CONSUMER=${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake -DEXE=$<TARGET_FILE:rubblequake>
+                   ${_rq_consumer_flags} -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer_pipeline/compare.cmake)
+  set_tests_properties(Install.ConsumerPipelineEqualsRubblequakeRun PROPERTIES TIMEOUT 240
+    FIXTURES_REQUIRED RqInstall
     ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1")
   add_test(NAME Install.ConsumerCiBinSameCountsOnOneAndTwoRanks
            COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR} -DMPIEXEC=${MPIEXEC_EXECUTABLE}

@@ -18,6 +18,7 @@
 #include "rubblequake/core/hdf5_file.h"
 #include "rubblequake/core/parameters.h"
 #include "rubblequake/core/physical_ranges.h"
+#include "rubblequake/diffusion/parameters.h"
 #include "rubblequake/gravity/parameters.h"
 #include "rubblequake/history/parameters.h"
 #include "rubblequake/modal/seismic_frequency.h"
@@ -28,8 +29,18 @@ namespace {
 using dealii::ParameterHandler;
 namespace P = dealii::Patterns;
 
+// The built-in stages, in pipeline order; a research code's own stage joins them through
+// RQ_REGISTER_STAGE_PARAMETERS (stage_parameters.h).  Listed here rather than registered from
+// files of their own: the installed rubblequake::pipeline is a static library, which would drop
+// such files' registrations.
 std::vector<StageParameters>& registry() {
-  static std::vector<StageParameters> r;
+  static std::vector<StageParameters> r = {
+      {10, "core", &rubblequake::declare_parameters},
+      {15, "gravity", &rubblequake::gravity::declare_parameters},
+      {20, "diffusion", &rubblequake::diffusion::declare_parameters},
+      {40, "history", &rubblequake::history::declare_parameters},
+      {90, "run", &declare_run_parameters},
+  };
   return r;
 }
 

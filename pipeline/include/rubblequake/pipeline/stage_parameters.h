@@ -1,11 +1,11 @@
 #pragma once
 // The registry of the stages' parameter-file declarers, built like the subcommand registry: each
 // stage's subsections are declared by its own declare_parameters (rubblequake/<stage>/
-// parameters.h), and one pipeline/prm_<stage>.cpp file per stage registers it with
-// RQ_REGISTER_STAGE_PARAMETERS (pipeline/CMakeLists.txt globs them into an object library that
-// the executable, the tests and the consumers link).  A new
-// stage adds its subsection with one such file; --print-parameters, the parameter-file reader
-// and the run's parameters.prm all iterate the registry.  No deal.II in this header.
+// parameters.h).  The built-in stages (core, gravity, diffusion, history, run) are in the
+// registry from the start (pipeline/src/run_parameters.cpp); a research code adds a stage of its
+// own with RQ_REGISTER_STAGE_PARAMETERS in one of its source files (linked as an object file, as
+// an executable's sources are).  --print-parameters, the parameter-file reader and the run's
+// parameters.prm all iterate the registry.  No deal.II in this header.
 #include <string>
 #include <vector>
 
