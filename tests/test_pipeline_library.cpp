@@ -24,13 +24,7 @@ const fs::path& dir() {
   static const fs::path d = rq_test::fresh_dir("pipeline_library");
   return d;
 }
-std::string small_prm() {
-  const std::string f = (dir() / "small.prm").string();
-  std::ofstream(f) << "subsection Regolith bin\n subsection Bed\n  set Fines S count = 150\n  set Medium M count = 2\n"
-                      "  set Large L count = 0\n  set Box x = 1.6\n  set Box y = 1.6\n  set Box height = 12\n end\n"
-                      " subsection Shaking\n  set Budget time = 2\n end\nend\n";
-  return f;
-}
+std::string small_prm() { return rq_test::small_run_prm(dir()); }
 RunOptions options(const std::string& out) {
   RunOptions o;
   o.parameters_file = small_prm();
