@@ -279,7 +279,7 @@ int run_history_cmd(const std::vector<std::string>& args) {
             "(converted to s).  Points are in the body frame (centred, principal axes).");
   o.value("parameters", "FILE", "parameter file (.prm)")
       .value("patch", "P", "X1 | X2 | X3 | x,y,z on the surface, m (default: History/Patch)")
-      .value("loading", "MODEL", "cuboid | cuboid:bounding-box | cuboid:equal-volume | table:FILE")
+      .value("loading", "MODEL", "cuboid | cuboid:bounding-box | cuboid:equal-volume | table:FILE | fem-table:ellipsoid[:H] | fem-table:MESH (cached in runs/cache)")
       .value("d-min", "m", "D_min (sets the limits as given)")
       .value("d-cut", "m", "D_c between bin 1 and bin 2")
       .value("d-max", "m", "D_max")

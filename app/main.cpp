@@ -14,6 +14,7 @@
 #include "parameters.h"
 #include "rubblequake/core/errors.h"
 #include "rubblequake/diffusion/fem/fem_patch_signal.h"
+#include "rubblequake/pipeline/loading.h"
 
 #ifndef RQ_VERSION
 #define RQ_VERSION "unknown"
@@ -46,6 +47,7 @@ static int run(int argc, char** argv) {
   using namespace rubblequake;
   // Loading models from libraries other than rubblequake::diffusion ("cuboid" is built in).
   diffusion::fem::register_fem_patch_signal();
+  pipeline::register_fem_table_patch_signal();  // "fem-table:...": tables cached in runs/cache
   std::vector<std::string> args(argv + 1, argv + argc);
   try {
     if (args.empty()) {

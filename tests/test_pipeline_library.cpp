@@ -11,6 +11,9 @@
 #include <stdexcept>
 
 #include "rubblequake/core/errors.h"
+#include "rubblequake/history/ellipsoid.h"
+#include "rubblequake/history/history.h"
+#include "rubblequake/pipeline/loading.h"
 #include "rubblequake/pipeline/pipeline.h"
 #include "support.h"
 
@@ -103,6 +106,45 @@ TEST(PipelineLibrary, BadInputIsAnInputErrorAndLeavesNothing) {
   }
   EXPECT_FALSE(fs::exists(dir() / "bad"));
   EXPECT_FALSE(fs::exists(dir() / "bad.partial"));
+}
+
+// The loading model "fem-table" (rubblequake/pipeline/loading.h), as `history --loading
+// fem-table:...` uses it: on a small body (40 x 30 x 20 m, mesh size 20 m, sigma = 3 m) the first
+// call meshes and solves once, the second reuses both, and the model is the transfer table read
+// back: the same peak as "table:FILE" of the cached file at an impact site.
+TEST(PipelineLibrary, FemTableLoadingIsComputedOnceCachedAndReadAsATable) {
+  const fs::path cache = dir() / "fem-cache";
+  rubblequake::pipeline::register_fem_table_patch_signal(cache.string());
+  rubblequake::history::HistoryConfig c;
+  c.body.axes = {40.0, 30.0, 20.0};
+  c.source_width = 3.0;
+  c.loading = "fem-table:ellipsoid:20";
+  auto entries = [&](const std::string& prefix, const std::string& ext) {
+    std::vector<fs::path> v;
+    for (const auto& e : fs::directory_iterator(cache))
+      if (e.path().filename().string().rfind(prefix, 0) == 0 && e.path().extension() == ext) v.push_back(e.path());
+    return v;
+  };
+  const auto a = rubblequake::history::make_loading(c);
+  ASSERT_EQ(entries("ellipsoid-", ".msh").size(), 1u);
+  const auto tables = entries("transfer-", ".h5");
+  ASSERT_EQ(tables.size(), 1u);
+  const auto mtime = fs::last_write_time(tables[0]);
+  const auto again = rubblequake::history::make_loading(c);
+  EXPECT_EQ(entries("transfer-", ".h5").size(), 1u);
+  EXPECT_EQ(fs::last_write_time(tables[0]), mtime);  // reused, not solved again
+  c.loading = "table:" + tables[0].string();
+  const auto t = rubblequake::history::make_loading(c);
+  const rubblequake::Vec3 site =
+      rubblequake::history::parse_surface_point("site", "X1", rubblequake::history::Ellipsoid::from_full_axes(c.body.axes));
+  const double pa = a->metrics(site).peak_value, pt = t->metrics(site).peak_value;
+  EXPECT_GT(pa, 0.0);
+  EXPECT_EQ(pa, pt);
+  EXPECT_EQ(again->metrics(site).peak_value, pt);
+  // without a Gaussian source there is no table to solve for
+  c.loading = "fem-table:ellipsoid:20";
+  c.source_width = 0.0;
+  EXPECT_THROW(rubblequake::history::make_loading(c), rubblequake::InputError);
 }
 
 namespace {

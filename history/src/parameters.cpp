@@ -44,7 +44,7 @@ std::vector<Entry> entries() {
   add("Loading", d.loading, std::make_unique<P::Anything>(),
       "Loading model: cuboid (bounding-box cuboid, closed form eq. 2.4), cuboid:equal-volume, or table:FILE "
       "(a transfer table written by rubblequake transfer-table for this patch, body and diffusivity); "
-      "rubblequake run also takes fem-table:MESH.msh (the table of that mesh, computed and cached) and "
+      "fem-table:MESH.msh (the table of that mesh, computed once and cached in runs/cache, or run's --cache) or "
       "fem-table:ellipsoid[:H] (the built-in ellipsoid of Body/Axes meshed at size H, default 40 m).");
   add("Lifetime", num(d.lifetime / yr), ranged(physical::lifetime_years),
       "Lifetime t of eq. 3.15, in YEARS (converted to s internally; 10 Myr for an NEA).");

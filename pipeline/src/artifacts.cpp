@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <iostream>
 #include <sstream>
 
 #include "rubblequake/core/content_key.h"
@@ -15,6 +16,8 @@
 #include "rubblequake/diffusion/fem/transfer_table_io.h"
 #include "rubblequake/meshes/meshes.h"
 #include "rubblequake/output/output.h"
+#include "rubblequake/diffusion/patch_signal.h"
+#include "rubblequake/pipeline/loading.h"
 
 namespace fs = std::filesystem;
 
@@ -137,6 +140,39 @@ void bed_cache_store(const BedCacheEntry& entry, const fs::path& bed_dir, int be
   output::write_file_atomically((tmp / "inputs.txt").string(), entry.inputs + "\n");
   fs::rename(tmp, entry.dir, ec);
   if (ec) fs::remove_all(tmp, ec);
+}
+
+void register_fem_table_patch_signal(const std::string& cache_dir) {
+  diffusion::register_patch_signal(
+      "fem-table",
+      "finite-element transfer table, computed once and cached; argument: ellipsoid[:H] (the body's ellipsoid "
+      "meshed at H m, 40 by default) or a Gmsh volume mesh",
+      [cache_dir](const diffusion::LoadingSpec& spec, const std::string& argument) -> std::unique_ptr<diffusion::PatchSignal> {
+        const std::string loading = "fem-table:" + argument;
+        if (argument.empty())
+          throw InputError("loading", "'fem-table' without an argument", "fem-table:ellipsoid[:H] or fem-table:MESH.msh");
+        if (!(spec.diffusion.source_width > 0))
+          throw InputError("Source/Width", "0 with the loading " + loading,
+                           "> 0 m: the transfer table's finite-element solve needs a Gaussian source");
+        const Ranks ranks = world_ranks();
+        std::string mesh = argument;
+        std::optional<Vec3> curved;
+        if (const auto h = builtin_ellipsoid_size(loading)) {
+          const meshes::MeshSpec m = meshes::ellipsoid_refined_near(spec.body.axes, *h, spec.patch, *h / 8, 3 * spec.diffusion.source_width);
+          m.validate();
+          meshes::require_fits_in_memory(m, "loading ('" + loading + "')", true);
+          mesh = cached_ellipsoid_mesh(spec.body.axes, *h, spec.diffusion.source_width, spec.patch, cache_dir, std::cerr, ranks);
+          curved = spec.body.axes;
+        } else if (!fs::is_regular_file(mesh)) {
+          throw InputError("loading", "no mesh file '" + mesh + "'", "fem-table:MESH.msh of an existing mesh, or fem-table:ellipsoid[:H]");
+        }
+        bool reused = false;
+        diffusion::LoadingSpec table_spec = spec;
+        table_spec.table_file =
+            cached_transfer_table(mesh, spec.diffusion, spec.patch, std::max({spec.body.axes[0], spec.body.axes[1], spec.body.axes[2]}),
+                                  curved, cache_dir, reused, std::cerr, ranks);
+        return diffusion::make_table_patch_signal(table_spec);
+      });
 }
 
 }  // namespace rubblequake::pipeline

@@ -27,6 +27,20 @@ int Ranks::group_broadcast(int v) const {
   return v;
 }
 
+Ranks world_ranks() {
+  Ranks r;
+  int init = 0;
+  MPI_Initialized(&init);
+  if (!init) return r;
+  r.mpi = true;
+  MPI_Comm_rank(MPI_COMM_WORLD, &r.world_rank);
+  MPI_Comm_size(MPI_COMM_WORLD, &r.world_size);
+  r.comm = MPI_COMM_WORLD;
+  r.group_rank = r.world_rank;
+  r.per_member = r.world_size;
+  return r;
+}
+
 Ranks split_ranks(int per_member) {
   Ranks r;
   r.per_member = per_member;

@@ -25,5 +25,8 @@ struct Ranks {
 
 /// InputError("--ranks-per-member") unless per_member divides the world (1 without mpirun).
 Ranks split_ranks(int per_member);
+/// The world as one group (rank 0 decides and writes shared files; every rank takes part in a
+/// distributed solve), without splitting a communicator.
+Ranks world_ranks();
 
 }  // namespace rubblequake::pipeline
