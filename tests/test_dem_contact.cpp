@@ -15,6 +15,7 @@
 
 #include "rubblequake/core/errors.h"
 #include "rubblequake/dem/calibration.h"
+#include "rubblequake/dem/bin.h"
 #include "rubblequake/dem/options.h"
 
 using namespace rubblequake;
@@ -138,4 +139,61 @@ TEST(Ballistics, ApexAndFlightTimeAgreeWithADirectIntegration) {
   }
   EXPECT_TRUE(std::isinf(ballistic_flight_time(vesc * 1.0001, g, R)));
   EXPECT_TRUE(std::isinf(ballistic_apex(vesc * 1.0001, g, R)));
+}
+
+// The wall program of Bin::shake: whole half periods (the wall ends at rest), a linear ramp over
+// the last quarter period (at most a quarter of the shaking), the envelope when asked for.
+TEST(ShakeParts, WallProgramRoundsToHalfPeriodsAndRampsToZero) {
+  ShakingEvent e;
+  e.frequency = 0.2;  // half period 2.5 s
+  e.amplitude = 0.002;
+  e.duration = 6.0;
+  EXPECT_DOUBLE_EQ(shake_length(e), 5.0);  // round(6 / 2.5) = 2 half periods
+  e.duration = 0.1;
+  EXPECT_DOUBLE_EQ(shake_length(e), 2.5);  // at least one
+  EXPECT_DOUBLE_EQ(taper_length(e), 0.625);  // a quarter of 2.5 s, less than a quarter period
+  e.duration = 5.0;
+  EXPECT_DOUBLE_EQ(taper_length(e), 1.25);   // a quarter period
+  EXPECT_DOUBLE_EQ(wall_amplitude(e, 0.0, false), 0.002);
+  EXPECT_DOUBLE_EQ(wall_amplitude(e, 3.75, false), 0.002);           // the ramp starts at 5 - 1.25 s
+  EXPECT_NEAR(wall_amplitude(e, 4.375, false), 0.001, 1e-15);        // halfway down
+  EXPECT_DOUBLE_EQ(wall_amplitude(e, 5.0, false), 0.0);              // at rest at the end
+  e.envelope = {{0.0, 1.0}, {2.0, 0.5}, {5.0, 0.5}};
+  EXPECT_NEAR(wall_amplitude(e, 1.0, true), 0.002 * e.envelope_at(1.0), 1e-15);
+  EXPECT_DOUBLE_EQ(wall_amplitude(e, 1.0, false), 0.002);            // the envelope only when asked for
+}
+
+// The stop policy of Bin::shake, each stop on its own and in its order.
+TEST(ShakeParts, StopPolicyNamesTheStopItReaches) {
+  ShakeSpec s;
+  s.budget_time = 0;
+  std::vector<Tap> taps(3);
+  for (int k = 0; k < 3; ++k) taps[k].metrics.zcom_medium = 0.5 + 0.001 * k;
+  std::vector<Metrics> series(4);
+  for (int k = 0; k < 4; ++k) {
+    series[k].time = 10.0 * k;
+    series[k].zcom_medium = 0.4 + 0.1 * k;
+  }
+  EXPECT_EQ(stop_reason(s, taps, series, 30.0, 1.0), "");
+  s.budget_taps = 3;
+  EXPECT_EQ(stop_reason(s, taps, series, 30.0, 1.0), "budget taps");
+  s.budget_taps = 0;
+  s.plateau_taps = 3;
+  s.plateau_tolerance = 0.01;  // the taps span 0.002
+  EXPECT_EQ(stop_reason(s, taps, series, 30.0, 1.0), "plateau of the taps");
+  s.plateau_tolerance = 0.001;
+  EXPECT_EQ(stop_reason(s, taps, series, 30.0, 1.0), "");
+  s.plateau_taps = 0;
+  s.budget_time = 30.0;
+  EXPECT_EQ(stop_reason(s, taps, series, 30.0, 1.0), "budget time");
+  EXPECT_EQ(stop_reason(s, taps, series, 29.0, 1.0), "");
+  s.budget_time = 0;
+  s.budget_wall = 1.0;
+  EXPECT_EQ(stop_reason(s, taps, series, 30.0, 1.0), "budget wall");
+  s.budget_wall = 0;
+  s.plateau_window = 20.0;
+  s.plateau_tolerance = 0.01;  // z-COM changed by 0.2 over the last 20 s: no plateau
+  EXPECT_EQ(stop_reason(s, taps, series, 30.0, 1.0), "");
+  for (auto& m : series) m.zcom_medium = 0.5;
+  EXPECT_EQ(stop_reason(s, taps, series, 30.0, 1.0), "plateau");
 }

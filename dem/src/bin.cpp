@@ -1092,18 +1092,8 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
     }
     return e;
   };
-  // Each event shakes for its duration rounded to whole half periods (the wall ends at rest
-  // position), and its last quarter period (at most a quarter of it) ramps down linearly.
-  auto shake_length = [&](const ShakingEvent& ev) {
-    const double half = 0.5 / ev.frequency;
-    return std::max(half, std::round(ev.duration / half) * half);
-  };
-  auto taper_length = [&](const ShakingEvent& ev) { return std::min(0.25 / ev.frequency, 0.25 * shake_length(ev)); };
-  auto amp = [&](const ShakingEvent& ev, double tau, double len, double taper) {
-    double a = ev.amplitude * (p.shake.follow_envelope && !ev.envelope.empty() ? ev.envelope_at(std::min(tau, ev.duration * (1 - 1e-12))) : 1.0);
-    if (tau > len - taper) a *= std::max(0.0, (len - tau) / taper);
-    return a;
-  };
+  // The wall program (shake_length, taper_length, wall_amplitude below).
+  auto amp = [&](const ShakingEvent& ev, double tau) { return wall_amplitude(ev, tau, p.shake.follow_envelope); };
 
   auto set_wall = [&](const std::vector<Term>& terms, long nsteps) {
     s.wall_z = 0.0;
@@ -1231,40 +1221,8 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
                     end > 0 ? std::min(1.0, st.shaken / end) : 0.0, wall_elapsed()});
   };
   auto stop_for_budget = [&]() -> bool {
-    if (p.shake.budget_taps > 0 && static_cast<long>(st.taps.size()) >= p.shake.budget_taps) {
-      st.stop_reason = "budget taps";
-      return true;
-    }
-    if (p.shake.plateau_taps >= 2 && static_cast<long>(st.taps.size()) >= p.shake.plateau_taps) {
-      double lo = INFINITY, hi = -INFINITY;
-      for (auto t = st.taps.end() - p.shake.plateau_taps; t != st.taps.end(); ++t) {
-        lo = std::min(lo, t->metrics.zcom_medium);
-        hi = std::max(hi, t->metrics.zcom_medium);
-      }
-      if (std::isfinite(lo) && hi - lo < p.shake.plateau_tolerance) {
-        st.stop_reason = "plateau of the taps";
-        return true;
-      }
-    }
-    if (p.shake.budget_time > 0 && st.shaken >= p.shake.budget_time - 1e-9) {
-      st.stop_reason = "budget time";
-      return true;
-    }
-    if (p.shake.budget_wall > 0 && wall_elapsed() >= p.shake.budget_wall) {
-      st.stop_reason = "budget wall";
-      return true;
-    }
-    if (p.shake.plateau_window > 0 && st.shaken >= p.shake.plateau_window && st.series.size() > 2) {
-      const Metrics& now = st.series.back();
-      const Metrics* past = &st.series.front();
-      for (const auto& m : st.series)
-        if (m.time <= now.time - p.shake.plateau_window) past = &m;
-      if (std::isfinite(now.zcom_medium) && std::abs(now.zcom_medium - past->zcom_medium) < p.shake.plateau_tolerance) {
-        st.stop_reason = "plateau";
-        return true;
-      }
-    }
-    return false;
+    st.stop_reason = stop_reason(p.shake, st.taps, st.series, st.shaken, wall_elapsed());
+    return !st.stop_reason.empty();
   };
 
   // Gamma of a foreground event at the wall, the background's added (as elide_quiet measures it).
@@ -1346,7 +1304,7 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
     long n = std::max<long>(1, std::lround((t_end - st.tau) / dt));
     const double span = n * dt;
     std::vector<Term> terms;
-    terms.push_back({amp(ev, st.tau, len, taper), amp(ev, st.tau + span, len, taper), ev.frequency, st.tau});
+    terms.push_back({amp(ev, st.tau), amp(ev, st.tau + span), ev.frequency, st.tau});
     for (size_t b : bg) {
       const ShakingEvent& be = schedule.events[b];
       const double bt = st.background_tau;
@@ -1444,6 +1402,44 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
               std::to_string(r.steps) + " steps; energy delivered " + format_number(r.energy_fraction) +
               " of the schedule's");
   return r;
+}
+
+double shake_length(const ShakingEvent& ev) {
+  const double half = 0.5 / ev.frequency;
+  return std::max(half, std::round(ev.duration / half) * half);
+}
+
+double taper_length(const ShakingEvent& ev) { return std::min(0.25 / ev.frequency, 0.25 * shake_length(ev)); }
+
+double wall_amplitude(const ShakingEvent& ev, double tau, bool follow_envelope) {
+  const double len = shake_length(ev), taper = taper_length(ev);
+  double a = ev.amplitude * (follow_envelope && !ev.envelope.empty() ? ev.envelope_at(std::min(tau, ev.duration * (1 - 1e-12))) : 1.0);
+  if (tau > len - taper) a *= std::max(0.0, (len - tau) / taper);
+  return a;
+}
+
+std::string stop_reason(const ShakeSpec& spec, const std::vector<Tap>& taps, const std::vector<Metrics>& series,
+                        double shaken, double wall_seconds) {
+  if (spec.budget_taps > 0 && static_cast<long>(taps.size()) >= spec.budget_taps) return "budget taps";
+  if (spec.plateau_taps >= 2 && static_cast<long>(taps.size()) >= spec.plateau_taps) {
+    double lo = INFINITY, hi = -INFINITY;
+    for (auto t = taps.end() - spec.plateau_taps; t != taps.end(); ++t) {
+      lo = std::min(lo, t->metrics.zcom_medium);
+      hi = std::max(hi, t->metrics.zcom_medium);
+    }
+    if (std::isfinite(lo) && hi - lo < spec.plateau_tolerance) return "plateau of the taps";
+  }
+  if (spec.budget_time > 0 && shaken >= spec.budget_time - 1e-9) return "budget time";
+  if (spec.budget_wall > 0 && wall_seconds >= spec.budget_wall) return "budget wall";
+  if (spec.plateau_window > 0 && shaken >= spec.plateau_window && series.size() > 2) {
+    const Metrics& now = series.back();
+    const Metrics* past = &series.front();
+    for (const auto& m : series)
+      if (m.time <= now.time - spec.plateau_window) past = &m;
+    if (std::isfinite(now.zcom_medium) && std::abs(now.zcom_medium - past->zcom_medium) < spec.plateau_tolerance)
+      return "plateau";
+  }
+  return "";
 }
 
 ShakingSchedule cap_amplitudes(const ShakingSchedule& schedule, const ShakeSpec& shake, long& capped) {

@@ -175,6 +175,26 @@ class Bin {
   std::unique_ptr<Impl> impl_;
 };
 
+// ---- the parts of Bin::shake that need no LAMMPS (each unit-tested in test_dem_contact) ----
+
+/// The wall program of one event: it shakes for its duration rounded to whole half periods (at
+/// least one), so that the wall ends at its rest position ...
+double shake_length(const ShakingEvent& event);
+/// ... and over the last quarter period (at most a quarter of the shaking) the amplitude ramps
+/// linearly to 0, so that the wall never jumps back.
+double taper_length(const ShakingEvent& event);
+/// The wall's amplitude tau s into the event: A (times the envelope e(tau) when follow_envelope
+/// and the event has one), times the ramp over the taper.
+double wall_amplitude(const ShakingEvent& event, double tau, bool follow_envelope);
+
+/// The stop policy: the stop the spec's budgets and plateaus call for after `taps` taps, `shaken`
+/// s of schedule time and `wall_seconds` of wall time, with the metrics `series` sampled so far
+/// ("" for none).  In order: "budget taps", "plateau of the taps" (the at-rest z-COM(M) of the
+/// last plateau_taps taps spans less than plateau_tolerance), "budget time", "budget wall",
+/// "plateau" (z-COM(M) changed by less than plateau_tolerance over the last plateau_window s).
+std::string stop_reason(const ShakeSpec& spec, const std::vector<Tap>& taps, const std::vector<Metrics>& series,
+                        double shaken, double wall_seconds);
+
 /// The schedule as the bin plays it under shake.amplitude_cap (> 0): each foreground event's
 /// amplitude lowered to cap minus the background's (SEE background events superimposed on it),
 /// its Gamma and energy scaled with it (energy ~ A^2), frequency and duration kept; `capped`
