@@ -655,3 +655,21 @@ TEST(DemShake, GrainsFasterThanTheEscapeSpeedAboveTheBedLeaveAndAreCounted) {
   ShakeSpec s;
   EXPECT_NEAR(s.resolved_escape_speed(), std::sqrt(2 * 8.5e-5 * std::cbrt(535.0 * 294 * 209 / 8)), 1e-15);
 }
+
+// The wall-clock budget is a safety limit that holds while a tap settles as well: a 2 s budget
+// ends the run during the 246 s settling after the first event (about 120,000 steps; the event
+// itself is 2,500), with the reason "budget wall" and no tap recorded for the unfinished flight.
+TEST(DemShake, WallBudgetHoldsWhileATapSettles) {
+  DemParameters p = small_bed();
+  p.shake.between_events = "settle";
+  p.shake.settle_margin = 300.0;
+  p.shake.budget_wall = 2.0;
+  const ShakingSchedule given = read_schedule_file(write_schedule(rq_test::fresh_dir("sched-wall")));
+  Bin bin(p, rq_test::fresh_dir("wall").string());
+  bin.load_bed(prepared().string());
+  const ShakeResult r = bin.shake(given);
+  EXPECT_EQ(r.stop_reason, "budget wall");
+  EXPECT_TRUE(r.taps.empty());
+  EXPECT_LT(r.run_time, 246.0);
+  EXPECT_GE(r.wall_seconds, 2.0);
+}

@@ -1294,6 +1294,15 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
       trajectory_dump();
       checkpoint();
       report_progress();  // settling: the schedule time shaken stays where the event left it
+      // The wall-clock budget is a safety limit: it holds during a flight too (the tap is then
+      // not recorded; the log and the stop reason say so).
+      if (st.settling && p.shake.budget_wall > 0 && wall_elapsed() >= p.shake.budget_wall) {
+        if (hooks.log)
+          hooks.log("budget wall reached while the bed settles after event " + std::to_string(st.event + 1) +
+                    " (" + format_number(st.settle_time) + " s of " + format_number(st.settle_limit) + " s): no tap recorded");
+        st.stop_reason = "budget wall";
+        break;
+      }
       continue;
     }
     if (stop_for_budget()) break;
