@@ -209,17 +209,22 @@ DemParameters preset(const std::string& name) {
   throw InputError("--preset", "unknown preset '" + name + "'", "ci | laptop | paper");
 }
 
+namespace {
+// The equal-volume radius of the default Body (the paper's Itokawa, full axes 535 x 294 x 209 m):
+// 160.2 m, the R of the bin's "auto" escape speed and gravity radius outside a run.
+double default_body_radius() {
+  const Body body;
+  return std::cbrt(body.axes[0] * body.axes[1] * body.axes[2] / 8.0);
+}
+}  // namespace
+
 double ShakeSpec::resolved_escape_speed() const {
-  if (escape_speed >= 0) return escape_speed;
-  const Body body;  // the paper's Itokawa: full axes 535 x 294 x 209 m
-  const double r = std::cbrt(body.axes[0] * body.axes[1] * body.axes[2] / 8.0);
-  return std::sqrt(2.0 * gravity * r);
+  return escape_speed >= 0 ? escape_speed : std::sqrt(2.0 * gravity * default_body_radius());
 }
 
 double ShakeSpec::resolved_gravity_radius(double apex) const {
   if (gravity_radius >= 0) return gravity_radius;
-  const Body body;
-  const double r = auto_gravity_radius > 0 ? auto_gravity_radius : std::cbrt(body.axes[0] * body.axes[1] * body.axes[2] / 8.0);
+  const double r = auto_gravity_radius > 0 ? auto_gravity_radius : default_body_radius();
   return apex > height_gravity_fraction * r ? r : 0.0;
 }
 

@@ -227,17 +227,12 @@ void Pipeline::check_inputs() {
   write_parameters(p, given_prm);
   dem::print_parameters(given_prm, dem_params);
   s.given_prm = given_prm.str();
-  // Escape speed "auto": the gravity stage's local escape speed at the patch (docs/gravity.md).
-  if (dem_params.shake.escape_speed < 0) {
-    const history::HistoryConfig c = history_config(p);
-    const Vec3 x = history::parse_surface_point("History/Patch", c.patch, history::Ellipsoid::from_full_axes(c.body.axes));
-    dem_params.shake.escape_speed = gravity::escape_speed(p.body, x, p.gravity);
-  }
-  // Gravity radius "auto": the inverse-square fall-off that matches the gravity stage's along the
-  // patch's normal (used when a tap's apex is a stated fraction of it; docs/dem.md § 4).
+  // The bin's "auto" escape speed and gravity radius from the gravity stage at the patch
+  // (docs/gravity.md §6, docs/dem.md §4): one patch point for both.
   {
     const history::HistoryConfig c = history_config(p);
     const Vec3 x = history::parse_surface_point("History/Patch", c.patch, history::Ellipsoid::from_full_axes(c.body.axes));
+    if (dem_params.shake.escape_speed < 0) dem_params.shake.escape_speed = gravity::escape_speed(p.body, x, p.gravity);
     dem_params.shake.auto_gravity_radius = gravity::gravity_radius(p.body, x, p.gravity);
   }
   s.partial = s.out + ".partial";
