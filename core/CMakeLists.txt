@@ -15,6 +15,7 @@ target_link_libraries(rq_hdf5io PUBLIC rq_core PRIVATE ${HDF5_C_LIBRARIES} ${MPI
 # deal.II's ParameterHandler linked privately so that rq_core stays deal.II-free.
 if(TARGET rq_dealii)
   add_library(rq_core_prm STATIC src/parameters.cpp)
-  target_link_libraries(rq_core_prm PUBLIC rq_core PRIVATE rq_dealii $<BUILD_INTERFACE:rq_warnings>)
+  find_package(nlohmann_json REQUIRED)
+  target_link_libraries(rq_core_prm PUBLIC rq_core PRIVATE rq_dealii $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> $<BUILD_INTERFACE:rq_warnings>)
   set_target_properties(rq_core_prm PROPERTIES EXPORT_NAME core_prm OUTPUT_NAME rubblequake_core_prm)
 endif()

@@ -13,7 +13,7 @@ set_property(GLOBAL APPEND PROPERTY RQ_APP_LIBS rq_dem)
 # The bin's .prm subsection ("Regolith bin"), deal.II privately (ASPECT pattern).
 if(RQ_WITH_DEALII)
   add_library(rq_dem_prm STATIC src/parameters.cpp)
-  target_link_libraries(rq_dem_prm PUBLIC rq_dem PRIVATE rq_dealii $<BUILD_INTERFACE:rq_warnings>)
+  target_link_libraries(rq_dem_prm PUBLIC rq_dem PRIVATE rq_core_prm rq_dealii $<BUILD_INTERFACE:rq_warnings>)
   set_target_properties(rq_dem_prm PROPERTIES EXPORT_NAME dem_prm OUTPUT_NAME rubblequake_dem_prm)
   set_property(GLOBAL APPEND PROPERTY RQ_APP_LIBS rq_dem_prm)
 endif()

@@ -10,7 +10,10 @@
 #include <sstream>
 #include <string>
 
+#include <deal.II/base/parameter_handler.h>
+
 #include "parameters.h"
+#include "rubblequake/dem/parameters.h"
 #include "rubblequake/core/errors.h"
 #include "rubblequake/pipeline/stage_parameters.h"
 
@@ -130,4 +133,54 @@ TEST(Parameters, FrequencyResolutionIsAnExplicitStep) {
   write_parameters(p, out);
   EXPECT_NE(out.str().find("resolved from Frequency choice = lamb-equal-volume"), std::string::npos);
   EXPECT_EQ(read_text(out.str()).seismic.frequency, p.seismic.frequency);
+}
+
+// Every stage's subsection is in the one listing, "Regolith bin" included, so that a run's file
+// reads through any command (history, signature) and a bad bin value is refused by name there too.
+// The run's parameters.prm holds the bin's subsection once, with the values used and the preset's
+// defaults; it reads back bit for bit (a 17-digit time step).
+TEST(Parameters, TheBinsSubsectionIsAStageOfTheRegistryAndReadsBackFromTheRunsFile) {
+  bool bin = false;
+  for (const auto& s : stage_parameters()) bin = bin || s.stage == "regolith bin";
+  EXPECT_TRUE(bin);
+  std::ostringstream listing;
+  print_parameters(listing);
+  for (const char* s : {"subsection Body", "subsection History", "subsection Regolith bin", "  subsection Shaking",
+                        "subsection Run"})
+    EXPECT_NE(listing.str().find(s), std::string::npos) << s;
+  EXPECT_NE(listing.str().find("set Quiet gamma"), std::string::npos);
+  const RunParameters withbin = read_text("subsection Regolith bin\n subsection Bed\n  set Fines S count = 150\n end\nend\n");
+  expect_same(withbin, RunParameters{});
+  try {
+    read_text("subsection Regolith bin\n subsection Bed\n  set Fines S count = -5\n end\nend\n");
+    FAIL() << "a negative count read";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.parameter(), "Regolith bin/Bed/Fines S count");
+  }
+
+  const dem::DemParameters defaults = dem::preset("ci");
+  dem::DemParameters used = defaults;
+  used.bed.classes[0].count = 150;
+  used.shake.timestep = 0.002110505310268888;
+  used.shake.quiet_gamma = 0.1;
+  std::ostringstream out;
+  write_parameters(RunParameters{}, out, [&](dealii::ParameterHandler& h) {
+    dem::declare_parameters(h, defaults);
+    dem::store_parameters(h, used);
+  });
+  const std::string text = out.str();
+  EXPECT_EQ(text.find("subsection Regolith bin"), text.rfind("subsection Regolith bin"));  // once
+  EXPECT_NE(text.find("set Fines S count = 150"), std::string::npos);
+  EXPECT_NE(text.find("#   default: " + std::to_string(defaults.bed.classes[0].count)), std::string::npos);
+  const std::string f = rq_test::temp_path("used.prm");
+  { std::ofstream(f) << text; }
+  dem::DemParameters back;
+  read_parameters(
+      f, [&](dealii::ParameterHandler& h) { dem::declare_parameters(h, defaults); },
+      [&](dealii::ParameterHandler& h) { back = dem::parse_parameters(h, defaults); });
+  std::filesystem::remove(f);
+  EXPECT_EQ(back.bed.classes[0].count, 150);
+  EXPECT_EQ(back.shake.timestep, used.shake.timestep);
+  EXPECT_EQ(back.shake.quiet_gamma, 0.1);
+  EXPECT_EQ(back.bed.classes[1].count, defaults.bed.classes[1].count);
 }

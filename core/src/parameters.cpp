@@ -3,9 +3,13 @@
 
 #include <deal.II/base/parameter_handler.h>
 
+#include <nlohmann/json.hpp>
+
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <functional>
+#include <ostream>
 #include <sstream>
 #include <vector>
 
@@ -52,6 +56,35 @@ Vec3 get_vec3(ParameterHandler& h, const std::string& entry) {
   while (std::getline(ss, item, ',')) v.push_back(std::stod(item));
   if (v.size() != 3) throw InputError(entry, "needs three numbers", "x, y, z");
   return {v[0], v[1], v[2]};
+}
+
+void print_documented(ParameterHandler& h, std::ostream& out, const std::map<std::string, std::string>& notes) {
+  // deal.II's JSON listing keeps the declaration order and every entry's documentation and
+  // pattern; this walks it and writes .prm text.
+  std::ostringstream js;
+  h.print_parameters(js, ParameterHandler::OutputStyle(ParameterHandler::JSON | ParameterHandler::KeepDeclarationOrder));
+  const nlohmann::ordered_json tree = nlohmann::ordered_json::parse(js.str());
+  std::function<void(const nlohmann::ordered_json&, const std::string&, int)> walk =
+      [&](const nlohmann::ordered_json& node, const std::string& path, int depth) {
+        const std::string indent(2 * static_cast<std::size_t>(depth), ' ');
+        for (const auto& [key, child] : node.items()) {
+          if (child.contains("value") && child["value"].is_string()) {
+            const auto pattern = P::pattern_factory(child.value("pattern_description", std::string("[Anything]")));
+            out << indent << "# " << child.value("documentation", std::string()) << "\n"
+                << indent << "#   default: " << child.value("default_value", std::string()) << "\n"
+                << indent << "#   allowed: " << pattern->description(P::PatternBase::Text) << "\n"
+                << indent << "set " << key << " = " << child["value"].get<std::string>();
+            const auto note = notes.find(path + key);
+            if (note != notes.end()) out << "  # " << note->second;
+            out << "\n";
+          } else {
+            out << "\n" << indent << "subsection " << key << "\n";
+            walk(child, path + key + "/", depth + 1);
+            out << indent << "end\n";
+          }
+        }
+      };
+  walk(tree, "", 0);
 }
 
 }  // namespace prm

@@ -8,18 +8,15 @@
 #include <sstream>
 
 #include "rubblequake/core/errors.h"
+#include "rubblequake/core/parameters.h"
 #include "rubblequake/core/physical_ranges.h"
 
 namespace rubblequake::dem {
 
 namespace {
 namespace P = dealii::Patterns;
-std::string num(double v) {
-  std::ostringstream s;
-  s.precision(12);
-  s << v;
-  return s.str();
-}
+// The shortest text that reads back to exactly v: a run's parameters.prm repeats the run.
+std::string num(double v) { return prm::number(v); }
 // The deal.II pattern of a physical range (--print-parameters shows it as "allowed").
 P::Double ranged(const physical::Range& r) { return P::Double(r.lo, r.hi); }
 const char* kClass[3] = {"Fines S", "Medium M", "Large L"};
@@ -246,7 +243,17 @@ DemParameters read_parameters_file(const std::string& file, const DemParameters&
 void print_parameters(std::ostream& out, const DemParameters& defaults) {
   dealii::ParameterHandler prm;
   declare_parameters(prm, defaults);
-  prm.print_parameters(out, dealii::ParameterHandler::PRM);
+  rubblequake::prm::print_documented(prm, out);
+}
+
+void store_parameters(dealii::ParameterHandler& prm, const DemParameters& p) {
+  // The values as a handler declared with them prints them; reading that text into `prm` sets
+  // every entry without naming any a second time.
+  dealii::ParameterHandler values;
+  declare_parameters(values, p);
+  std::ostringstream text;
+  values.print_parameters(text, dealii::ParameterHandler::PRM);
+  prm.parse_input_from_string(text.str());
 }
 
 }  // namespace rubblequake::dem

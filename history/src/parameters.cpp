@@ -175,12 +175,4 @@ void parse_parameters(dealii::ParameterHandler& prm, HistoryConfig& c) {
   physical::require("Fixed duration", c.load.fixed_duration, physical::duration);
 }
 
-void print_parameters(std::ostream& out) {
-  out << "\nsubsection History\n";
-  for (const auto& e : entries())
-    out << "  # " << e.doc << "\n  #   default: " << e.value << "\n  #   allowed: "
-        << e.pattern->description(P::PatternBase::Text) << "\n  set " << e.name << " = " << e.value << "\n";
-  out << "end\n";
-}
-
 }  // namespace rubblequake::history

@@ -223,9 +223,12 @@ void Pipeline::check_inputs() {
   s.n_beds = p.beds;
   s.n_members = s.n_hist * s.n_beds;
   s.ensemble = s.n_members > 1;
+  const HandlerFn store_bin = [&](dealii::ParameterHandler& h) {
+    dem::declare_parameters(h, dem_defaults);
+    dem::store_parameters(h, dem_params);
+  };
   std::ostringstream given_prm;
-  write_parameters(p, given_prm);
-  dem::print_parameters(given_prm, dem_params);
+  write_parameters(p, given_prm, store_bin);
   s.given_prm = given_prm.str();
   // The bin's "auto" escape speed and gravity radius from the gravity stage at the patch
   // (docs/gravity.md §6, docs/dem.md §4): one patch point for both.
@@ -683,8 +686,10 @@ RunOutcome Pipeline::stage_outputs() {
     write_schedule_csv(schedule, rd.path("schedule.csv"));
   }
   std::ostringstream used;
-  write_parameters(p, used);
-  dem::print_parameters(used, dem_params);
+  write_parameters(p, used, [&](dealii::ParameterHandler& h) {
+    dem::declare_parameters(h, dem::preset(dem_params.preset));
+    dem::store_parameters(h, dem_params);
+  });
   output::write_file_atomically(rd.path("parameters.prm"), used.str());
 
   // The member table and the spread across members.

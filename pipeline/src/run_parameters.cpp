@@ -18,10 +18,12 @@
 #include "rubblequake/core/hdf5_file.h"
 #include "rubblequake/core/parameters.h"
 #include "rubblequake/core/physical_ranges.h"
+#include "rubblequake/dem/parameters.h"
 #include "rubblequake/diffusion/parameters.h"
 #include "rubblequake/gravity/parameters.h"
 #include "rubblequake/history/parameters.h"
 #include "rubblequake/modal/seismic_frequency.h"
+#include "rubblequake/pipeline/pipeline.h"
 #include "rubblequake/pipeline/stage_parameters.h"
 
 namespace rubblequake::pipeline {
@@ -33,12 +35,17 @@ namespace P = dealii::Patterns;
 // RQ_REGISTER_STAGE_PARAMETERS (stage_parameters.h).  Listed here rather than registered from
 // files of their own: the installed rubblequake::pipeline is a static library, which would drop
 // such files' registrations.
+// "Regolith bin" with the defaults of the run's default preset (laptop; RunOptions::preset): a run
+// at another preset re-declares the subsection with that preset's defaults.
+void declare_bin_parameters(ParameterHandler& h) { dem::declare_parameters(h, dem::preset(kDefaultPreset)); }
+
 std::vector<StageParameters>& registry() {
   static std::vector<StageParameters> r = {
       {10, "core", &rubblequake::declare_parameters},
       {15, "gravity", &rubblequake::gravity::declare_parameters},
       {20, "diffusion", &rubblequake::diffusion::declare_parameters},
       {40, "history", &rubblequake::history::declare_parameters},
+      {60, "regolith bin", &declare_bin_parameters},
       {90, "run", &declare_run_parameters},
   };
   return r;
@@ -62,34 +69,8 @@ std::string first_useful_line(const std::string& what) {
   return out.empty() ? "could not be parsed" : out;
 }
 
-// The handler's entries (deal.II's JSON listing, declaration order) as a .prm file: for each
-// entry its documentation, default and allowed values (the pattern in words), then
-// "set Name = value".  notes: "Subsection/Entry" -> a comment appended to that set line.
 void print_handler(ParameterHandler& h, std::ostream& out, const std::map<std::string, std::string>& notes = {}) {
-  std::ostringstream js;
-  h.print_parameters(js, ParameterHandler::OutputStyle(ParameterHandler::JSON | ParameterHandler::KeepDeclarationOrder));
-  const nlohmann::ordered_json tree = nlohmann::ordered_json::parse(js.str());
-  std::function<void(const nlohmann::ordered_json&, const std::string&, int)> walk =
-      [&](const nlohmann::ordered_json& node, const std::string& path, int depth) {
-        const std::string indent(2 * static_cast<std::size_t>(depth), ' ');
-        for (const auto& [key, child] : node.items()) {
-          if (child.contains("value") && child["value"].is_string()) {
-            const auto pattern = P::pattern_factory(child.value("pattern_description", std::string("[Anything]")));
-            out << indent << "# " << child.value("documentation", std::string()) << "\n"
-                << indent << "#   default: " << child.value("default_value", std::string()) << "\n"
-                << indent << "#   allowed: " << pattern->description(P::PatternBase::Text) << "\n"
-                << indent << "set " << key << " = " << child["value"].get<std::string>();
-            const auto note = notes.find(path + key);
-            if (note != notes.end()) out << "  # " << note->second;
-            out << "\n";
-          } else {
-            out << "\n" << indent << "subsection " << key << "\n";
-            walk(child, path + key + "/", depth + 1);
-            out << indent << "end\n";
-          }
-        }
-      };
-  walk(tree, "", 0);
+  prm::print_documented(h, out, notes);
 }
 
 void declare_all(ParameterHandler& h) { declare_all_parameters(h); }
@@ -386,11 +367,12 @@ void print_parameters(std::ostream& out) {
   declare_all(h);
   out << "# rubblequake parameters: every entry with its default, allowed values and meaning.\n"
          "# This listing is itself a valid parameter file (rubblequake run --parameters FILE).\n"
-         "# Units are SI.\n";
+         "# Units are SI.  Subsection Regolith bin shows the defaults of the preset " << kDefaultPreset << ";\n"
+         "# rubblequake run --preset NAME (and shake --preset NAME --print-parameters) uses NAME's.\n";
   print_handler(h, out);
 }
 
-void write_parameters(const RunParameters& p, std::ostream& out) {
+void write_parameters(const RunParameters& p, std::ostream& out, const HandlerFn& store_extra) {
   ParameterHandler h;
   declare_all(h);
   store_parameters(h, CoreParameters{p.body, p.seismic, p.impactor});
@@ -421,6 +403,7 @@ void write_parameters(const RunParameters& p, std::ostream& out) {
   h.set("Include spin", p.gravity.include_spin ? "true" : "false");
   h.leave_subsection();
   history::set_entry_values(h, p.history_entries);
+  if (store_extra) store_extra(h);
   std::map<std::string, std::string> notes;
   if (!p.frequency_resolved_from.empty())
     notes["Seismic properties/Seismic frequency"] = "resolved from Frequency choice = " + p.frequency_resolved_from;

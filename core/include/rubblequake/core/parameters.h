@@ -14,6 +14,8 @@
 //
 // Implemented in rq_core_prm, which links deal.II privately: this header only forward-declares
 // dealii::ParameterHandler, and rubblequake::core itself never links deal.II.
+#include <iosfwd>
+#include <map>
 #include <string>
 
 #include "rubblequake/core/properties.h"
@@ -47,6 +49,12 @@ std::string vec3(const Vec3& v);
 double get_number(dealii::ParameterHandler& prm, const std::string& subsection, const std::string& entry);
 /// Three comma-separated numbers.
 Vec3 get_vec3(dealii::ParameterHandler& prm, const std::string& entry);
+/// The one printed form of every parameter listing (--print-parameters, shake --print-parameters,
+/// a run's parameters.prm): the handler's entries in declaration order, each with its
+/// documentation, default and allowed values (the pattern in words), then "set Name = value".
+/// The listing is itself a valid .prm.  notes: "Subsection/Entry" -> a comment on that set line.
+void print_documented(dealii::ParameterHandler& prm, std::ostream& out,
+                      const std::map<std::string, std::string>& notes = {});
 }  // namespace prm
 
 }  // namespace rubblequake

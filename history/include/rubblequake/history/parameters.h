@@ -24,8 +24,6 @@ void declare_parameters(dealii::ParameterHandler& prm);
 /// Reads subsection "History" into `config` (only the fields it declares); InputError naming
 /// "History/<entry>" on a bad value.
 void parse_parameters(dealii::ParameterHandler& prm, HistoryConfig& config);
-/// The subsection as --print-parameters lists it: doc, default and allowed values per entry.
-void print_parameters(std::ostream& out);
 /// Every entry of subsection "History" as (name, text) pairs, as read; and the inverse, which
 /// sets them in a handler that has them declared (the run's parameters.prm lists them).
 std::vector<std::pair<std::string, std::string>> entry_values(dealii::ParameterHandler& prm);

@@ -20,6 +20,9 @@
 
 namespace rubblequake::pipeline {
 
+/// The bin preset of a run that names none (rubblequake run without --preset).
+inline constexpr const char* kDefaultPreset = "laptop";
+
 /// The stages, in order, as the run names them (result.json's stage_wall_s, the resume list).
 inline const std::vector<std::string>& stage_names() {
   static const std::vector<std::string> names = {"frequency", "loading", "history", "bed", "shake", "outputs"};
@@ -31,7 +34,7 @@ struct RunOptions {
   /// defaults (the paper's Itokawa case).
   std::string parameters_file;
   /// ci | laptop | paper: the defaults of subsection "Regolith bin".
-  std::string preset = "laptop";
+  std::string preset = kDefaultPreset;
   /// The run directory; "" = Output/Directory of the parameters.
   std::string out;
   /// Cache of prepared beds, meshes and transfer tables (docs/pipeline.md, "Caches").

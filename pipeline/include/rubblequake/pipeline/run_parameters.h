@@ -87,9 +87,10 @@ void declare_run_parameters(dealii::ParameterHandler& prm);
 /// Reads a .prm file ("" gives the built-in defaults).  InputError on unknown entries, bad
 /// values or an unreadable file.  The frequency is not resolved here.
 RunParameters read_parameters(const std::string& file);
-/// The same, with further subsections that are not in the stage registry (the bin's "Regolith bin",
-/// whose defaults depend on the preset): `declare_extra` declares them in the same handler before
-/// the file is read, `parse_extra` reads them after the registered stages.
+/// The same, with declarations of its own: `declare_extra` declares (or re-declares, with other
+/// defaults) entries in the same handler before the file is read, `parse_extra` reads them after
+/// the registered stages.  The run re-declares "Regolith bin" with its preset's defaults (the
+/// registry holds them with the defaults of the run's default preset, laptop).
 using HandlerFn = std::function<void(dealii::ParameterHandler&)>;
 RunParameters read_parameters(const std::string& file, const HandlerFn& declare_extra, const HandlerFn& parse_extra);
 /// The history stage's configuration from the run's parameters (body, seismic properties, the
@@ -102,8 +103,10 @@ history::HistoryConfig history_config(const RunParameters& p);
 void resolve_frequency(RunParameters& p, std::ostream& log);
 /// Every parameter with its default, allowed values and meaning (a valid parameter file).
 void print_parameters(std::ostream& out);
-/// The parameters actually used (for the run directory), in the same form.
-void write_parameters(const RunParameters& p, std::ostream& out);
+/// The parameters actually used (for the run directory), in the same form.  `store_extra` runs
+/// after the registered stages' values are set: the run re-declares "Regolith bin" with its
+/// preset's defaults and sets the bin's values there (dem::store_parameters).
+void write_parameters(const RunParameters& p, std::ostream& out, const HandlerFn& store_extra = {});
 
 /// The unit an entry's documentation names ("..., m (..." or "... in m"), "" for none.
 std::string unit_from_doc(const std::string& doc);
