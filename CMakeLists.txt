@@ -134,6 +134,9 @@ add_subdirectory(output)
 add_subdirectory(dem)  # the regolith bin (LAMMPS); before app/, which links RQ_APP_LIBS
 add_subdirectory(pipeline)  # the whole chain as a library, before app/ (its command line)
 add_subdirectory(app)
+if(NOT RQ_SANITIZE)  # an ASan-instrumented extension cannot load into an uninstrumented python
+  add_subdirectory(python)  # the Python package (pybind11), docs/python.md
+endif()
 add_subdirectory(validation)
 add_subdirectory(tests)
 add_subdirectory(bench)
