@@ -26,11 +26,15 @@ target_link_libraries(_rubblequake PRIVATE rq_pipeline rq_history rq_diffusion r
 set(RQ_PY_BUILD_DIR ${CMAKE_CURRENT_BINARY_DIR}/rubblequake)
 set_target_properties(_rubblequake PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${RQ_PY_BUILD_DIR})
 file(GLOB RQ_PY_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/rubblequake/*.py)
+set(RQ_PY_COPIES)
 foreach(f ${RQ_PY_SOURCES})
   get_filename_component(n ${f} NAME)
-  add_custom_command(TARGET _rubblequake POST_BUILD
+  add_custom_command(OUTPUT ${RQ_PY_BUILD_DIR}/${n} DEPENDS ${f}
                      COMMAND ${CMAKE_COMMAND} -E copy_if_different ${f} ${RQ_PY_BUILD_DIR}/${n})
+  list(APPEND RQ_PY_COPIES ${RQ_PY_BUILD_DIR}/${n})
 endforeach()
+add_custom_target(rq_python_sources ALL DEPENDS ${RQ_PY_COPIES})
+add_dependencies(_rubblequake rq_python_sources)
 
 # Installed as <prefix>/lib/python3/dist-packages/rubblequake (Debian's layout; docs/python.md
 # says which PYTHONPATH finds it).
