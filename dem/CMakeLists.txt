@@ -51,6 +51,11 @@ set_target_properties(dem_brazil_nut PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJE
 add_executable(dem_quiet_threshold ${PROJECT_SOURCE_DIR}/validation/dem_quiet_threshold.cpp)
 target_link_libraries(dem_quiet_threshold PRIVATE rubblequake::dem rq_warnings)
 set_target_properties(dem_quiet_threshold PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+# Taps followed to rest, per contact stiffness and time step (docs/dem.md § 9): the softening and
+# time-step studies.
+add_executable(dem_tap_study ${PROJECT_SOURCE_DIR}/validation/dem_tap_study.cpp)
+target_link_libraries(dem_tap_study PRIVATE rubblequake::dem rq_warnings)
+set_target_properties(dem_tap_study PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 # The Brazil-nut validation as a test (about 30 s on the shared 2-core machine).
 add_test(NAME DemValidation.BrazilNutRisesAtGamma3NotBelowOne COMMAND dem_brazil_nut --cycles 40
          --work ${CMAKE_CURRENT_BINARY_DIR}/brazil_nut)

@@ -32,6 +32,7 @@
 #include "rubblequake/core/errors.h"
 #include "rubblequake/dem/bin.h"
 #include "rubblequake/dem/lammps.h"
+#include "dem_study.h"
 
 using namespace rubblequake;
 using namespace rubblequake::dem;
@@ -40,22 +41,9 @@ namespace fs = std::filesystem;
 namespace {
 
 DemParameters bed_parameters(const std::string& preset_name, unsigned seed) {
-  DemParameters p;
-  if (preset_name == "quarter-laptop") {
-    p = preset("laptop");
-    p.bed.classes = {{"S", 0.25, 2500}, {"M", 0.75, 3}, {"L", 1.5, 1}};
-    p.bed.box_x = p.bed.box_y = 4.5;
-    p.bed.box_height = 30.0;
-  } else if (preset_name == "ci") {
-    p = preset("ci");
-  } else {
-    throw InputError("--preset", "'" + preset_name + "'", "ci | quarter-laptop");
-  }
-  p.bed.seed = seed;
+  if (preset_name == "laptop") throw InputError("--preset", "'laptop'", "ci | quarter-laptop");
+  DemParameters p = study::box(preset_name, seed);
   p.shake.between_events = "immediate";  // the event alone: no settling after it
-  p.shake.budget_time = 0.0;
-  p.shake.budget_wall = 0.0;
-  p.shake.checkpoint_interval = 0.0;
   return p;
 }
 
@@ -146,31 +134,10 @@ Measures compare(const Snapshot& a, const Snapshot& b, double Lx, double Ly, dou
   return m;
 }
 
-double mean(const std::vector<double>& v) {
-  double s = 0;
-  for (double x : v) s += x;
-  return v.empty() ? 0 : s / static_cast<double>(v.size());
-}
-double sdev(const std::vector<double>& v) {
-  if (v.size() < 2) return 0;
-  const double m = mean(v);
-  double s = 0;
-  for (double x : v) s += (x - m) * (x - m);
-  return std::sqrt(s / static_cast<double>(v.size() - 1));
-}
-
+using study::mean;
+using study::sdev;
 std::vector<double> parse_list(const std::string& text) {
-  std::vector<double> v;
-  std::stringstream ss(text);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    char* end = nullptr;
-    const double x = std::strtod(item.c_str(), &end);
-    if (item.empty() || *end != '\0' || !(x > 0) || !std::isfinite(x))
-      throw InputError("--gammas", "'" + text + "'", "comma-separated Gamma > 0");
-    v.push_back(x);
-  }
-  if (v.empty()) throw InputError("--gammas", "empty", "comma-separated Gamma > 0");
+  std::vector<double> v = study::positive_list("--gammas", text);
   std::sort(v.begin(), v.end());
   return v;
 }
