@@ -19,6 +19,7 @@ endif()
 option(RQ_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(RQ_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(RQ_WITH_DEALII "Build the deal.II-based parts (parameter files, FEM)" ON)
+option(RQ_WITH_PYTHON "Build the Python package (pybind11; required unless OFF)" ON)
 option(RQ_SANITIZE "Instrument rubblequake's own code with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
 # The sanitizer build (docs/testing.md): every target this project defines is compiled and linked

@@ -11,8 +11,13 @@ if(Python3_FOUND)
   find_package(pybind11 CONFIG)
 endif()
 if(NOT Python3_FOUND OR NOT pybind11_FOUND)
-  message(STATUS "rubblequake: no Python 3 development files or pybind11 (pybind11-dev, scripts/install-deps.sh): "
-                 "the Python package is not built")
+  # Not silently: a build without the package would also run none of its tests.
+  if(RQ_WITH_PYTHON)
+    message(FATAL_ERROR "rubblequake: no Python 3 development files or pybind11 for ${Python3_EXECUTABLE} "
+                        "(scripts/install-deps.sh installs python3-dev's pieces and pybind11-dev); "
+                        "-DRQ_WITH_PYTHON=OFF builds without the Python package")
+  endif()
+  message(STATUS "rubblequake: RQ_WITH_PYTHON=OFF and no pybind11: the Python package is not built")
   return()
 endif()
 message(STATUS "rubblequake: the Python package for ${Python3_EXECUTABLE} (${Python3_VERSION})")

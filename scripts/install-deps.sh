@@ -14,7 +14,7 @@ packages=(
   nlohmann-json3-dev                   # JSON output (--json) and schedule/bed descriptions
   libnanoflann-dev                     # k-d tree: transfer-table site lookup, surface queries
   libboost-dev                         # Boost.Math elliptic integrals: independent reference in the gravity tests
-  pybind11-dev python3-numpy python3-h5py python3-matplotlib python3-pytest  # the Python package (python/, docs/python.md) and its tests
+  pybind11-dev python3-dev python3-numpy python3-h5py python3-matplotlib python3-pytest  # the Python package (python/, docs/python.md) and its tests
 )
 missing=()
 for p in "${packages[@]}"; do
