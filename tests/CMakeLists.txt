@@ -15,6 +15,7 @@ if(TARGET test_pipeline)
   add_dependencies(test_pipeline rubblequake)
 endif()
 # rubblequake::pipeline in-process: equal to the command line, stopped and resumed by its option.
+rq_add_test(test_artifact_store SOURCES test_artifact_store.cpp LIBS rq_pipeline)
 rq_add_test(test_pipeline_library SOURCES test_pipeline_library.cpp LIBS rq_pipeline rubblequake::history TIMEOUT 300)
 if(TARGET test_pipeline_library)
   target_compile_definitions(test_pipeline_library PRIVATE RQ_EXE="$<TARGET_FILE:rubblequake>")

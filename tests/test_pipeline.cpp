@@ -297,9 +297,10 @@ TEST(Pipeline, BedIsCachedByTheInputsOfItsPreparation) {
   EXPECT_EQ(a["bed_cache"], "prepared and cached");
   ASSERT_EQ(entries(), 1);
   for (const auto& e : fs::directory_iterator(cache)) {
+    if (!e.is_directory()) continue;
     EXPECT_TRUE(fs::exists(e.path() / "bed.json"));
     EXPECT_TRUE(fs::exists(e.path() / "bed.restart"));
-    std::ifstream in(e.path() / "inputs.txt");
+    std::ifstream in(e.path().string() + ".inputs");
     std::string line;
     std::getline(in, line);
     EXPECT_NE(line.find("seed=12345"), std::string::npos) << line;

@@ -27,7 +27,7 @@ endif()
 if(TARGET rq_diffusion_fem AND TARGET rq_modal_fem AND TARGET rq_dem)
   add_executable(cuboid_vs_ellipsoid_segregation cuboid_vs_ellipsoid_segregation.cpp)
   target_link_libraries(cuboid_vs_ellipsoid_segregation PRIVATE rq_diffusion_fem rq_meshes rubblequake::history
-                        rubblequake::modal_fem rubblequake::dem rq_output rq_warnings)
+                        rubblequake::modal_fem rubblequake::dem rq_output rq_pipeline rq_warnings)
   set_target_properties(cuboid_vs_ellipsoid_segregation PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 endif()
 # rubblequake run: a 2-member ci ensemble on 1 rank and under mpirun -np 2, timed side by side.

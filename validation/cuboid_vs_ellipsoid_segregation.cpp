@@ -44,7 +44,7 @@
 #include <string>
 #include <vector>
 
-#include "rubblequake/core/content_key.h"
+#include "rubblequake/pipeline/artifact_store.h"
 #include "rubblequake/core/errors.h"
 #include "rubblequake/dem/bin.h"
 #include "rubblequake/dem/options.h"
@@ -160,9 +160,8 @@ TableInfo table_for(const Settings& s, double h, double h0, const Body& body, co
      << " lambda=" << dp.damping_rate() << " sigma=" << dp.source_width << " end=" << o.end_time
      << " spd=" << o.samples_per_decade << " degree=" << o.degree << " solver=" << o.linear_solver
      << " rtol=" << o.relative_tolerance << " atol=" << o.absolute_tolerance << " cg=" << o.cg_tolerance;
-  const std::string key = content_key(in.str());
-  fs::create_directories(s.cache);
-  info.file = (fs::path(s.cache) / ("ellipsoid-table-" + key + ".h5")).string();
+  const pipeline::ArtifactStore store(s.cache);
+  info.file = store.path("ellipsoid-table", in.str(), ".h5").string();
   if (fs::exists(info.file)) {
     info.reused = true;
     const auto t = diffusion::load_transfer_table(info.file);
@@ -172,16 +171,15 @@ TableInfo table_for(const Settings& s, double h, double h0, const Body& body, co
     return info;
   }
   const meshes::MeshSpec spec = meshes::ellipsoid_refined_near(body.axes, h, x, h0, 3 * s.sigma);
-  const std::string mesh = (fs::path(s.cache) / ("ellipsoid-" + key + ".msh")).string();
-  meshes::generate_mesh(spec, mesh);
+  const std::string mesh =
+      store.commit("ellipsoid", in.str(), ".msh", [&](const fs::path& tmp) { meshes::generate_mesh(spec, tmp.string()); })
+          .path.string();
   const diffusion::fem::FemDiffusion solver(mesh, dp, o);
   progress("table h = " + num(h) + " m, h0 = " + num(h0) + " m: solving on " + std::to_string(solver.n_dofs()) +
            " DoFs (end time " + num(o.end_time) + " s)...");
   diffusion::TransferTable t = solver.transfer_table(x);
   t.volume = solver.volume();
-  diffusion::save_transfer_table(t, info.file + ".tmp");
-  fs::rename(info.file + ".tmp", info.file);
-  output::write_file_atomically(info.file + ".inputs", in.str() + "\n");
+  store.commit("ellipsoid-table", in.str(), ".h5", [&](const fs::path& tmp) { diffusion::save_transfer_table(t, tmp.string()); });
   info.wall = t.stats.wall_seconds;
   plateau_check(t, info);
   progress("table h = " + num(h) + " m: " + std::to_string(info.dofs) + " DoFs, " + std::to_string(info.sites) +
@@ -204,15 +202,15 @@ TableInfo given_table(const std::string& file) {
 std::string table_at(const Settings& s, const std::string& file, double lambda) {
   const diffusion::TransferTable t = diffusion::load_transfer_table(file);
   if (std::fabs(t.damping_rate - lambda) <= 1e-12 * lambda) return file;
-  fs::create_directories(s.cache);
   std::ostringstream k;
   k.precision(17);
   k << fs::absolute(file).string() << " " << fs::file_size(file) << " lambda=" << lambda;
-  const std::string out = (fs::path(s.cache) / ("ellipsoid-table-" + content_key(k.str()) + ".h5")).string();
-  if (!fs::exists(out)) {
-    diffusion::save_transfer_table(diffusion::with_damping_rate(t, lambda), out + ".tmp");
-    fs::rename(out + ".tmp", out);
-  }
+  const std::string out = pipeline::ArtifactStore(s.cache)
+                              .commit("ellipsoid-table", k.str(), ".h5",
+                                      [&](const fs::path& tmp) {
+                                        diffusion::save_transfer_table(diffusion::with_damping_rate(t, lambda), tmp.string());
+                                      })
+                              .path.string();
   return out;
 }
 
@@ -532,20 +530,16 @@ int main(int argc, char** argv) {
       for (unsigned seed : s.beds) {
         dem::DemParameters dp_bed = dem_base;
         dp_bed.bed.seed = seed;
-        // Keyed by every input of the preparation (dem::preparation_inputs, as `rubblequake run`
-        // keys its beds), so a changed bin or preset prepares a new bed.
-        const fs::path bed_dir =
-            fs::path(s.cache) / ("bed-" + s.preset + "-" + std::to_string(seed) + "-" +
-                                 content_key(dem::preparation_inputs(dp_bed) + " | cuboid_vs_ellipsoid_segregation v1"));
+        // The run's own bed entry (pipeline::bed_inputs: every input of the preparation, 1 rank),
+        // so that this program and `rubblequake run` share their prepared beds.
+        const pipeline::ArtifactStore store(s.cache);
+        const std::string inputs = pipeline::bed_inputs(dem::preparation_inputs(dp_bed), 1);
+        const fs::path bed_dir = store.path("bed", inputs);
         if (!fs::exists(bed_dir / "bed.json")) {
           progress("bed " + std::to_string(seed) + " (" + s.preset + "): preparing...");
           dem::Bin prep(dp_bed, work);
           prep.prepare();
-          fs::create_directories(bed_dir.parent_path());
-          const fs::path tmp = bed_dir.string() + ".tmp";
-          fs::remove_all(tmp);
-          prep.save_bed(tmp.string());
-          fs::rename(tmp, bed_dir);
+          store.commit("bed", inputs, "", [&](const fs::path& tmp) { prep.save_bed(tmp.string()); });
         } else {
           progress("bed " + std::to_string(seed) + " (" + s.preset + "): reusing " + bed_dir.string());
         }

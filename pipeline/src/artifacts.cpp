@@ -1,6 +1,5 @@
 #include "artifacts.h"
 
-#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -16,6 +15,7 @@
 #include "rubblequake/diffusion/fem/transfer_table_io.h"
 #include "rubblequake/meshes/meshes.h"
 #include "rubblequake/output/output.h"
+#include "rubblequake/pipeline/artifact_store.h"
 #include "rubblequake/diffusion/patch_signal.h"
 #include "rubblequake/pipeline/loading.h"
 
@@ -49,24 +49,22 @@ std::string cached_transfer_table(const std::string& mesh, const diffusion::Diff
          << " solver=" << opt.linear_solver << " rtol=" << opt.relative_tolerance << " atol=" << opt.absolute_tolerance
          << " format=2";  // 2: quadratic tables
   if (curved_axes) inputs << " curved=" << (*curved_axes)[0] << "," << (*curved_axes)[1] << "," << (*curved_axes)[2];
-  const std::string key = hex_key(fnv1a64(inputs.str(), fnv1a64(read_text(mesh))));
-  const fs::path file = cache_dir / ("transfer-" + key + ".h5");
+  // The mesh enters by the key of its bytes: a table is the table of that mesh, wherever it lies.
+  inputs << " mesh=" << content_key(read_text(mesh));
+  const ArtifactStore store(cache_dir);
+  const fs::path file = store.path("transfer", inputs.str(), ".h5");
   reused = ranks.broadcast(ranks.world_rank == 0 && fs::exists(file) ? 1 : 0) != 0;
   if (reused) {
-    log << "transfer table: reusing " << file.string() << " (key " << key << ")\n";
+    log << "transfer table: reusing " << file.string() << "\n";
     return file.string();
   }
-  if (ranks.world_rank == 0) fs::create_directories(cache_dir);
   const diffusion::fem::FemDiffusion solver(mesh, diffusion_params, opt);
-  log << "transfer table: solving on " << solver.n_dofs() << " DoFs (key " << key << ")\n";
+  log << "transfer table: solving on " << solver.n_dofs() << " DoFs (" << file.filename().string() << ")\n";
   diffusion::fem::TransferTable table = solver.transfer_table(patch);
   table.volume = solver.volume();
-  if (ranks.world_rank == 0) {
-    const std::string tmp = file.string() + ".tmp";
-    diffusion::fem::save_transfer_table(table, tmp);
-    fs::rename(tmp, file);
-    output::write_file_atomically(file.string() + ".inputs", "mesh=" + mesh + " " + inputs.str() + "\n");
-  }
+  if (ranks.world_rank == 0)
+    store.commit("transfer", inputs.str(), ".h5",
+                 [&](const fs::path& tmp) { diffusion::fem::save_transfer_table(table, tmp.string()); });
   ranks.barrier();
   return file.string();
 }
@@ -92,26 +90,28 @@ std::string cached_ellipsoid_mesh(const Vec3& axes, double h, double sigma, cons
   in.precision(17);
   in << "ellipsoid axes=" << axes[0] << "," << axes[1] << "," << axes[2] << " h=" << h << " h0=" << h / 8
      << " radius=" << 3 * sigma << " near=" << patch[0] << "," << patch[1] << "," << patch[2] << " format=1";
-  const std::string key = content_key(in.str());
-  const fs::path file = cache_dir / ("ellipsoid-" + key + ".msh");
-  if (ranks.world_rank == 0 && !fs::exists(file)) {
-    fs::create_directories(cache_dir);
-    const fs::path tmp = cache_dir / ("ellipsoid-" + key + ".tmp-" + std::to_string(::getpid()) + ".msh");
-    const meshes::MeshInfo info = meshes::generate_mesh(spec, tmp.string());
-    fs::rename(tmp, file);
-    output::write_file_atomically(file.string() + ".inputs", in.str() + "\n");
-    log << "built-in ellipsoid: meshed " << file.string() << " (" << info.n_tetrahedra << " tetrahedra)\n";
-  } else if (ranks.world_rank == 0) {
-    log << "built-in ellipsoid: reusing " << file.string() << "\n";
+  const ArtifactStore store(cache_dir);
+  fs::path file;
+  if (ranks.world_rank == 0) {
+    meshes::MeshInfo info;
+    const ArtifactStore::Commit c = store.commit("ellipsoid", in.str(), ".msh", [&](const fs::path& tmp) {
+      info = meshes::generate_mesh(spec, tmp.string());
+    });
+    file = c.path;
+    if (c.made)
+      log << "built-in ellipsoid: meshed " << file.string() << " (" << info.n_tetrahedra << " tetrahedra)\n";
+    else
+      log << "built-in ellipsoid: reusing " << file.string() << "\n";
   }
   ranks.barrier();
-  return file.string();
+  return store.path("ellipsoid", in.str(), ".msh").string();
 }
 
 BedCacheEntry bed_cache_entry(const dem::DemParameters& bed_params, int ranks_per_member, const fs::path& cache_dir) {
   BedCacheEntry e;
-  e.inputs = dem::preparation_inputs(bed_params) + " | ranks=" + std::to_string(ranks_per_member) + " | format=2";
-  e.dir = cache_dir / ("bed-" + content_key(e.inputs));
+  e.inputs = bed_inputs(dem::preparation_inputs(bed_params), ranks_per_member);
+  e.cache = cache_dir;
+  e.dir = ArtifactStore(cache_dir).path("bed", e.inputs);
   return e;
 }
 
@@ -130,16 +130,9 @@ void copy_bed_files(const fs::path& from, const fs::path& to) {
     if (e.is_regular_file()) fs::copy_file(e.path(), to / e.path().filename(), fs::copy_options::overwrite_existing);
 }
 
-void bed_cache_store(const BedCacheEntry& entry, const fs::path& bed_dir, int bed_index) {
-  // Into a temporary beside the entry, renamed at once: a reader sees a whole entry or none
-  // (two runs that prepared the same bed: the second rename fails and its copy is dropped).
-  const fs::path tmp = entry.dir.string() + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(bed_index);
-  std::error_code ec;
-  fs::remove_all(tmp, ec);
-  copy_bed_files(bed_dir, tmp);
-  output::write_file_atomically((tmp / "inputs.txt").string(), entry.inputs + "\n");
-  fs::rename(tmp, entry.dir, ec);
-  if (ec) fs::remove_all(tmp, ec);
+void bed_cache_store(const BedCacheEntry& entry, const fs::path& bed_dir) {
+  // Two runs that prepared the same bed: the first commit stays, the second copy is dropped.
+  ArtifactStore(entry.cache).commit("bed", entry.inputs, "", [&](const fs::path& tmp) { copy_bed_files(bed_dir, tmp); });
 }
 
 void register_fem_table_patch_signal(const std::string& cache_dir) {

@@ -1,8 +1,8 @@
 #pragma once
 // The run's cached artifacts (docs/pipeline.md, "Caches"): the built-in ellipsoid's mesh, the
 // transfer tables of History/Loading = fem-table:..., and prepared beds, each under the key of
-// its canonical inputs (rubblequake/core/content_key.h) in one cache directory.  Every entry is
-// written to a temporary beside it and renamed, so that a reader sees a whole entry or none.
+// its canonical inputs in one rubblequake::pipeline::ArtifactStore (artifact_store.h: atomic
+// commits, safe for concurrent writers).
 // Internal to the pipeline.
 #include <filesystem>
 #include <optional>
@@ -34,20 +34,21 @@ std::string cached_transfer_table(const std::string& mesh, const diffusion::Diff
                                   const std::filesystem::path& cache_dir, bool& reused, std::ostream& log,
                                   const Ranks& ranks);
 
-/// A prepared bed in the cache: CACHE/bed-KEY/ (bed.json + bed.restart), KEY the hash of every
-/// input of the preparation (dem::preparation_inputs) and of the group's rank count (a bed
-/// prepared on other ranks differs in its last digits).
+/// A prepared bed in the cache (ArtifactStore, kind "bed"): CACHE/bed-KEY/ (bed.json +
+/// bed.restart), KEY the hash of bed_inputs(): every input of the preparation and the group's
+/// rank count.
 struct BedCacheEntry {
   std::filesystem::path dir;
-  std::string inputs;  ///< the canonical inputs (kept beside the entry as inputs.txt)
+  std::filesystem::path cache;
+  std::string inputs;  ///< the canonical inputs (kept beside the entry as bed-KEY.inputs)
 };
 BedCacheEntry bed_cache_entry(const dem::DemParameters& bed_params, int ranks_per_member,
                               const std::filesystem::path& cache_dir);
 /// Whether the entry holds a bed (dem::check_bed_files).
 bool bed_cache_has(const BedCacheEntry& entry);
-/// Copies the bed files of `bed_dir` into the entry (atomically: two runs that prepared the same
+/// Commits the bed files of `bed_dir` as the entry (atomically; two runs that prepared the same
 /// bed keep the first).
-void bed_cache_store(const BedCacheEntry& entry, const std::filesystem::path& bed_dir, int bed_index);
+void bed_cache_store(const BedCacheEntry& entry, const std::filesystem::path& bed_dir);
 /// Copies the regular files of `from` into `to` (created).
 void copy_bed_files(const std::filesystem::path& from, const std::filesystem::path& to);
 

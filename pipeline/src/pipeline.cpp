@@ -492,7 +492,7 @@ void Pipeline::stage_beds() {
     prep.prepare(bin_hooks.hooks);
     prep.save_bed(s.bed_dir(b).string());
     ++beds_prepared;
-    if (bed_cache && ranks.group_rank == 0) bed_cache_store(entry, s.bed_dir(b), b);
+    if (bed_cache && ranks.group_rank == 0) bed_cache_store(entry, s.bed_dir(b));
   }
   if (ranks.mpi) {
     int counts[2] = {ranks.group_rank == 0 ? beds_from_cache : 0, ranks.group_rank == 0 ? beds_prepared : 0};
