@@ -99,12 +99,65 @@ BinHooks hooks_for(std::ofstream* file, const std::string& bar_label) {
   return BinHooks{h, bar};
 }
 
-// The columns of members.csv and run.h5's /members.
-constexpr int kColumnCount = 15;
-const char* const kColumns[kColumnCount] = {"member", "history", "bed", "bed_seed", "m_upper", "m_total", "l_upper", "l_total",
-                                            "zcom_m_start", "zcom_m_end", "zcom_l_end", "energy_fraction", "shaken_time_s",
-                                            "steps", "wall_s"};
-const char* const kColumnUnits[kColumnCount] = {"1", "1", "1", "1", "1", "1", "1", "1", "1", "1", "1", "1", "s", "1", "s"};
+// One ensemble member's row of members.csv and run.h5's /members, read from its member.json.
+struct MemberRow {
+  double member = 0, history = 0, bed = 0, bed_seed = 0;
+  double m_upper = 0, m_total = 0, l_upper = 0, l_total = 0;
+  double zcom_m_start = 0, zcom_m_end = 0, zcom_l_end = 0;
+  double energy_fraction = 0, shaken_time_s = 0, steps = 0, wall_s = 0;
+
+  static MemberRow from_json(const nlohmann::json& m) {
+    MemberRow r;
+    r.member = num_of(m["member"]);
+    r.history = num_of(m["history"]);
+    r.bed = num_of(m["bed"]);
+    r.bed_seed = num_of(m["bed_seed"]);
+    r.m_upper = num_of(m["boulders_in_upper_layer"]["M"]);
+    r.m_total = num_of(m["boulders_total"]["M"]);
+    r.l_upper = num_of(m["boulders_in_upper_layer"]["L"]);
+    r.l_total = num_of(m["boulders_total"]["L"]);
+    r.zcom_m_start = num_of(m["zcom_medium_initial"]);
+    r.zcom_m_end = num_of(m["zcom_medium_final"]);
+    r.zcom_l_end = num_of(m["zcom_large_final"]);
+    r.energy_fraction = num_of(m["energy_fraction_delivered"]);
+    r.shaken_time_s = num_of(m["shaken_time_s"]);
+    r.steps = num_of(m["steps"]);
+    r.wall_s = num_of(m["wall_s"]);
+    return r;
+  }
+};
+
+// The columns, in file order: name, unit, field.
+struct MemberColumn {
+  const char* name;
+  const char* unit;
+  double MemberRow::*field;
+};
+const MemberColumn kMemberColumns[] = {
+    {"member", "1", &MemberRow::member},
+    {"history", "1", &MemberRow::history},
+    {"bed", "1", &MemberRow::bed},
+    {"bed_seed", "1", &MemberRow::bed_seed},
+    {"m_upper", "1", &MemberRow::m_upper},
+    {"m_total", "1", &MemberRow::m_total},
+    {"l_upper", "1", &MemberRow::l_upper},
+    {"l_total", "1", &MemberRow::l_total},
+    {"zcom_m_start", "1", &MemberRow::zcom_m_start},
+    {"zcom_m_end", "1", &MemberRow::zcom_m_end},
+    {"zcom_l_end", "1", &MemberRow::zcom_l_end},
+    {"energy_fraction", "1", &MemberRow::energy_fraction},
+    {"shaken_time_s", "s", &MemberRow::shaken_time_s},
+    {"steps", "1", &MemberRow::steps},
+    {"wall_s", "s", &MemberRow::wall_s},
+};
+
+// One field over the members.
+std::vector<double> column(const std::vector<MemberRow>& rows, double MemberRow::*field) {
+  std::vector<double> v;
+  v.reserve(rows.size());
+  for (const auto& r : rows) v.push_back(r.*field);
+  return v;
+}
 
 }  // namespace
 
@@ -694,16 +747,9 @@ RunOutcome Pipeline::stage_outputs() {
 
   // The member table and the spread across members.
   std::vector<output::ZcomRun> member_series;  // for the z-COM comparison figure
-  std::vector<double> col[kColumnCount];
+  std::vector<MemberRow> rows;
   for (const auto& m : members) {
-    const double v[kColumnCount] = {num_of(m["member"]), num_of(m["history"]), num_of(m["bed"]),
-                                    num_of(m["bed_seed"]), num_of(m["boulders_in_upper_layer"]["M"]),
-                                    num_of(m["boulders_total"]["M"]), num_of(m["boulders_in_upper_layer"]["L"]),
-                                    num_of(m["boulders_total"]["L"]), num_of(m["zcom_medium_initial"]),
-                                    num_of(m["zcom_medium_final"]), num_of(m["zcom_large_final"]),
-                                    num_of(m["energy_fraction_delivered"]), num_of(m["shaken_time_s"]),
-                                    num_of(m["steps"]), num_of(m["wall_s"])};
-    for (int i = 0; i < kColumnCount; ++i) col[i].push_back(v[i]);
+    rows.push_back(MemberRow::from_json(m));
     output::ZcomRun zr;
     zr.label = member_name(m["member"].get<int>(), n_members) + " history " + std::to_string(m["history"].get<int>()) +
                " bed " + std::to_string(m["bed"].get<int>());
@@ -716,17 +762,18 @@ RunOutcome Pipeline::stage_outputs() {
     member_series.push_back(std::move(zr));
   }
   std::vector<double> zcom_change;
-  for (std::size_t i = 0; i < col[9].size(); ++i) zcom_change.push_back(col[9][i] - col[8][i]);
+  for (const auto& r : rows) zcom_change.push_back(r.zcom_m_end - r.zcom_m_start);
   struct Spread {
     const char* key;
     const char* what;
     std::vector<double> v;
   };
-  const std::vector<Spread> spread = {{"m_upper", "M in the upper layer", col[4]},
-                                      {"l_upper", "L in the upper layer", col[6]},
-                                      {"zcom_m_end", "z-COM(M)/depth at the end", col[9]},
+  const std::vector<double> m_upper = column(rows, &MemberRow::m_upper), zcom_m_end = column(rows, &MemberRow::zcom_m_end);
+  const std::vector<Spread> spread = {{"m_upper", "M in the upper layer", m_upper},
+                                      {"l_upper", "L in the upper layer", column(rows, &MemberRow::l_upper)},
+                                      {"zcom_m_end", "z-COM(M)/depth at the end", zcom_m_end},
                                       {"zcom_m_change", "z-COM(M)/depth change", zcom_change},
-                                      {"energy_fraction", "energy fraction delivered", col[11]}};
+                                      {"energy_fraction", "energy fraction delivered", column(rows, &MemberRow::energy_fraction)}};
   ojson spread_json = ojson::object();
   for (const auto& sp : spread) spread_json[sp.key] = ojson{{"mean", number(mean_of(sp.v))}, {"std", number(std_of(sp.v))}};
   if (ensemble) {
@@ -736,8 +783,13 @@ RunOutcome Pipeline::stage_outputs() {
     for (const auto& sp : spread)
       comments.push_back(std::string(sp.key) + ": mean " + format_number(mean_of(sp.v)) + ", std " +
                          format_number(std_of(sp.v)) + " (sample, n - 1)");
-    std::vector<std::vector<double>> columns(col, col + kColumnCount);
-    output::write_csv(rd.path("members.csv"), comments, std::vector<std::string>(kColumns, kColumns + kColumnCount), columns);
+    std::vector<std::string> names;
+    std::vector<std::vector<double>> columns;
+    for (const auto& c : kMemberColumns) {
+      names.push_back(c.name);
+      columns.push_back(column(rows, c.field));
+    }
+    output::write_csv(rd.path("members.csv"), comments, names, columns);
   }
 
   bool png = false;
@@ -876,8 +928,8 @@ RunOutcome Pipeline::stage_outputs() {
     h5.dataset("/stage_wall", w, "s", "wall time of the stages frequency, loading, history, bed, shake, outputs");
     if (ensemble) {
       h5.group("/members");
-      for (int i = 0; i < kColumnCount; ++i)
-        h5.dataset(std::string("/members/") + kColumns[i], col[i], kColumnUnits[i], std::string("per member: ") + kColumns[i]);
+      for (const auto& c : kMemberColumns)
+        h5.dataset(std::string("/members/") + c.name, column(rows, c.field), c.unit, std::string("per member: ") + c.name);
     }
     h5.close();
   }
@@ -948,11 +1000,13 @@ RunOutcome Pipeline::stage_outputs() {
   } else {
     md << "\n## Members\n\n| member | history | bed (seed) | M upper | L upper | z-COM(M)/depth start -> end | energy fraction | wall (s) |\n"
        << "|---|---|---|---|---|---|---|---|\n";
-    for (std::size_t i = 0; i < members.size(); ++i)
-      md << "| " << member_name(static_cast<int>(i), n_members) << " | " << col[1][i] << " | " << col[2][i] << " ("
-         << col[3][i] << ") | " << col[4][i] << "/" << col[5][i] << " | " << col[6][i] << "/" << col[7][i] << " | "
-         << format_number(col[8][i]) << " -> " << format_number(col[9][i]) << " | " << format_number(col[11][i]) << " | "
-         << format_number(col[14][i]) << " |\n";
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+      const MemberRow& r = rows[i];
+      md << "| " << member_name(static_cast<int>(i), n_members) << " | " << r.history << " | " << r.bed << " ("
+         << r.bed_seed << ") | " << r.m_upper << "/" << r.m_total << " | " << r.l_upper << "/" << r.l_total << " | "
+         << format_number(r.zcom_m_start) << " -> " << format_number(r.zcom_m_end) << " | "
+         << format_number(r.energy_fraction) << " | " << format_number(r.wall_s) << " |\n";
+    }
     md << "\n## Spread across the " << n_members << " members (mean, sample std)\n\n";
     for (const auto& sp : spread)
       md << "- " << sp.what << ": " << format_number(mean_of(sp.v)) << " +- " << format_number(std_of(sp.v)) << "\n";
@@ -988,8 +1042,9 @@ RunOutcome Pipeline::stage_outputs() {
                    format_number(first.zcom_medium) + " -> " + format_number(last.zcom_medium) + " (" + sr.stop_reason + ")";
   } else {
     outcome.line = "wrote " + s.out + ": " + std::to_string(n_members) + " members; M in the upper layer " +
-                   format_number(mean_of(col[4])) + " +- " + format_number(std_of(col[4])) + ", z-COM(M)/depth at the end " +
-                   format_number(mean_of(col[9])) + " +- " + format_number(std_of(col[9]));
+                   format_number(mean_of(m_upper)) + " +- " + format_number(std_of(m_upper)) +
+                   ", z-COM(M)/depth at the end " + format_number(mean_of(zcom_m_end)) + " +- " +
+                   format_number(std_of(zcom_m_end));
   }
   return outcome;
 }
