@@ -3,7 +3,6 @@
 #include <unistd.h>
 
 #include <cmath>
-#include <cstdio>
 #include <iostream>
 #include <limits>
 #include <sstream>
@@ -162,52 +161,6 @@ void Options::help(std::ostream& out) const {
     if (!s.default_value.empty()) out << " [default: " << s.default_value << "]";
     out << "\n";
   }
-}
-
-std::string json_number(double v) {
-  if (!std::isfinite(v)) return "null";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
-
-std::string json_string(const std::string& s) {
-  std::string o = "\"";
-  for (char c : s) {
-    switch (c) {
-      case '"': o += "\\\""; break;
-      case '\\': o += "\\\\"; break;
-      case '\n': o += "\\n"; break;
-      case '\t': o += "\\t"; break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20) {
-          char b[8];
-          std::snprintf(b, sizeof b, "\\u%04x", c);
-          o += b;
-        } else {
-          o += c;
-        }
-    }
-  }
-  return o + "\"";
-}
-
-Json& Json::num(const std::string& k, double v) { items_.emplace_back(k, json_number(v)); return *this; }
-Json& Json::str(const std::string& k, const std::string& v) { items_.emplace_back(k, json_string(v)); return *this; }
-Json& Json::boolean(const std::string& k, bool v) { items_.emplace_back(k, v ? "true" : "false"); return *this; }
-Json& Json::array(const std::string& k, const std::vector<double>& v) {
-  std::string s = "[";
-  for (size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + json_number(v[i]);
-  items_.emplace_back(k, s + "]");
-  return *this;
-}
-Json& Json::object(const std::string& k, const Json& o) { items_.emplace_back(k, o.dump()); return *this; }
-Json& Json::raw(const std::string& k, const std::string& t) { items_.emplace_back(k, t); return *this; }
-std::string Json::dump() const {
-  std::string s = "{";
-  for (size_t i = 0; i < items_.size(); ++i)
-    s += (i ? ", " : "") + json_string(items_[i].first) + ": " + items_[i].second;
-  return s + "}";
 }
 
 }  // namespace rubblequake::app

@@ -4,7 +4,8 @@
 // Each subcommand lives in its own app/cmd_<name>.cpp and registers itself with
 // RQ_REGISTER_SUBCOMMAND; app/CMakeLists.txt compiles every cmd_*.cpp into the executable, so a
 // new stage adds a subcommand without editing shared files.  Conventions:
-//   * SI units on the command line; --help on every subcommand; --json prints one JSON object.
+//   * SI units on the command line; --help on every subcommand; --json prints one JSON object,
+//     built as an nlohmann::ordered_json (keys in the order they are set; non-finite numbers null).
 //   * bad input: InputError -> one line "rubblequake: error: ..." on stderr, exit status 2;
 //     run failure: RunError -> same form, exit status 1.
 #include <functional>
@@ -74,24 +75,6 @@ double parse_number(const std::string& option, const std::string& text);
 /// Parses an integer in [lo, hi] (a number whose value is a whole number, e.g. "3" or "3e2");
 /// InputError(option, ..., "an integer lo ... hi") otherwise.
 long parse_integer(const std::string& option, const std::string& text, long lo, long hi);
-
-/// A minimal JSON writer for the --json outputs (one object, keys in insertion order).
-class Json {
- public:
-  Json& num(const std::string& key, double v);  ///< non-finite numbers are written as null
-  Json& str(const std::string& key, const std::string& v);
-  Json& boolean(const std::string& key, bool v);
-  Json& array(const std::string& key, const std::vector<double>& v);
-  Json& object(const std::string& key, const Json& obj);
-  Json& raw(const std::string& key, const std::string& json_text);
-  std::string dump() const;
-
- private:
-  std::vector<std::pair<std::string, std::string>> items_;
-};
-
-std::string json_number(double v);
-std::string json_string(const std::string& s);
 
 using output::Progress;  ///< progress on long runs (rubblequake/output/progress.h)
 

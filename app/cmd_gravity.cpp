@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "cli.h"
@@ -260,22 +261,32 @@ int run_gravity(const std::vector<std::string>& args) {
   }
 
   if (o.is_set("json")) {
-    auto arr = [](const Vec3& v) { return std::vector<double>{v[0], v[1], v[2]}; };
-    Json j;
-    j.str("body", surface_given ? "surface" : "ellipsoid").num("density", density).num("spin_period", period)
-        .str("point_name", named ? ptext : "").array("point", arr(point)).array("normal", arr(normal))
-        .array("g", arr(sg.g)).num("g_magnitude", sg.g_magnitude())
-        .array("g_centrifugal", arr(sg.g_centrifugal)).num("g_centrifugal_magnitude", sg.g_centrifugal_magnitude())
-        .array("g_effective", arr(sg.g_effective)).num("g_effective_magnitude", sg.g_effective_magnitude())
-        .num("g_normal", sg.g_normal()).num("slope_deg", sg.slope_deg).num("potential", sg.potential)
-        .num("volume", field->volume());
+    nlohmann::ordered_json j;
+    j["body"] = surface_given ? "surface" : "ellipsoid";
+    j["density"] = density;
+    j["spin_period"] = period;
+    j["point_name"] = named ? ptext : "";
+    j["point"] = point;
+    j["normal"] = normal;
+    j["g"] = sg.g;
+    j["g_magnitude"] = sg.g_magnitude();
+    j["g_centrifugal"] = sg.g_centrifugal;
+    j["g_centrifugal_magnitude"] = sg.g_centrifugal_magnitude();
+    j["g_effective"] = sg.g_effective;
+    j["g_effective_magnitude"] = sg.g_effective_magnitude();
+    j["g_normal"] = sg.g_normal();
+    j["slope_deg"] = sg.slope_deg;
+    j["potential"] = sg.potential;
+    j["volume"] = field->volume();
     if (surface_given) {
-      j.str("surface", o.str("surface")).num("facets", static_cast<double>(surface.n_facets()))
-          .num("vertices", static_cast<double>(surface.vertices.size())).num("mean_radius", surface.mean_radius());
+      j["surface"] = o.str("surface");
+      j["facets"] = surface.n_facets();
+      j["vertices"] = surface.vertices.size();
+      j["mean_radius"] = surface.mean_radius();
     } else {
-      j.array("axes_full", {2 * semi[0], 2 * semi[1], 2 * semi[2]});
+      j["axes_full"] = Vec3{2 * semi[0], 2 * semi[1], 2 * semi[2]};
     }
-    if (!out_dir.empty()) j.str("out", out_dir);
+    if (!out_dir.empty()) j["out"] = out_dir;
     std::cout << j.dump() << "\n";
     return 0;
   }

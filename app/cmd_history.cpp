@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "cli.h"
@@ -373,46 +374,54 @@ int run_history_cmd(const std::vector<std::string>& args) {
   const HistoryTotals t = r.no_impacts ? HistoryTotals{} : r.ensemble[0].totals;
   const bool lit = c.reading == EnergyReading::Literal;
   if (o.is_set("json")) {
-    Json j;
-    j.array("expected_impacts", {r.populations.expected[0], r.populations.expected[1]})
-        .array("sampled_impacts", {double(t.impacts[0]), double(t.impacts[1])})
-        .num("d_min", r.bins.d_min)
-        .num("d_cut", r.bins.d_cut)
-        .num("d_max", r.bins.d_max)
-        .object("gamma_eq", Json().num("gamma1", r.gamma1).num("gamma2", r.gamma2).num("gamma3", r.gamma3).num("gamma3_bin2", r.gamma3_bin2).str("used", to_string(c.gamma_eq)).num("value", r.gamma_eq))
-        .array("energy_received", lit ? std::vector<double>{t.energy_literal[0], t.energy_literal[1]}
-                                      : std::vector<double>{t.energy_dissipated[0], t.energy_dissipated[1]})
-        .str("energy_units", lit ? "J s/kg" : "J/kg")
-        .str("energy_reading", to_string(c.reading))
-        .array("energy_literal", {t.energy_literal[0], t.energy_literal[1]})
-        .array("energy_dissipated", {t.energy_dissipated[0], t.energy_dissipated[1]})
-        .num("d_I", t.d_i);
+    nlohmann::ordered_json j;
+    j["expected_impacts"] = r.populations.expected;
+    j["sampled_impacts"] = t.impacts;
+    j["d_min"] = r.bins.d_min;
+    j["d_cut"] = r.bins.d_cut;
+    j["d_max"] = r.bins.d_max;
+    j["gamma_eq"]["gamma1"] = r.gamma1;
+    j["gamma_eq"]["gamma2"] = r.gamma2;
+    j["gamma_eq"]["gamma3"] = r.gamma3;
+    j["gamma_eq"]["gamma3_bin2"] = r.gamma3_bin2;
+    j["gamma_eq"]["used"] = to_string(c.gamma_eq);
+    j["gamma_eq"]["value"] = r.gamma_eq;
+    j["energy_received"] = lit ? t.energy_literal : t.energy_dissipated;
+    j["energy_units"] = lit ? "J s/kg" : "J/kg";
+    j["energy_reading"] = to_string(c.reading);
+    j["energy_literal"] = t.energy_literal;
+    j["energy_dissipated"] = t.energy_dissipated;
+    j["d_I"] = t.d_i;
     if (!r.no_impacts) {
       const Ellipsoid e = Ellipsoid::from_full_axes(c.body.axes);
-      j.object("d_I_patches", Json()
-                                  .num("X1", weighted_distance(r.impacts, parse_surface_point("X1", "X1", e)))
-                                  .num("X2", weighted_distance(r.impacts, parse_surface_point("X2", "X2", e)))
-                                  .num("X3", weighted_distance(r.impacts, parse_surface_point("X3", "X3", e))));
+      for (const char* x : {"X1", "X2", "X3"})
+        j["d_I_patches"][x] = weighted_distance(r.impacts, parse_surface_point(x, x, e));
     }
-    j.array("objects", {r.populations.objects[0], r.populations.objects[1]})
-        .object("limits_computed", Json().num("d_min", r.limits.d_min).num("d_cut", r.limits.d_cut).num("d_max", r.limits.d_max)
-                                       .num("qstar_J_per_kg", r.limits.qstar).num("farthest_distance", r.limits.farthest_distance))
-        .str("limits", to_string(c.limits))
-        .str("gravity", p.gravity.name())
-        .num("gravity_at_patch", r.limits.gravity)
-        .num("normalisation_factor", r.normalisation_factor)
-        .str("loading", r.loading_model)
-        .array("patch", {r.patch[0], r.patch[1], r.patch[2]})
-        .num("histories", c.histories)
-        .num("seed", static_cast<double>(c.seed))
-        .str("duration_model", to_string(c.load.duration))
-        .str("schedule", to_string(c.schedule))
-        .num("schedule_events", static_cast<double>(r.schedule.events.size()))
-        .num("schedule_energy", r.no_impacts ? 0.0 : r.schedule.total_energy());
-    if (with_cmp)
-      j.object("comparison", Json().str("model", cmp.model).num("gamma_ratio_median", cmp.ratio_median)
-                                  .num("gamma_ratio_min", cmp.ratio_min).num("gamma_ratio_max", cmp.ratio_max)
-                                  .array("energy_received", {cmp.energy[0], cmp.energy[1]}));
+    j["objects"] = r.populations.objects;
+    j["limits_computed"]["d_min"] = r.limits.d_min;
+    j["limits_computed"]["d_cut"] = r.limits.d_cut;
+    j["limits_computed"]["d_max"] = r.limits.d_max;
+    j["limits_computed"]["qstar_J_per_kg"] = r.limits.qstar;
+    j["limits_computed"]["farthest_distance"] = r.limits.farthest_distance;
+    j["limits"] = to_string(c.limits);
+    j["gravity"] = p.gravity.name();
+    j["gravity_at_patch"] = r.limits.gravity;
+    j["normalisation_factor"] = r.normalisation_factor;
+    j["loading"] = r.loading_model;
+    j["patch"] = r.patch;
+    j["histories"] = c.histories;
+    j["seed"] = c.seed;
+    j["duration_model"] = to_string(c.load.duration);
+    j["schedule"] = to_string(c.schedule);
+    j["schedule_events"] = r.schedule.events.size();
+    j["schedule_energy"] = r.no_impacts ? 0.0 : r.schedule.total_energy();
+    if (with_cmp) {
+      j["comparison"]["model"] = cmp.model;
+      j["comparison"]["gamma_ratio_median"] = cmp.ratio_median;
+      j["comparison"]["gamma_ratio_min"] = cmp.ratio_min;
+      j["comparison"]["gamma_ratio_max"] = cmp.ratio_max;
+      j["comparison"]["energy_received"] = cmp.energy;
+    }
     std::cout << j.dump() << "\n";
   } else {
     std::cout << "history at " << c.patch << " (" << r.loading_model << "), N = " << f(r.normalisation_factor) << "\n"

@@ -1,5 +1,6 @@
 // rubblequake mesh — volume meshes of the cuboid, the ellipsoid and the sphere (Gmsh).
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <optional>
 
 #include "cli.h"
@@ -58,13 +59,18 @@ int run_surface_mesh(const Options& o) {
     throw with_dashes(e);
   }
   if (o.is_set("json")) {
-    Json j;
-    j.str("surface", o.str("surface")).num("surface_facets", static_cast<double>(report.n_facets))
-        .num("surface_volume", report.volume).str("out", o.str("out")).num("size", o.number("size"))
-        .num("nodes", static_cast<double>(info.n_nodes)).num("tetrahedra", static_cast<double>(info.n_tetrahedra))
-        .num("volume", info.volume).num("relative_volume_difference", info.volume / report.volume - 1.0)
-        .array("bbox_min", {info.bbox_min[0], info.bbox_min[1], info.bbox_min[2]})
-        .array("bbox_max", {info.bbox_max[0], info.bbox_max[1], info.bbox_max[2]});
+    nlohmann::ordered_json j;
+    j["surface"] = o.str("surface");
+    j["surface_facets"] = report.n_facets;
+    j["surface_volume"] = report.volume;
+    j["out"] = o.str("out");
+    j["size"] = o.number("size");
+    j["nodes"] = info.n_nodes;
+    j["tetrahedra"] = info.n_tetrahedra;
+    j["volume"] = info.volume;
+    j["relative_volume_difference"] = info.volume / report.volume - 1.0;
+    j["bbox_min"] = info.bbox_min;
+    j["bbox_max"] = info.bbox_max;
     std::cout << j.dump() << "\n";
     return 0;
   }
@@ -150,13 +156,18 @@ int run_mesh(const std::vector<std::string>& args) {
   }
   const double exact = spec.exact_volume();
   if (o.is_set("json")) {
-    Json j;
-    j.str("shape", to_string(spec.shape)).str("out", o.str("out")).num("size", spec.size)
-        .num("nodes", static_cast<double>(info.n_nodes)).num("tetrahedra", static_cast<double>(info.n_tetrahedra))
-        .num("volume", info.volume).num("exact_volume", exact).num("relative_volume_error", info.volume / exact - 1.0)
-        .array("bbox_min", {info.bbox_min[0], info.bbox_min[1], info.bbox_min[2]})
-        .array("bbox_max", {info.bbox_max[0], info.bbox_max[1], info.bbox_max[2]});
-    if (spec.refinement) j.num("refine_size", spec.refinement->size);
+    nlohmann::ordered_json j;
+    j["shape"] = to_string(spec.shape);
+    j["out"] = o.str("out");
+    j["size"] = spec.size;
+    j["nodes"] = info.n_nodes;
+    j["tetrahedra"] = info.n_tetrahedra;
+    j["volume"] = info.volume;
+    j["exact_volume"] = exact;
+    j["relative_volume_error"] = info.volume / exact - 1.0;
+    j["bbox_min"] = info.bbox_min;
+    j["bbox_max"] = info.bbox_max;
+    if (spec.refinement) j["refine_size"] = spec.refinement->size;
     std::cout << j.dump() << "\n";
     return 0;
   }

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <iomanip>
 #include <iostream>
-#include <sstream>
+#include <nlohmann/json.hpp>
 
 #include "cli.h"
 #include "rubblequake/core/constants.h"
@@ -102,10 +102,16 @@ int modes_impl(const std::vector<std::string>& args) {
   }
   const double R_eq = shape == "sphere" ? full[0] / 2 : equal_volume_radius(full[0], full[1], full[2]);
   const double lamb_f0 = lamb_breathing_frequency(vp, R_eq, nu);
-  Json j;
-  j.str("method", method).str("shape", shape).array("axes_m", {full[0], full[1], full[2]})
-      .num("vp", vp).num("vp_quoted", quoted_vp).str("vp_convention", conv).num("poisson", nu).num("density", rho)
-      .num("equal_volume_radius", R_eq);
+  nlohmann::ordered_json j;
+  j["method"] = method;
+  j["shape"] = shape;
+  j["axes_m"] = full;
+  j["vp"] = vp;
+  j["vp_quoted"] = quoted_vp;
+  j["vp_convention"] = conv;
+  j["poisson"] = nu;
+  j["density"] = rho;
+  j["equal_volume_radius"] = R_eq;
 
   if (method == "lamb") {
     for (const char* opt : {"size", "refinements", "degree", "window", "vtu"})
@@ -116,9 +122,14 @@ int modes_impl(const std::vector<std::string>& args) {
     const double f_s2 = quadrupole_frequency(vp, R_eq, nu);
     const double f_t2 = toroidal_quadrupole_frequency(vp, R_eq, nu);
     const double f_low = lowest_sphere_frequency(vp, R_eq, nu);
-    j.num("breathing_frequency_hz", f[0]).num("breathing_xi", xi[0]).array("radial_frequencies_hz", f)
-        .array("radial_xi", xi).num("quadrupole_0S2_hz", f_s2).num("toroidal_0T2_hz", f_t2)
-        .num("lowest_frequency_hz", f_low).num("paper_frequency_hz", SeismicProperties{}.frequency);
+    j["breathing_frequency_hz"] = f[0];
+    j["breathing_xi"] = xi[0];
+    j["radial_frequencies_hz"] = f;
+    j["radial_xi"] = xi;
+    j["quadrupole_0S2_hz"] = f_s2;
+    j["toroidal_0T2_hz"] = f_t2;
+    j["lowest_frequency_hz"] = f_low;
+    j["paper_frequency_hz"] = SeismicProperties{}.frequency;
     if (o.is_set("json")) {
       std::cout << j.dump() << "\n";
       return 0;
@@ -162,31 +173,39 @@ int modes_impl(const std::vector<std::string>& args) {
   // --size chooses the refinements (at most 5; a size that needs more is refused by
   // solve_fem_modes as an InputError naming --size, before any work).
   const FemMode& b = r.modes[r.breathing_index];
-  std::ostringstream modes_json;
-  modes_json << "[";
   std::vector<double> freqs;
-  bool first = true;
+  nlohmann::ordered_json modes = nlohmann::ordered_json::array();
   for (std::size_t i = 0; i < r.modes.size(); ++i) {
     const FemMode& m = r.modes[i];
     if (m.rigid) continue;
     freqs.push_back(m.frequency_hz);
-    Json mj;
-    mj.num("frequency_hz", m.frequency_hz).num("volumetric_participation", m.volumetric_participation)
-        .num("radial_participation", m.radial_participation).boolean("breathing", static_cast<int>(i) == r.breathing_index);
-    modes_json << (first ? "" : ",") << mj.dump();
-    first = false;
+    nlohmann::ordered_json mj;
+    mj["frequency_hz"] = m.frequency_hz;
+    mj["volumetric_participation"] = m.volumetric_participation;
+    mj["radial_participation"] = m.radial_participation;
+    mj["breathing"] = static_cast<int>(i) == r.breathing_index;
+    modes.push_back(mj);
   }
-  modes_json << "]";
-  j.num("breathing_frequency_hz", b.frequency_hz).num("breathing_volumetric_participation", b.volumetric_participation)
-      .num("breathing_participation_bound", r.participation_bound).num("participation_sum", r.participation_sum)
-      .num("window_used", r.window_used).num("window_widenings", r.widenings)
-      .num("lowest_frequency_hz", r.lowest_frequency()).array("frequencies_hz", freqs).raw("modes", modes_json.str())
-      .num("rigid_modes_skipped", r.n_rigid).num("lamb_equal_volume_breathing_hz", lamb_f0)
-      .num("paper_frequency_hz", SeismicProperties{}.frequency).num("dofs", static_cast<double>(r.n_dofs))
-      .num("cells", static_cast<double>(r.n_cells)).num("refinements", r.refinements).num("degree", r.fe_degree)
-      .num("max_cell_diameter_m", r.max_cell_diameter).num("volume_m3", r.volume)
-      .num("solve_seconds", r.setup_seconds + r.factorize_seconds + r.eigen_seconds);
-  if (!fo.vtu_file.empty()) j.str("vtu", fo.vtu_file);
+  j["breathing_frequency_hz"] = b.frequency_hz;
+  j["breathing_volumetric_participation"] = b.volumetric_participation;
+  j["breathing_participation_bound"] = r.participation_bound;
+  j["participation_sum"] = r.participation_sum;
+  j["window_used"] = r.window_used;
+  j["window_widenings"] = r.widenings;
+  j["lowest_frequency_hz"] = r.lowest_frequency();
+  j["frequencies_hz"] = freqs;
+  j["modes"] = modes;
+  j["rigid_modes_skipped"] = r.n_rigid;
+  j["lamb_equal_volume_breathing_hz"] = lamb_f0;
+  j["paper_frequency_hz"] = SeismicProperties{}.frequency;
+  j["dofs"] = r.n_dofs;
+  j["cells"] = r.n_cells;
+  j["refinements"] = r.refinements;
+  j["degree"] = r.fe_degree;
+  j["max_cell_diameter_m"] = r.max_cell_diameter;
+  j["volume_m3"] = r.volume;
+  j["solve_seconds"] = r.setup_seconds + r.factorize_seconds + r.eigen_seconds;
+  if (!fo.vtu_file.empty()) j["vtu"] = fo.vtu_file;
   if (o.is_set("json")) {
     std::cout << j.dump() << "\n";
     return 0;

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "cli.h"
@@ -83,8 +84,20 @@ class ShakeBar {
   int last_ = -1;
 };
 
-std::string json_counts(long m, long l) {
-  return "{\"M\": " + std::to_string(m) + ", \"L\": " + std::to_string(l) + "}";
+// {"M": m, "L": l}
+nlohmann::ordered_json json_counts(long m, long l) {
+  nlohmann::ordered_json c;
+  c["M"] = m;
+  c["L"] = l;
+  return c;
+}
+// {"S": n[0], "M": n[1], "L": n[2]}
+nlohmann::ordered_json json_counts(const long (&n)[3]) {
+  nlohmann::ordered_json c;
+  c["S"] = n[0];
+  c["M"] = n[1];
+  c["L"] = n[2];
+  return c;
 }
 
 // Returns a line for summary.md on the time-series figure.
@@ -149,18 +162,23 @@ int run_compare(const std::vector<std::string>& dirs, const std::string& out, bo
   RunDirectory rd(out);
   const std::string note = output::write_zcom_comparison(rd.path(""), runs);
   const output::ZcomSpread sp = output::zcom_spread(runs);
-  std::string labels = "[";
-  for (size_t i = 0; i < runs.size(); ++i) {
+  nlohmann::ordered_json labels = nlohmann::ordered_json::array();
+  for (const auto& run : runs) {
     std::string l;
-    for (char c : runs[i].label) l += (c == '"' || c == '\\') ? '_' : c;
-    labels += (i ? ", \"" : "\"") + l + "\"";
+    for (char c : run.label) l += (c == '"' || c == '\\') ? '_' : c;
+    labels.push_back(l);
   }
-  labels += "]";
-  Json j;
-  j.str("output", out).num("runs", static_cast<double>(runs.size())).raw("labels", labels)
-      .num("zcom_medium_final_mean", sp.zcom_final_mean).num("zcom_medium_final_sd", sp.zcom_final_sd)
-      .num("medium_upper_mean", sp.m_upper_mean).num("medium_upper_sd", sp.m_upper_sd)
-      .num("large_upper_mean", sp.l_upper_mean).num("large_upper_sd", sp.l_upper_sd).str("figure", note);
+  nlohmann::ordered_json j;
+  j["output"] = out;
+  j["runs"] = runs.size();
+  j["labels"] = labels;
+  j["zcom_medium_final_mean"] = sp.zcom_final_mean;
+  j["zcom_medium_final_sd"] = sp.zcom_final_sd;
+  j["medium_upper_mean"] = sp.m_upper_mean;
+  j["medium_upper_sd"] = sp.m_upper_sd;
+  j["large_upper_mean"] = sp.l_upper_mean;
+  j["large_upper_sd"] = sp.l_upper_sd;
+  j["figure"] = note;
   write_file_atomically(rd.path("result.json"), j.dump() + "\n");
   std::ostringstream sm;
   sm << "# rubblequake shake --compare\n\n" << runs.size() << " runs:";
@@ -348,42 +366,57 @@ int run_shake(const std::vector<std::string>& in_args) {
   bin.write_deck((fs::path(work) / "in.lammps").string());
 
   const dem::Metrics& last = r.series.back();
-  Json j;
-  j.str("output", out).str("preset", p.preset)
-      .raw("boulders_in_upper_layer", json_counts(last.medium_upper, last.large_upper))
-      .raw("boulders_total", json_counts(r.medium_total, r.large_total));
+  nlohmann::ordered_json j;
+  j["output"] = out;
+  j["preset"] = p.preset;
+  j["boulders_in_upper_layer"] = json_counts(last.medium_upper, last.large_upper);
+  j["boulders_total"] = json_counts(r.medium_total, r.large_total);
   std::vector<double> t, zc, depth;
   for (const auto& m : r.series) {
     t.push_back(m.time);
     zc.push_back(m.zcom_medium);
     depth.push_back(m.depth);
   }
-  j.array("time_s", t).array("zcom_medium_normalized", zc).array("bed_depth_m", depth)
-      .num("energy_fraction_delivered", r.energy_fraction).num("energy_delivered_J_per_kg", r.energy_delivered)
-      .num("energy_total_J_per_kg", r.energy_total).num("events_capped", static_cast<double>(r.events_capped))
-      .num("energy_capped_J_per_kg", r.energy_capped).str("stop_reason", r.stop_reason)
-      .num("quiet_gamma", p.shake.quiet_gamma).num("events_played", static_cast<double>(r.events_done))
-      .num("events_elided", static_cast<double>(r.events_elided))
-      .num("energy_elided_fraction", r.energy_total > 0 ? r.energy_elided / r.energy_total : 0.0)
-      .num("gamma_elided_max", r.gamma_elided_max)
-      .num("simulated_time_s", r.run_time).raw("taps", dem::taps_json(r.taps))
-      .num("taps_not_at_rest", static_cast<double>(r.taps_not_at_rest))
-      .num("escape_speed_m_per_s", r.escape_speed)
-      .raw("grains_escaped", "{\"S\": " + std::to_string(r.escaped[0]) + ", \"M\": " + std::to_string(r.escaped[1]) +
-                                 ", \"L\": " + std::to_string(r.escaped[2]) + "}")
-      .num("escaped_energy_J", r.escaped_energy)
-      .num("max_overlap_over_d_s", r.max_overlap_over_d)
-      .num("shaken_time_s", r.shaken_time).num("events_done", static_cast<double>(r.events_done))
-      .num("events_total", static_cast<double>(r.events_total))
-      .raw("grains", "{\"S\": " + std::to_string(bed.counts[0]) + ", \"M\": " + std::to_string(bed.counts[1]) +
-                         ", \"L\": " + std::to_string(bed.counts[2]) + "}")
-      .array("box_m", {bed.box_x, bed.box_y, bed.box_height}).num("bed_depth_initial_m", bed.surface)
-      .num("packing_core", bed.packing_core).num("packing_bulk", bed.packing_bulk)
-      .num("upper_layer_m", p.shake.upper_layer).num("timestep_s", r.timestep)
-      .num("steps", static_cast<double>(r.steps)).num("wall_work_J", r.wall_work)
-      .num("kinetic_change_J", r.kinetic_change).num("potential_change_J", r.potential_change)
-      .num("elastic_change_J", r.elastic_change).num("tangential_energy_bound_J", r.tangential_bound)
-      .num("dissipated_J", r.dissipated()).num("ranks", mpi_size()).num("wall_seconds", r.wall_seconds);
+  j["time_s"] = t;
+  j["zcom_medium_normalized"] = zc;
+  j["bed_depth_m"] = depth;
+  j["energy_fraction_delivered"] = r.energy_fraction;
+  j["energy_delivered_J_per_kg"] = r.energy_delivered;
+  j["energy_total_J_per_kg"] = r.energy_total;
+  j["events_capped"] = r.events_capped;
+  j["energy_capped_J_per_kg"] = r.energy_capped;
+  j["stop_reason"] = r.stop_reason;
+  j["quiet_gamma"] = p.shake.quiet_gamma;
+  j["events_played"] = r.events_done;
+  j["events_elided"] = r.events_elided;
+  j["energy_elided_fraction"] = r.energy_total > 0 ? r.energy_elided / r.energy_total : 0.0;
+  j["gamma_elided_max"] = r.gamma_elided_max;
+  j["simulated_time_s"] = r.run_time;
+  j["taps"] = nlohmann::ordered_json::parse(dem::taps_json(r.taps));  // dem's own JSON text
+  j["taps_not_at_rest"] = r.taps_not_at_rest;
+  j["escape_speed_m_per_s"] = r.escape_speed;
+  j["grains_escaped"] = json_counts(r.escaped);
+  j["escaped_energy_J"] = r.escaped_energy;
+  j["max_overlap_over_d_s"] = r.max_overlap_over_d;
+  j["shaken_time_s"] = r.shaken_time;
+  j["events_done"] = r.events_done;
+  j["events_total"] = r.events_total;
+  j["grains"] = json_counts(bed.counts);
+  j["box_m"] = Vec3{bed.box_x, bed.box_y, bed.box_height};
+  j["bed_depth_initial_m"] = bed.surface;
+  j["packing_core"] = bed.packing_core;
+  j["packing_bulk"] = bed.packing_bulk;
+  j["upper_layer_m"] = p.shake.upper_layer;
+  j["timestep_s"] = r.timestep;
+  j["steps"] = r.steps;
+  j["wall_work_J"] = r.wall_work;
+  j["kinetic_change_J"] = r.kinetic_change;
+  j["potential_change_J"] = r.potential_change;
+  j["elastic_change_J"] = r.elastic_change;
+  j["tangential_energy_bound_J"] = r.tangential_bound;
+  j["dissipated_J"] = r.dissipated();
+  j["ranks"] = mpi_size();
+  j["wall_seconds"] = r.wall_seconds;
   if (rank == 0) {
     dem::write_series_csv(r, rd->path("metrics.csv"));
     dem::write_series_hdf5(r, bed, rd->path("metrics.h5"));

@@ -2,6 +2,7 @@
 #include <cmath>
 #include <iomanip>
 #include <iostream>
+#include <nlohmann/json.hpp>
 
 #include "cli.h"
 #include "signal_options.h"
@@ -90,11 +91,11 @@ int run_signal(const std::vector<std::string>& args) {
   for (double t : times) values.push_back(s(t));
   const SignalMetrics m = compute_metrics(s, mo);
 
-  Json j;
-  j.str("model", "cuboid").array("times", times).array("values", values)
-      .num("peak_time", m.peak_time).num("peak_value", m.peak_value)
-      .num("fall_off_time", m.fall_off_time).num("integral", m.integral)
-      .num("distance", s.distance()).num("source_width", p.source_width);
+  nlohmann::ordered_json j;
+  j["model"] = "cuboid";
+  add_signal(j, times, values, m);
+  j["distance"] = s.distance();
+  j["source_width"] = p.source_width;
 
   const EnergyNormalisation norm = parse_normalisation(o.str("normalisation"));
   std::optional<ImpactorShaking> imp = read_impactor_options(o, box.volume(), p.frequency);

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <iomanip>
 #include <iostream>
+#include <nlohmann/json.hpp>
 
 #include "cli.h"
 #include "signal_options.h"
@@ -119,17 +120,21 @@ int run_signal_fem(const std::vector<std::string>& args) {
 
   // Shaking from the peak (eqs. 2.5, 2.6, 2.10), with the mesh's volume as V (conserving).
   std::optional<ImpactorShaking> imp = read_impactor_options(o, solver.volume(), p.frequency);
-  Json j;
+  nlohmann::ordered_json j;
   Shaking sh;
   if (imp) sh = add_shaking(j, *imp, m.peak_value, EnergyNormalisation::Conserving);
   if (o.is_set("json")) {
-    j.str("model", "fem").str("mesh", o.str("mesh")).array("times", times).array("values", values)
-        .num("peak_time", m.peak_time).num("peak_value", m.peak_value)
-        .num("fall_off_time", m.fall_off_time).num("integral", m.integral)
-        .num("distance", distance(source, receiver)).num("source_width", p.source_width)
-        .num("receiver_offset", s.receiver_offsets[0]).num("mesh_volume", solver.volume())
-        .num("dofs", static_cast<double>(s.n_dofs)).num("cells", static_cast<double>(s.n_cells))
-        .num("energy_conservation_error", energy_error).num("wall_seconds", s.wall_seconds);
+    j["model"] = "fem";
+    j["mesh"] = o.str("mesh");
+    add_signal(j, times, values, m);
+    j["distance"] = distance(source, receiver);
+    j["source_width"] = p.source_width;
+    j["receiver_offset"] = s.receiver_offsets[0];
+    j["mesh_volume"] = solver.volume();
+    j["dofs"] = s.n_dofs;
+    j["cells"] = s.n_cells;
+    j["energy_conservation_error"] = energy_error;
+    j["wall_seconds"] = s.wall_seconds;
     std::cout << j.dump() << "\n";
     return 0;
   }

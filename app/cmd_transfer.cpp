@@ -1,6 +1,7 @@
 // rubblequake transfer-table — one finite-element solve with the source at a patch gives, by
 // reciprocity, the signal at the patch for an impact anywhere on the surface; saved as HDF5.
 #include <iostream>
+#include <nlohmann/json.hpp>
 
 #include "cli.h"
 #include "output.h"
@@ -71,10 +72,12 @@ int run_transfer(const std::vector<std::string>& args) {
   }
   fem::save_transfer_table(table, o.str("out"));
   if (o.is_set("json")) {
-    Json j;
-    j.str("file", o.str("out")).num("sites", static_cast<double>(table.sites.size()))
-        .num("samples", static_cast<double>(table.times.size())).num("dofs", static_cast<double>(table.stats.n_dofs))
-        .num("wall_seconds", table.stats.wall_seconds);
+    nlohmann::ordered_json j;
+    j["file"] = o.str("out");
+    j["sites"] = table.sites.size();
+    j["samples"] = table.times.size();
+    j["dofs"] = table.stats.n_dofs;
+    j["wall_seconds"] = table.stats.wall_seconds;
     std::cout << j.dump() << "\n";
   } else {
     std::cout << "wrote " << o.str("out") << ": " << table.sites.size() << " surface sites x " << table.times.size()

@@ -59,14 +59,28 @@ std::optional<ImpactorShaking> read_impactor_options(const Options& o, double vo
   return s;
 }
 
-diffusion::Shaking add_shaking(Json& j, const ImpactorShaking& s, double peak_value, diffusion::EnergyNormalisation norm) {
+void add_signal(nlohmann::ordered_json& j, const std::vector<double>& times, const std::vector<double>& values,
+                const diffusion::SignalMetrics& m) {
+  j["times"] = times;
+  j["values"] = values;
+  j["peak_time"] = m.peak_time;
+  j["peak_value"] = m.peak_value;
+  j["fall_off_time"] = m.fall_off_time;
+  j["integral"] = m.integral;
+}
+
+diffusion::Shaking add_shaking(nlohmann::ordered_json& j, const ImpactorShaking& s, double peak_value, diffusion::EnergyNormalisation norm) {
   const diffusion::Shaking sh =
       diffusion::shaking_from_peak(peak_value, s.impactor.seismic_energy(s.props.efficiency), s.model);
-  j.num("impactor_diameter", s.impactor.diameter).str("normalisation", diffusion::to_string(norm))
-      .num("normalisation_factor", s.model.normalisation_factor)
-      .num("seismic_energy", sh.seismic_energy).num("peak_energy_density", sh.energy_density)
-      .num("peak_specific_energy", sh.specific_energy).num("a_max", sh.acceleration)
-      .num("gamma", sh.gamma).num("amplitude", sh.amplitude);
+  j["impactor_diameter"] = s.impactor.diameter;
+  j["normalisation"] = diffusion::to_string(norm);
+  j["normalisation_factor"] = s.model.normalisation_factor;
+  j["seismic_energy"] = sh.seismic_energy;
+  j["peak_energy_density"] = sh.energy_density;
+  j["peak_specific_energy"] = sh.specific_energy;
+  j["a_max"] = sh.acceleration;
+  j["gamma"] = sh.gamma;
+  j["amplitude"] = sh.amplitude;
   return sh;
 }
 
