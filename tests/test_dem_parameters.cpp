@@ -129,3 +129,34 @@ TEST(DemParameters, AmplitudeCapIsReadAndBoundedByTheBox) {
   q.shake.amplitude_cap = -1;
   EXPECT_THROW(q.validate(), InputError);
 }
+
+// Every entry is declared, read and printed from one list: values of every kind that differ from
+// the defaults (17-digit doubles, a count, the seed, a selection, a flag) printed as a preset's
+// file and read back against another preset's defaults give the same parameters to the last bit
+// (preparation_inputs holds every input of the bed at 17 digits).
+TEST(DemParameters, EveryEntryReadsBackBitForBitFromItsPrintedValue) {
+  DemParameters p = preset("ci");
+  p.bed.classes[0].count = 123;
+  p.bed.classes[2].diameter = 1.4999999999999998;
+  p.bed.seed = 4242;
+  p.bed.size_spread = 0.1234567890123456;
+  p.contact.stiffness_scale = 1.0 / 3.0;
+  p.contact.hertz_mapping = "literal";
+  p.prep.rotate = !p.prep.rotate;
+  p.prep.final_relax_time = 123.45678901234567;
+  p.shake.timestep = 0.002110505310268888;
+  p.shake.between_events = "settle";
+  p.shake.quiet_gamma = 0.1;
+  p.shake.gravity_radius = 144.51234567890123;
+  std::ostringstream out;
+  print_parameters(out, p);
+  DemParameters back = read_parameters_file(write("h.prm", out.str()), preset("laptop"));
+  back.preset = p.preset;  // the preset's name is the caller's, not an entry of the file
+  EXPECT_EQ(preparation_inputs(back), preparation_inputs(p));
+  EXPECT_EQ(back.shake.timestep, p.shake.timestep);
+  EXPECT_EQ(back.shake.between_events, "settle");
+  EXPECT_EQ(back.shake.quiet_gamma, 0.1);
+  EXPECT_EQ(back.shake.gravity_radius, p.shake.gravity_radius);
+  EXPECT_EQ(back.prep.rotate, p.prep.rotate);
+  EXPECT_EQ(back.bed.seed, 4242u);
+}
