@@ -9,6 +9,9 @@
 #include <fstream>
 #include <iterator>
 #include <string>
+
+#include <nlohmann/json.hpp>
+
 #include "support.h"
 
 namespace fs = std::filesystem;
@@ -77,7 +80,7 @@ TEST(CommandLine, SignalJsonHasTheDocumentedKeys) {
   // Q = inf: the fall-off time is infinite and printed as null
   const Result q = run("signal --quality inf --json");
   ASSERT_EQ(q.status, 0) << q.err;
-  EXPECT_NE(q.out.find("\"fall_off_time\": null"), std::string::npos) << q.out;
+  EXPECT_TRUE(nlohmann::json::parse(q.out)["fall_off_time"].is_null()) << q.out;
 }
 
 TEST(CommandLine, RunWritesACompleteDirectoryOrNothing) {

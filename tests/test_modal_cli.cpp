@@ -9,6 +9,9 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+
+#include <nlohmann/json.hpp>
+
 #include "support.h"
 
 namespace fs = std::filesystem;
@@ -38,7 +41,7 @@ TEST(ModesCli, LambJsonHasBreathingFrequency) {
   const Result r = run("--shape sphere --radius 162 --vp 8 --poisson 0.25 --method lamb --json");
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_NEAR(json_number(r.out, "breathing_frequency_hz"), 0.40798 * 8 / 162, 5e-6 * 8 / 162);
-  EXPECT_NE(r.out.find("\"method\": \"lamb\""), std::string::npos) << r.out;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["method"], "lamb") << r.out;
   EXPECT_LT(json_number(r.out, "lowest_frequency_hz"), json_number(r.out, "breathing_frequency_hz"));
 }
 
@@ -52,8 +55,11 @@ TEST(ModesCli, FemJsonMatchesLambOnCoarseSphere) {
   EXPECT_NEAR(f, lamb, 5e-3 * lamb);
   EXPECT_GT(json_number(r.out, "lowest_frequency_hz"), 0.0);
   EXPECT_EQ(json_number(r.out, "rigid_modes_skipped"), 6.0);
-  for (const char* key : {"\"frequencies_hz\"", "\"modes\"", "\"volumetric_participation\"", "\"method\": \"fem\""})
-    EXPECT_NE(r.out.find(key), std::string::npos) << key;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  for (const char* key : {"frequencies_hz", "modes"}) EXPECT_TRUE(j.contains(key)) << key;
+  ASSERT_FALSE(j["modes"].empty());
+  EXPECT_TRUE(j["modes"][0].contains("volumetric_participation")) << j["modes"][0];
+  EXPECT_EQ(j["method"], "fem");
 }
 
 TEST(ModesCli, BadInputIsOneLineNamingTheOption) {
