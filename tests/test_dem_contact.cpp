@@ -197,3 +197,20 @@ TEST(ShakeParts, StopPolicyNamesTheStopItReaches) {
   for (auto& m : series) m.zcom_medium = 0.5;
   EXPECT_EQ(stop_reason(s, taps, series, 30.0, 1.0), "plateau");
 }
+
+// A grain faster than the field's own escape speed sqrt(2 g R) never lands in the simulated field
+// g (R / (R + z))^2 (its flight is infinite), so the bin removes it even where the body's escape
+// speed is higher (0.165 m/s at g_A, R = 160 m, against 0.157 m/s for the X2 fit R = 144.5 m).
+TEST(Ballistics, GrainsUnboundInTheSimulatedFieldAreRemoved) {
+  ShakeSpec s;
+  s.gravity = 8.5e-5;
+  s.escape_speed = 0.165;
+  const double field = std::sqrt(2 * s.gravity * 144.5);
+  EXPECT_NEAR(field, 0.1567, 1e-4);
+  EXPECT_DOUBLE_EQ(s.removal_speed(144.5), field);
+  EXPECT_TRUE(std::isinf(ballistic_flight_time(0.5 * (field + 0.165), s.gravity, 144.5)));
+  EXPECT_DOUBLE_EQ(s.removal_speed(0.0), 0.165);      // uniform g: the body's escape speed
+  EXPECT_DOUBLE_EQ(s.removal_speed(1e6), 0.165);      // a field weaker with height than the body's
+  s.escape_speed = 0.0;
+  EXPECT_DOUBLE_EQ(s.removal_speed(144.5), 0.0);      // removal off stays off
+}

@@ -1040,7 +1040,11 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
   double total_mass = 0.0;
   for (double m : s.lmp->gather("rmass", 1)) total_mass += m;
   double mg = total_mass * p.shake.gravity;
-  const double v_esc = p.shake.resolved_escape_speed();
+  const double v_esc = p.shake.removal_speed(gravity_radius);
+  if (hooks.log && v_esc < p.shake.resolved_escape_speed())
+    hooks.log("escape: grains faster than " + format_number(v_esc) + " m/s, the escape speed sqrt(2 g R) of the field " +
+              "falling off with height, leave the bin (the body's escape speed " +
+              format_number(p.shake.resolved_escape_speed()) + " m/s is higher; such grains would never return)");
 
   ShakeState st;
   if (resume) {

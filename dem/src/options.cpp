@@ -1,5 +1,6 @@
 #include "rubblequake/dem/options.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -220,6 +221,12 @@ double default_body_radius() {
 
 double ShakeSpec::resolved_escape_speed() const {
   return escape_speed >= 0 ? escape_speed : std::sqrt(2.0 * gravity * default_body_radius());
+}
+
+double ShakeSpec::removal_speed(double gravity_radius) const {
+  const double v = resolved_escape_speed();
+  if (!(v > 0) || !(gravity_radius > 0)) return v;
+  return std::min(v, std::sqrt(2.0 * gravity * gravity_radius));
 }
 
 double ShakeSpec::resolved_gravity_radius(double apex) const {

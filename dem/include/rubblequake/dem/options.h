@@ -154,6 +154,13 @@ struct ShakeSpec {
   /// event's estimated apex is `apex` m: gravity_radius if > 0; for auto, 160 m when apex >
   /// height_gravity_fraction * 160 m; 0 (uniform) otherwise.
   double resolved_gravity_radius(double apex) const;
+  /// The speed above which the bin removes a grain as escaped, in a field of radius
+  /// `gravity_radius` (0: uniform): resolved_escape_speed(), but at most sqrt(2 g R), the escape
+  /// speed of the field g (R / (R + z))^2 itself.  A grain faster than that never comes back in
+  /// the simulated field, whatever the body's potential says (the two differ: the field is the
+  /// gravity stage's local fit, -2 g / (dg/dh); the escape speed its potential, sqrt(2 |Phi_eff|)),
+  /// so it is removed rather than followed upward forever.  0 stays 0 (no removal).
+  double removal_speed(double gravity_radius) const;
   void validate() const;
 };
 
