@@ -673,3 +673,53 @@ TEST(DemShake, WallBudgetHoldsWhileATapSettles) {
   EXPECT_LT(r.run_time, 246.0);
   EXPECT_GE(r.wall_seconds, 2.0);
 }
+
+// With a Landed fraction, a tap ends when the bed has landed (the grains near its surface at rest,
+// at most that fraction of fines still in flight above) rather than when its last fine has.  The
+// bed at rest gets one fine thrown up at 0.02 m/s (a flight of 2 v / g = 471 s at g_A) and a quiet
+// event: waiting for every grain, the tap is taken after the flyer has landed (not at its apex,
+// where the KE ratio alone would pass: v -> 0 there); with the fraction,
+// as soon as the flyer is two diameters of the bed's largest grains (M here) above the surface and
+// the bed below is at rest, with
+// that one fine counted aloft.
+TEST(DemShake, ATapEndsWhenTheBedHasLandedWhileAFineStillFlies) {
+  const fs::path sched_dir = rq_test::fresh_dir("sched-landed");
+  const std::string sched = (sched_dir / "quiet.csv").string();
+  std::ofstream(sched) << "# rubblequake shaking schedule, format 1 (docs/schedule-format.md)\n# kind = manual\n"
+                          "# gravity_m_per_s2 = 8.5e-05\n"
+                          "start_s,duration_s,frequency_hz,amplitude_m,gamma,bin,impact_index,energy_J_per_kg,background\n"
+                          "0,5,0.2,0.00001,0.186,2,0,1.0,0\n";
+  DemParameters p = small_bed();
+  p.shake.escape_speed = 0.0;
+  p.shake.gravity_radius = 0.0;
+  p.shake.between_events = "settle";
+  const double v_up = 0.02, flight = 2 * v_up / p.shake.gravity;  // apex 2.4 m, 1.5 m (two M) up after 94 s
+  auto run = [&](double landed, const std::string& name) {
+    p.shake.landed_fraction = landed;
+    Bin bin(p, rq_test::fresh_dir(name).string());
+    bin.load_bed(prepared().string());
+    // the highest fine (gather orders by atom id, from 1) leaves upward
+    const auto x = bin.lammps().gather("x", 3);
+    const auto type = bin.lammps().gather_type();
+    std::size_t top = 0;
+    for (std::size_t i = 0; i < type.size(); ++i)
+      if (type[i] == 1 && x[3 * i + 2] > x[3 * top + 2]) top = i;
+    bin.lammps().command("group rqfly id " + std::to_string(top + 1));
+    bin.lammps().command("velocity rqfly set 0 0 " + std::to_string(v_up));
+    bin.lammps().command("group rqfly delete");
+    return bin.shake(read_schedule_file(sched));
+  };
+  const ShakeResult all = run(0.0, "landed-all");
+  const ShakeResult bed = run(0.1, "landed-bed");
+  ASSERT_EQ(all.taps.size(), 1u);
+  ASSERT_EQ(bed.taps.size(), 1u);
+  std::printf("  every grain at rest after %.1f s; the bed landed after %.1f s with %ld of %ld fines aloft\n",
+              all.taps[0].time, bed.taps[0].time, bed.taps[0].aloft, bed.natoms);
+  EXPECT_TRUE(all.taps[0].at_rest);
+  EXPECT_TRUE(bed.taps[0].at_rest);
+  EXPECT_EQ(all.taps[0].aloft, 0);
+  EXPECT_GT(all.taps[0].time, 0.9 * flight);  // waited for the flyer
+  EXPECT_EQ(bed.taps[0].aloft, 1);             // the flyer, and only it
+  EXPECT_LT(bed.taps[0].time, 0.4 * flight);   // about 100 s: not its landing
+  EXPECT_NE(taps_json(bed.taps).find("\"aloft\":1"), std::string::npos) << taps_json(bed.taps);
+}

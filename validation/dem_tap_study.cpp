@@ -18,10 +18,11 @@
 // row per variant, bed and tap).
 //   dem_tap_study [--preset ci|quarter-laptop|laptop] [--beds B] [--taps T] [--gamma G]
 //                 [--frequency F] [--stiffness s1,s2,...] [--dt-factor f1,f2,...]
-//                 [--box-height H] [--gravity-radius R] [--work DIR]
+//                 [--box-height H] [--gravity-radius R] [--landed-fraction F] [--work DIR]
 // Defaults: ci, 3 beds, 3 taps, Gamma 101.35 (the paper's Gamma_3), f = 0.0197 Hz, stiffness 1,
 // dt factor 1, the preset's box height, Gravity radius 0 (uniform g_A: a height-dependent field
-// throws fines hundreds of metres up, beyond the presets' boxes; docs/dem.md § 4).  Exit status 2
+// throws fines hundreds of metres up, beyond the presets' boxes; docs/dem.md § 4), Landed fraction
+// 0 (each tap waits for every grain; > 0 ends it when the bed has landed).  Exit status 2
 // on bad options, before any work.
 #include <algorithm>
 #include <chrono>
@@ -84,7 +85,7 @@ bool load(BedRun& r, const fs::path& f, std::size_t samples) {
 }
 
 DemParameters variant_parameters(const std::string& box_name, unsigned seed, const Variant& v, double box_height,
-                                 double gravity_radius) {
+                                 double gravity_radius, double landed_fraction) {
   DemParameters p = study::box(box_name, seed);
   p.contact.stiffness_scale *= v.stiffness;
   if (p.shake.timestep > 0)
@@ -94,6 +95,7 @@ DemParameters variant_parameters(const std::string& box_name, unsigned seed, con
   p.shake.between_events = "settle";
   if (box_height > 0) p.bed.box_height = box_height;
   p.shake.gravity_radius = gravity_radius;
+  p.shake.landed_fraction = landed_fraction;
   p.validate();
   return p;
 }
@@ -129,7 +131,7 @@ int main(int argc, char** argv) {
   try {
     std::string box_name = "ci", work = "tap_study";
     int beds = 3, ntaps = 3;
-    double gamma = 101.35, frequency = 0.0197, box_height = 0, gravity_radius = 0;
+    double gamma = 101.35, frequency = 0.0197, box_height = 0, gravity_radius = 0, landed_fraction = 0;
     std::vector<double> stiffness = {1.0}, dt_factors = {1.0};
     for (int i = 1; i < argc; ++i) {
       const std::string a = argv[i];
@@ -146,28 +148,32 @@ int main(int argc, char** argv) {
       else if (a == "--dt-factor") dt_factors = study::positive_list(a, value());
       else if (a == "--box-height") box_height = parse_double(a, value(), 1, 1e5, "1 ... 1e5 m");
       else if (a == "--gravity-radius") gravity_radius = parse_double(a, value(), -1, 1e7, "-1 (auto), 0 (uniform) or R > 0 m");
+      else if (a == "--landed-fraction") landed_fraction = parse_double(a, value(), 0, 0.1, "0 ... 0.1");
       else if (a == "--work") work = value();
       else
         throw InputError(a, "unknown option",
-                         "--preset --beds --taps --gamma --frequency --stiffness --dt-factor --box-height --gravity-radius --work");
+                         "--preset --beds --taps --gamma --frequency --stiffness --dt-factor --box-height --gravity-radius "
+                         "--landed-fraction --work");
     }
     std::vector<Variant> variants;
     for (double s : stiffness)
       for (double f : dt_factors) variants.push_back({s, f});
     // Every variant's parameters checked before any work (a stiffness or step out of range).
-    for (const auto& v : variants) variant_parameters(box_name, 12345u, v, box_height, gravity_radius);
+    for (const auto& v : variants) variant_parameters(box_name, 12345u, v, box_height, gravity_radius, landed_fraction);
     fs::create_directories(work);
     {  // one study per --work: its kept results hold for these settings only
       std::ostringstream settings;
       settings.precision(17);
       settings << "preset " << box_name << " taps " << ntaps << " gamma " << gamma << " frequency " << frequency
-               << " box_height " << box_height << " gravity_radius " << gravity_radius << "\n";
+               << " box_height " << box_height << " gravity_radius " << gravity_radius
+               << (landed_fraction > 0 ? " landed_fraction " + std::to_string(landed_fraction) : std::string()) << "\n";
       const fs::path f = fs::path(work) / "study.txt";
       std::string kept;
       if (std::ifstream in(f); in) std::getline(in, kept);
       if (!kept.empty() && kept + "\n" != settings.str())
         throw InputError("--work", "'" + work + "' holds a study of other settings (" + kept + ")",
-                         "a new directory, or the same --preset --taps --gamma --frequency --box-height --gravity-radius");
+                         "a new directory, or the same --preset --taps --gamma --frequency --box-height --gravity-radius "
+                         "--landed-fraction");
       std::ofstream(f) << settings.str();
     }
 
@@ -177,7 +183,7 @@ int main(int argc, char** argv) {
       const Variant& v = variants[k];
       for (int b = 0; b < beds; ++b) {
         const unsigned seed = 12345u + static_cast<unsigned>(b);
-        const DemParameters p = variant_parameters(box_name, seed, v, box_height, gravity_radius);
+        const DemParameters p = variant_parameters(box_name, seed, v, box_height, gravity_radius, landed_fraction);
         const std::string tag = v.label() + "-" + std::to_string(seed);
         const fs::path bed_dir = fs::path(work) / ("bed-" + tag);
         const fs::path result = fs::path(work) / ("result-" + tag + ".txt");
@@ -228,7 +234,8 @@ int main(int argc, char** argv) {
 
     std::ofstream csv(fs::path(work) / "tap_study.csv");
     csv << "# dem_tap_study --preset " << box_name << " --beds " << beds << " --taps " << ntaps << " --gamma " << gamma
-        << " --frequency " << frequency << " --gravity-radius " << gravity_radius << "\n"
+        << " --frequency " << frequency << " --gravity-radius " << gravity_radius << " --landed-fraction "
+        << landed_fraction << "\n"
         << "stiffness_scale,dt_factor,bed_seed,tap,zcom_medium,medium_upper,large_upper,timestep_s,steps,wall_s,"
            "max_overlap_over_d_s,escaped,taps_not_at_rest\n";
     // zcom over beds after tap t (0 = before the first)

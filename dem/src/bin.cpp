@@ -201,6 +201,35 @@ struct Bin::Impl {
     return e;
   }
 
+  // The bed as landed: the KE ratio (as ke_ratio, translational and rotational) of the grains
+  // whose centre is at most `top` above the wall, and how many grains are higher (of them, how
+  // many are M or L).  A few fines still on long flights then do not hold a tap open.
+  struct Landing {
+    double ratio = 0.0;
+    long aloft = 0, aloft_boulders = 0;
+  };
+  Landing landing(double g, double top) {
+    const auto x = lmp->gather("x", 3), v = lmp->gather("v", 3), w = lmp->gather("omega", 3), m = lmp->gather("rmass", 1),
+               r = lmp->gather("radius", 1);
+    const double r_fine = 0.5 * p.bed.classes[0].diameter * (1.0 + p.bed.size_spread);
+    Landing l;
+    double e = 0.0;
+    long below = 0;
+    for (size_t i = 0; i < m.size(); ++i) {
+      if (x[3 * i + 2] > top) {
+        ++l.aloft;
+        if (r[i] > r_fine) ++l.aloft_boulders;
+        continue;
+      }
+      ++below;
+      const double v2 = v[3 * i] * v[3 * i] + v[3 * i + 1] * v[3 * i + 1] + v[3 * i + 2] * v[3 * i + 2];
+      const double w2 = w[3 * i] * w[3 * i] + w[3 * i + 1] * w[3 * i + 1] + w[3 * i + 2] * w[3 * i + 2];
+      e += 0.5 * m[i] * v2 + 0.5 * 0.4 * m[i] * r[i] * r[i] * w2;
+    }
+    l.ratio = below > 0 ? e / (static_cast<double>(below) * fine_mass() * g * p.bed.classes[0].diameter) : INFINITY;
+    return l;
+  }
+
   double potential_energy(double g) {
     const auto x = lmp->gather("x", 3), m = lmp->gather("rmass", 1);
     double e = 0.0;
@@ -830,6 +859,7 @@ struct ShakeState {
   double settle_time = 0.0;  // time spent in the current settling phase
   double settle_limit = 0.0; // the current settling phase's limit (the event's flight + margin)
   double up_speed = 0.0;     // the largest upward grain speed at the event's end
+  double rest_surface = -1.0; // the bed's surface at rest before the current event, m (-1: not measured)
   std::vector<Tap> taps;
   long taps_not_at_rest = 0;
   double shaken = 0.0;       // schedule time covered
@@ -886,11 +916,12 @@ json to_json(const ShakeState& st) {
   j["series"] = ser;
   j["settle_limit"] = num(st.settle_limit);
   j["up_speed"] = num(st.up_speed);
+  j["rest_surface"] = num(st.rest_surface);
   j["taps_not_at_rest"] = st.taps_not_at_rest;
   json taps = json::array();
   for (const Tap& t : st.taps)
     taps.push_back({t.event, num(t.gamma), num(t.time), num(t.settle_limit), num(t.up_speed), t.at_rest,
-                    metrics_json(t.metrics), {t.escaped[0], t.escaped[1], t.escaped[2]}});
+                    metrics_json(t.metrics), {t.escaped[0], t.escaped[1], t.escaped[2]}, t.aloft});
   j["taps"] = taps;
   j["escaped"] = {st.escaped[0], st.escaped[1], st.escaped[2]};
   j["tap_escaped"] = {st.tap_escaped[0], st.tap_escaped[1], st.tap_escaped[2]};
@@ -943,6 +974,7 @@ ShakeState from_json(const json& j) {
   for (const auto& r : j.at("series")) st.series.push_back(metrics_from(r));
   st.settle_limit = number_from_json(j.at("settle_limit"));
   st.up_speed = number_from_json(j.at("up_speed"));
+  if (j.contains("rest_surface")) st.rest_surface = number_from_json(j.at("rest_surface"));
   st.taps_not_at_rest = j.at("taps_not_at_rest");
   for (const auto& t : j.at("taps")) {
     Tap tap;
@@ -955,6 +987,7 @@ ShakeState from_json(const json& j) {
     tap.metrics = metrics_from(t.at(6));
     if (t.size() > 7)
       for (int k = 0; k < 3; ++k) tap.escaped[k] = t.at(7).at(k);
+    if (t.size() > 8) tap.aloft = t.at(8);
     st.taps.push_back(tap);
   }
   if (j.contains("escaped"))  // absent in checkpoints written before escape was counted
@@ -1083,6 +1116,7 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
     Metrics m0 = s.measure();
     m0.kinetic = st.ke0;
     st.series.push_back(m0);
+    st.rest_surface = m0.surface;
     st.next_checkpoint = p.shake.checkpoint_interval;
   }
 
@@ -1237,8 +1271,9 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
     return sum;
   };
   // The bed after an event: a tap, measured now.
-  auto record_tap = [&](const ShakingEvent& ev, bool at_rest) {
+  auto record_tap = [&](const ShakingEvent& ev, bool at_rest, long aloft) {
     Tap t;
+    t.aloft = aloft;
     t.event = static_cast<long>(fg[st.event]);
     t.gamma = gamma_at_wall(ev);
     t.time = st.run_time;
@@ -1255,6 +1290,7 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
     t.metrics.kinetic = s.kinetic_energy();
     t.metrics.energy_fraction = total_energy > 0 ? delivered_now() / total_energy : 0.0;
     st.taps.push_back(t);
+    st.rest_surface = t.metrics.surface;
     if (!at_rest) ++st.taps_not_at_rest;
   };
   // The largest upward grain speed now (0 if every grain falls or rests).
@@ -1265,6 +1301,9 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
     return v;
   };
   const double restitution = std::min(0.9, p.contact.restitution);
+  double largest_diameter = 0.0;  // of the classes in the bed: "aloft" is two of them above its surface
+  for (const auto& c : p.bed.classes)
+    if (c.count > 0) largest_diameter = std::max(largest_diameter, c.diameter * (1.0 + p.bed.size_spread));
 
   const long max_chunk = out_steps;
   for (;;) {
@@ -1279,16 +1318,31 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
       const long n = max_chunk;
       run_chunk(n, false);
       st.settle_time += n * dt;
-      const double ratio = s.ke_ratio(p.shake.gravity);
-      const bool settled = ratio < p.shake.settle_ke_threshold;
+      // At rest: the KE ratio below the threshold and no grain higher than two of the largest grains' diameters above
+      // the bed's surface before the event (the KE test alone passes a lone grain at its apex).
+      // The bed has landed (Landed fraction > 0): the grains below that height at rest, and at most
+      // that fraction of all grains, fines only, still higher.
+      const double top = st.rest_surface > 0 ? st.rest_surface + 2.0 * largest_diameter : INFINITY;
+      const Impl::Landing l = s.landing(p.shake.gravity, top);
+      double ratio = s.ke_ratio(p.shake.gravity);
+      bool settled = ratio < p.shake.settle_ke_threshold && l.aloft == 0;
+      long aloft = 0;
+      if (!settled && l.aloft > 0 && l.ratio < p.shake.settle_ke_threshold && l.aloft_boulders == 0 &&
+          static_cast<double>(l.aloft) <= p.shake.landed_fraction * static_cast<double>(s.lmp->natoms())) {
+        settled = true;
+        ratio = l.ratio;
+        aloft = l.aloft;
+      }
       if (settled || st.settle_time >= st.settle_limit) {
         if (hooks.log)
           hooks.log("settle after event " + std::to_string(st.event + 1) + ": " +
-                    (settled ? "at rest" : "STILL MOVING at the settling limit (the event's flight + margin)") +
+                    (settled ? (aloft > 0 ? "the bed has landed (" + std::to_string(aloft) + " fines still aloft)"
+                                          : std::string("at rest"))
+                             : "STILL MOVING at the settling limit (the event's flight + margin)") +
                     " after " + format_number(st.settle_time) + " s of " + format_number(st.settle_limit) +
                     " s allowed (KE ratio " + format_number(ratio) + ", largest upward speed at the event's end " +
                     format_number(st.up_speed) + " m/s)");
-        record_tap(ev, settled);
+        record_tap(ev, settled, aloft);
         st.settling = false;
         st.settle_time = 0.0;
         ++st.event;
@@ -1356,7 +1410,7 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
       } else {
         st.up_speed = 0.0;
         st.settle_limit = 0.0;
-        record_tap(ev, false);  // "immediate": the next event starts at once, the bed as it is
+        record_tap(ev, false, 0);  // "immediate": the next event starts at once, the bed as it is
         ++st.event;
         st.tau = 0.0;
       }
@@ -1581,7 +1635,8 @@ std::string taps_json(const std::vector<Tap>& taps) {
                  {"zcom_medium", t.metrics.zcom_medium},
                  {"depth_m", t.metrics.depth},
                  {"upper_layer", {{"M", t.metrics.medium_upper}, {"L", t.metrics.large_upper}}},
-                 {"escaped", {{"S", t.escaped[0]}, {"M", t.escaped[1]}, {"L", t.escaped[2]}}}});
+                 {"escaped", {{"S", t.escaped[0]}, {"M", t.escaped[1]}, {"L", t.escaped[2]}}},
+                 {"aloft", t.aloft}});
   return a.dump();
 }
 

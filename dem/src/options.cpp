@@ -144,6 +144,7 @@ void ShakeSpec::validate() const {
   require_positive("gravity", gravity, "m/s^2");
   require_in_range("amplitude cap", amplitude_cap, 0.0, max_wall_amplitude, "m");
   require_in_range("quiet gamma", quiet_gamma, 0.0, 1e3, "");
+  require_in_range("landed fraction", landed_fraction, 0.0, 0.1, "");
   if (between_events != "settle" && between_events != "immediate")
     throw InputError("between events", "'" + between_events + "'", "settle | immediate");
   require_positive("shake settle ke threshold", settle_ke_threshold, "");

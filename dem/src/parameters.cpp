@@ -100,6 +100,10 @@ void visit(D& d, F& f) {
         "threshold, at most the event's flight (2 v_up / g) / (1 - e) (v_up the largest upward grain "
         "speed at the event's end, e the restitution, at most 0.9) plus this margin, s.  A bed still "
         "moving then is logged and counted as a tap not at rest.");
+    f("Landed fraction", d.shake.landed_fraction, P::Double(0, 0.1),
+        "A tap ends when the bed has landed: the grains within two largest-grain diameters above its surface before "
+        "the event at rest, and at most this fraction of all grains (fines only) still in flight above; "
+        "they land during the next event (taps[].aloft counts them).  0: every grain at rest.");
     f("Plateau taps", d.shake.plateau_taps, P::Integer(0),
         "Stop when z-COM(M)/depth measured at rest after each of the last N taps spans less than "
         "Plateau tolerance (0: off; N >= 2).  The plateau of the outcome: Plateau window looks at the "

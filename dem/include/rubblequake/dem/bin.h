@@ -75,6 +75,7 @@ struct Tap {
   double up_speed = 0;        ///< the largest upward grain speed at the event's end, m/s
   bool at_rest = false;       ///< the KE threshold was met before the limit
   long escaped[3] = {0, 0, 0};  ///< S, M, L grains that left the body during this tap (ShakeSpec::escape_speed)
+  long aloft = 0;             ///< fines still in flight when the tap was taken (ShakeSpec::landed_fraction; 0: every grain at rest)
   Metrics metrics;            ///< z-COM(M)/depth, M and L in the upper layer, depth, ...
 };
 

@@ -127,6 +127,12 @@ struct ShakeSpec {
   /// 1/(1 - e) times its first flight; e taken <= 0.9), plus this margin, s.  A bed still moving at
   /// the limit is logged and counted (ShakeResult::taps_not_at_rest).
   double settle_margin = 600.0;
+  /// A tap may end when the bed has landed rather than when its last grain has: the grains within
+  /// two diameters of the bed's largest grains above its surface before the event are at rest (settle_ke_threshold)
+  /// and at most this fraction of all grains, fines only, is still higher, in flight.  Those
+  /// fines fly on into the next event and land there; Tap::aloft counts them.  0: every grain at
+  /// rest (a fine near the escape speed can then hold a tap open for 1e5 s under height gravity).
+  double landed_fraction = 0.0;
   long budget_taps = 0;                 ///< stop after this many played events (0: none)
   bool follow_envelope = false;         ///< use each event's envelope A(t) ~ sqrt(eps(t)) if it has one
   bool background = true;               ///< superimpose background events (SEE) on the others
