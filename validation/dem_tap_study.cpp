@@ -13,7 +13,8 @@
 // from the first variant's (the reference, normally s = 1, f = 1) by at most twice the
 // reference's standard deviation between beds.  Each (variant, bed) result is kept in --work
 // (result-<variant>-<seed>.txt) and reused by a later call with the same --work, so that a study
-// grows by variants without running the reference again.  Prints a Markdown table per variant and, of the
+// grows by variants without running the reference again.  A variant the bin cannot run (a
+// RunError: lost atoms at too large a time step, ...) is reported in its row; the others go on.  Prints a Markdown table per variant and, of the
 // variants with f = 1, the softest that keeps the outcome; writes tap_study.csv into --work (one
 // row per variant, bed and tap).
 //   dem_tap_study [--preset ci|quarter-laptop|laptop] [--beds B] [--taps T] [--gamma G]
@@ -179,9 +180,10 @@ int main(int argc, char** argv) {
 
     const auto t_start = std::chrono::steady_clock::now();
     std::vector<std::vector<BedRun>> runs(variants.size());
+    std::vector<std::string> failed(variants.size());  // why a variant has no result (its first failure)
     for (std::size_t k = 0; k < variants.size(); ++k) {
       const Variant& v = variants[k];
-      for (int b = 0; b < beds; ++b) {
+      for (int b = 0; b < beds && failed[k].empty(); ++b) try {
         const unsigned seed = 12345u + static_cast<unsigned>(b);
         const DemParameters p = variant_parameters(box_name, seed, v, box_height, gravity_radius, landed_fraction);
         const std::string tag = v.label() + "-" + std::to_string(seed);
@@ -228,8 +230,14 @@ int main(int argc, char** argv) {
                      v.label().c_str(), seed, r.zcom.front(), r.zcom.back(), s.taps.size(), r.steps, r.timestep, r.wall);
         save(r, result);
         runs[k].push_back(r);
+      } catch (const RunError& e) {
+        // A variant the bin cannot run (lost atoms at too large a step, ...) is a result of the
+        // study: reported in its row, and the other variants go on.
+        failed[k] = "bed " + std::to_string(12345 + b) + ": " + e.what();
+        std::fprintf(stderr, "%s failed: %s\n", v.label().c_str(), failed[k].c_str());
       }
     }
+    if (!failed.empty() && !failed[0].empty()) throw RunError("the reference variant failed: " + failed[0]);
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
 
     std::ofstream csv(fs::path(work) / "tap_study.csv");
@@ -253,6 +261,10 @@ int main(int argc, char** argv) {
     double softest = 0;
     for (std::size_t k = 0; k < variants.size(); ++k) {
       const Variant& v = variants[k];
+      if (!failed[k].empty()) {
+        std::printf("| %.4g | %.4g | failed: %s |\n", v.stiffness, v.dt_factor, failed[k].c_str());
+        continue;
+      }
       double steps = 0, wall_v = 0, dt = 0, overlap = 0, m_last = 0, l_last = 0;
       long escaped = 0, not_at_rest = 0;
       for (const auto& r : runs[k]) {
