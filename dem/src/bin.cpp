@@ -201,11 +201,13 @@ struct Bin::Impl {
     return e;
   }
 
-  // The bed as landed: the KE ratio (as ke_ratio, translational and rotational) of the grains
-  // whose centre is at most `top` above the wall, and how many grains are higher (of them, how
-  // many are M or L).  A few fines still on long flights then do not hold a tap open.
+  // The bed as landed: the KE ratio (as ke_ratio, translational and rotational) of every grain
+  // and of the grains whose centre is at most `top` above the wall, and how many grains are
+  // higher (of them, how many are M or L), in one pass over the gathered atoms.  A few fines
+  // still on long flights then do not hold a tap open.
   struct Landing {
-    double ratio = 0.0;
+    double ratio_all = 0.0;  ///< = ke_ratio(g)
+    double ratio = 0.0;      ///< of the grains below top
     long aloft = 0, aloft_boulders = 0;
   };
   Landing landing(double g, double top) {
@@ -213,19 +215,23 @@ struct Bin::Impl {
                r = lmp->gather("radius", 1);
     const double r_fine = 0.5 * p.bed.classes[0].diameter * (1.0 + p.bed.size_spread);
     Landing l;
-    double e = 0.0;
+    double e = 0.0, e_all = 0.0;
     long below = 0;
     for (size_t i = 0; i < m.size(); ++i) {
+      const double v2 = v[3 * i] * v[3 * i] + v[3 * i + 1] * v[3 * i + 1] + v[3 * i + 2] * v[3 * i + 2];
+      const double w2 = w[3 * i] * w[3 * i] + w[3 * i + 1] * w[3 * i + 1] + w[3 * i + 2] * w[3 * i + 2];
+      const double ei = 0.5 * m[i] * v2 + 0.5 * 0.4 * m[i] * r[i] * r[i] * w2;
+      e_all += ei;  // the same terms in the same order as kinetic_energy(): ratio_all == ke_ratio(g)
       if (x[3 * i + 2] > top) {
         ++l.aloft;
         if (r[i] > r_fine) ++l.aloft_boulders;
         continue;
       }
       ++below;
-      const double v2 = v[3 * i] * v[3 * i] + v[3 * i + 1] * v[3 * i + 1] + v[3 * i + 2] * v[3 * i + 2];
-      const double w2 = w[3 * i] * w[3 * i] + w[3 * i + 1] * w[3 * i + 1] + w[3 * i + 2] * w[3 * i + 2];
-      e += 0.5 * m[i] * v2 + 0.5 * 0.4 * m[i] * r[i] * r[i] * w2;
+      e += ei;
     }
+    const double n = lmp->natoms();  // as ke_ratio writes it, to the last bit
+    l.ratio_all = e_all / (n * fine_mass() * g * p.bed.classes[0].diameter);
     l.ratio = below > 0 ? e / (static_cast<double>(below) * fine_mass() * g * p.bed.classes[0].diameter) : INFINITY;
     return l;
   }
@@ -1323,8 +1329,8 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
       // The bed has landed (Landed fraction > 0): the grains below that height at rest, and at most
       // that fraction of all grains, fines only, still higher.
       const double top = st.rest_surface > 0 ? st.rest_surface + 2.0 * largest_diameter : INFINITY;
-      const Impl::Landing l = s.landing(p.shake.gravity, top);
-      double ratio = s.ke_ratio(p.shake.gravity);
+      const Impl::Landing l = s.landing(p.shake.gravity, top);  // gathers once for both ratios
+      double ratio = l.ratio_all;
       bool settled = ratio < p.shake.settle_ke_threshold && l.aloft == 0;
       long aloft = 0;
       if (!settled && l.aloft > 0 && l.ratio < p.shake.settle_ke_threshold && l.aloft_boulders == 0 &&

@@ -67,6 +67,17 @@ std::string member_name(int m, int members) {
 // in a bed without L, as null).
 double num_of(const nlohmann::json& j) { return j.is_null() ? std::nan("") : j.get<double>(); }
 
+// The run's parameters as text: the registered stages' values and "Regolith bin" re-declared with
+// its preset's defaults, set to the bin's values (the given file for a resume, parameters.prm).
+std::string parameters_text(const RunParameters& p, const dem::DemParameters& bin) {
+  std::ostringstream out;
+  write_parameters(p, out, [&](dealii::ParameterHandler& h) {
+    dem::declare_parameters(h, dem::preset(bin.preset));
+    dem::store_parameters(h, bin);
+  });
+  return out.str();
+}
+
 double mean_of(const std::vector<double>& v) {
   double s = 0.0;
   for (double x : v) s += x;
@@ -276,13 +287,7 @@ void Pipeline::check_inputs() {
   s.n_beds = p.beds;
   s.n_members = s.n_hist * s.n_beds;
   s.ensemble = s.n_members > 1;
-  const HandlerFn store_bin = [&](dealii::ParameterHandler& h) {
-    dem::declare_parameters(h, dem_defaults);
-    dem::store_parameters(h, dem_params);
-  };
-  std::ostringstream given_prm;
-  write_parameters(p, given_prm, store_bin);
-  s.given_prm = given_prm.str();
+  s.given_prm = parameters_text(p, dem_params);
   // The bin's "auto" escape speed and gravity radius from the gravity stage at the patch
   // (docs/gravity.md §6, docs/dem.md §4): one patch point for both.
   {
@@ -738,12 +743,8 @@ RunOutcome Pipeline::stage_outputs() {
     write_schedule_hdf5(schedule, rd.path("schedule.h5"));
     write_schedule_csv(schedule, rd.path("schedule.csv"));
   }
-  std::ostringstream used;
-  write_parameters(p, used, [&](dealii::ParameterHandler& h) {
-    dem::declare_parameters(h, dem::preset(dem_params.preset));
-    dem::store_parameters(h, dem_params);
-  });
-  output::write_file_atomically(rd.path("parameters.prm"), used.str());
+  const std::string used = parameters_text(p, dem_params);
+  output::write_file_atomically(rd.path("parameters.prm"), used);
 
   // The member table and the spread across members.
   std::vector<output::ZcomRun> member_series;  // for the z-COM comparison figure
@@ -915,7 +916,7 @@ RunOutcome Pipeline::stage_outputs() {
 
   {  // run.h5: the outcome with units, every parameter as an attribute of /parameters
     Hdf5File h5(rd.path("run.h5"));
-    write_parameters_hdf5(h5, used.str());
+    write_parameters_hdf5(h5, used);
     h5.scalar("/frequency", p.seismic.frequency, "Hz", "seismic frequency f used by the run");
     h5.scalar("/d_min", hist["d_min_m"].get<double>(), "m", "smallest impactor diameter of bin 1");
     h5.scalar("/d_cut", hist["d_cut_m"].get<double>(), "m", "diameter between bin 1 and bin 2");
