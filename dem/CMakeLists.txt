@@ -5,7 +5,7 @@
 find_package(LAMMPS REQUIRED)
 find_package(nlohmann_json REQUIRED)
 rq_add_library(dem
-  SOURCES src/options.cpp src/lammps.cpp src/bin.cpp src/output.cpp src/calibration.cpp
+  SOURCES src/options.cpp src/lammps.cpp src/bin.cpp src/shake_state.cpp src/output.cpp src/calibration.cpp
   PUBLIC_DEPS rq_core
   PRIVATE_DEPS LAMMPS::lammps MPI::MPI_C nlohmann_json::nlohmann_json rq_hdf5io)
 set_property(GLOBAL APPEND PROPERTY RQ_APP_LIBS rq_dem)
@@ -20,6 +20,7 @@ endif()
 
 # Tests (tests/), benchmark (bench/) and validation (validation/) of this stage.
 rq_add_test(test_dem_contact SOURCES ${PROJECT_SOURCE_DIR}/tests/test_dem_contact.cpp LIBS rubblequake::dem)
+rq_add_test(test_dem_shake_state SOURCES ${PROJECT_SOURCE_DIR}/tests/test_dem_shake_state.cpp LIBS rubblequake::dem)
 rq_add_test(test_dem_bed SOURCES ${PROJECT_SOURCE_DIR}/tests/test_dem_bed.cpp LIBS rubblequake::dem TIMEOUT 120)
 rq_add_test(test_dem_shake SOURCES ${PROJECT_SOURCE_DIR}/tests/test_dem_shake.cpp LIBS rubblequake::dem TIMEOUT 120)
 rq_add_test(test_dem_energy SOURCES ${PROJECT_SOURCE_DIR}/tests/test_dem_energy.cpp LIBS rubblequake::dem TIMEOUT 120)

@@ -18,6 +18,7 @@
 #include "rubblequake/core/properties.h"
 #include "rubblequake/core/schedule_hdf5.h"
 #include "rubblequake/dem/lammps.h"
+#include "rubblequake/dem/shake_state.h"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -28,7 +29,6 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kWallLow = -5.0;  // z of the box bottom below the wall (room for its motion), m
 constexpr const char* kBedFormat = "rubblequake-bed-1";
-constexpr const char* kStateFormat = "rubblequake-shake-state-2";  // 2: taps and the settling limit
 
 std::string num(double v) {
   char b[64];
@@ -205,16 +205,13 @@ struct Bin::Impl {
   // and of the grains whose centre is at most `top` above the wall, and how many grains are
   // higher (of them, how many are M or L), in one pass over the gathered atoms.  A few fines
   // still on long flights then do not hold a tap open.
-  struct Landing {
-    double ratio_all = 0.0;  ///< = ke_ratio(g)
-    double ratio = 0.0;      ///< of the grains below top
-    long aloft = 0, aloft_boulders = 0;
-  };
-  Landing landing(double g, double top) {
+  // The bed as the settling phase sees it (settle_verdict): ratio_all equals ke_ratio(g).
+  LandingCounts landing(double g, double top) {
     const auto x = lmp->gather("x", 3), v = lmp->gather("v", 3), w = lmp->gather("omega", 3), m = lmp->gather("rmass", 1),
                r = lmp->gather("radius", 1);
     const double r_fine = 0.5 * p.bed.classes[0].diameter * (1.0 + p.bed.size_spread);
-    Landing l;
+    LandingCounts l;
+    l.natoms = static_cast<long>(lmp->natoms());
     double e = 0.0, e_all = 0.0;
     long below = 0;
     for (size_t i = 0; i < m.size(); ++i) {
@@ -857,156 +854,6 @@ BedDescription Bin::load_bed(const std::string& path) {
 }
 
 // ---- shaking ------------------------------------------------------------------------------
-namespace {
-struct ShakeState {
-  size_t event = 0;          // index into the foreground list
-  double tau = 0.0;          // time into that event, s
-  bool settling = false;     // between events
-  double settle_time = 0.0;  // time spent in the current settling phase
-  double settle_limit = 0.0; // the current settling phase's limit (the event's flight + margin)
-  double up_speed = 0.0;     // the largest upward grain speed at the event's end
-  double rest_surface = -1.0; // the bed's surface at rest before the current event, m (-1: not measured)
-  std::vector<Tap> taps;
-  long taps_not_at_rest = 0;
-  double shaken = 0.0;       // schedule time covered
-  double background_tau = 0.0;
-  double run_time = 0.0;
-  double delivered = 0.0;
-  double wall_work = 0.0;
-  double ke0 = 0.0, pe0 = 0.0, el0 = 0.0, tb0 = 0.0;
-  long steps = 0;
-  long chunks = 0;
-  double next_checkpoint = 0.0;
-  double next_dump = 0.0;    // run time of the next trajectory dump (Dump interval > 0)
-  long dumps = 0;
-  std::vector<Metrics> series;
-  std::vector<double> event_shaken;  // per event of the schedule, s
-  std::string stop_reason;
-  long escaped[3] = {0, 0, 0};       // grains escaped so far, S M L
-  long tap_escaped[3] = {0, 0, 0};   // of them, since the last tap
-  double escaped_energy = 0.0;       // J carried away
-  double max_overlap = 0.0;          // the largest contact overlap at the samples, m
-};
-
-json metrics_json(const Metrics& m) {
-  return {num(m.time), num(m.run_time), num(m.surface), m.medium_upper, m.large_upper, num(m.zcom_medium),
-          num(m.zcom_large), num(m.kinetic), num(m.zmax), num(m.energy_fraction), num(m.bottom), num(m.depth)};
-}
-
-json to_json(const ShakeState& st) {
-  json j;
-  j["format"] = kStateFormat;
-  j["event"] = st.event;
-  j["tau"] = num(st.tau);
-  j["settling"] = st.settling;
-  j["settle_time"] = num(st.settle_time);
-  j["shaken"] = num(st.shaken);
-  j["background_tau"] = num(st.background_tau);
-  j["run_time"] = num(st.run_time);
-  j["delivered"] = num(st.delivered);
-  j["wall_work"] = num(st.wall_work);
-  j["ke0"] = num(st.ke0);
-  j["pe0"] = num(st.pe0);
-  j["el0"] = num(st.el0);
-  j["tb0"] = num(st.tb0);
-  j["steps"] = st.steps;
-  j["chunks"] = st.chunks;
-  j["next_checkpoint"] = num(st.next_checkpoint);
-  j["next_dump"] = num(st.next_dump);
-  j["dumps"] = st.dumps;
-  json es = json::array();
-  for (double v : st.event_shaken) es.push_back(num(v));
-  j["event_shaken"] = es;
-  json ser = json::array();
-  for (const auto& m : st.series) ser.push_back(metrics_json(m));
-  j["series"] = ser;
-  j["settle_limit"] = num(st.settle_limit);
-  j["up_speed"] = num(st.up_speed);
-  j["rest_surface"] = num(st.rest_surface);
-  j["taps_not_at_rest"] = st.taps_not_at_rest;
-  json taps = json::array();
-  for (const Tap& t : st.taps)
-    taps.push_back({t.event, num(t.gamma), num(t.time), num(t.settle_limit), num(t.up_speed), t.at_rest,
-                    metrics_json(t.metrics), {t.escaped[0], t.escaped[1], t.escaped[2]}, t.aloft});
-  j["taps"] = taps;
-  j["escaped"] = {st.escaped[0], st.escaped[1], st.escaped[2]};
-  j["tap_escaped"] = {st.tap_escaped[0], st.tap_escaped[1], st.tap_escaped[2]};
-  j["escaped_energy"] = num(st.escaped_energy);
-  j["max_overlap"] = num(st.max_overlap);
-  return j;
-}
-
-// A double written by num() (a decimal string, so that the checkpoint is exact to the last digit).
-double number_from_json(const json& j) { return std::stod(j.get<std::string>()); }
-
-ShakeState from_json(const json& j) {
-  if (j.value("format", "") != kStateFormat) throw InputError("--resume", "state.json has a foreign format", kStateFormat);
-  ShakeState st;
-  st.event = j.at("event");
-  st.tau = number_from_json(j.at("tau"));
-  st.settling = j.at("settling");
-  st.settle_time = number_from_json(j.at("settle_time"));
-  st.shaken = number_from_json(j.at("shaken"));
-  st.background_tau = number_from_json(j.at("background_tau"));
-  st.run_time = number_from_json(j.at("run_time"));
-  st.delivered = number_from_json(j.at("delivered"));
-  st.wall_work = number_from_json(j.at("wall_work"));
-  st.ke0 = number_from_json(j.at("ke0"));
-  st.pe0 = number_from_json(j.at("pe0"));
-  if (j.contains("el0")) st.el0 = number_from_json(j.at("el0"));  // absent in checkpoints of earlier versions
-  if (j.contains("tb0")) st.tb0 = number_from_json(j.at("tb0"));
-  st.steps = j.at("steps");
-  st.chunks = j.at("chunks");
-  st.next_checkpoint = number_from_json(j.at("next_checkpoint"));
-  st.next_dump = number_from_json(j.at("next_dump"));
-  st.dumps = j.at("dumps");
-  for (const auto& v : j.at("event_shaken")) st.event_shaken.push_back(number_from_json(v));
-  auto metrics_from = [](const json& r) {
-    Metrics m;
-    m.time = number_from_json(r.at(0));
-    m.run_time = number_from_json(r.at(1));
-    m.surface = number_from_json(r.at(2));
-    m.medium_upper = r.at(3);
-    m.large_upper = r.at(4);
-    m.zcom_medium = number_from_json(r.at(5));
-    m.zcom_large = number_from_json(r.at(6));
-    m.kinetic = number_from_json(r.at(7));
-    m.zmax = number_from_json(r.at(8));
-    m.energy_fraction = number_from_json(r.at(9));
-    m.bottom = number_from_json(r.at(10));
-    m.depth = number_from_json(r.at(11));
-    return m;
-  };
-  for (const auto& r : j.at("series")) st.series.push_back(metrics_from(r));
-  st.settle_limit = number_from_json(j.at("settle_limit"));
-  st.up_speed = number_from_json(j.at("up_speed"));
-  if (j.contains("rest_surface")) st.rest_surface = number_from_json(j.at("rest_surface"));
-  st.taps_not_at_rest = j.at("taps_not_at_rest");
-  for (const auto& t : j.at("taps")) {
-    Tap tap;
-    tap.event = t.at(0);
-    tap.gamma = number_from_json(t.at(1));
-    tap.time = number_from_json(t.at(2));
-    tap.settle_limit = number_from_json(t.at(3));
-    tap.up_speed = number_from_json(t.at(4));
-    tap.at_rest = t.at(5);
-    tap.metrics = metrics_from(t.at(6));
-    if (t.size() > 7)
-      for (int k = 0; k < 3; ++k) tap.escaped[k] = t.at(7).at(k);
-    if (t.size() > 8) tap.aloft = t.at(8);
-    st.taps.push_back(tap);
-  }
-  if (j.contains("escaped"))  // absent in checkpoints written before escape was counted
-    for (int k = 0; k < 3; ++k) {
-      st.escaped[k] = j.at("escaped").at(k);
-      st.tap_escaped[k] = j.at("tap_escaped").at(k);
-    }
-  if (j.contains("escaped_energy")) st.escaped_energy = number_from_json(j.at("escaped_energy"));
-  if (j.contains("max_overlap")) st.max_overlap = number_from_json(j.at("max_overlap"));
-  return st;
-}
-}  // namespace
-
 ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const std::string& checkpoint_dir,
                        bool resume) {
   Impl& s = *impl_;
@@ -1088,23 +935,20 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
   ShakeState st;
   if (resume) {
     if (checkpoint_dir.empty()) throw InputError("--resume", "no checkpoint directory", "a directory");
-    const fs::path sp = fs::path(checkpoint_dir) / "current" / "state.json";
-    if (!fs::exists(sp)) throw InputError("--resume", "'" + checkpoint_dir + "' holds no checkpoint (current/state.json)", "a checkpoint directory of an interrupted run");
+    const std::string dir = checkpoint_to_resume(checkpoint_dir);  // current, or old after a kill mid-commit
+    if (dir.empty()) throw InputError("--resume", "'" + checkpoint_dir + "' holds no checkpoint (current/state.json)", "a checkpoint directory of an interrupted run");
+    const fs::path sp = fs::path(dir) / "state.json";
     std::ifstream in(sp);
-    try {
-      st = from_json(json::parse(in));
-    } catch (const InputError&) {
-      throw;
-    } catch (const std::exception& e) {
-      throw InputError("--resume", "cannot read '" + sp.string() + "': " + e.what(), "a state.json written by rubblequake");
-    }
+    std::stringstream text;
+    text << in.rdbuf();
+    st = read_shake_state(text.str(), sp.string());
     if (st.event_shaken.size() != schedule.events.size())
       throw InputError("--resume", "the checkpoint belongs to a schedule of " + std::to_string(st.event_shaken.size()) +
                                        " events, not " + std::to_string(schedule.events.size()), "the same schedule");
     // The bin (restart) of the checkpoint replaces the loaded bed.
     s.lmp->command("clear");
     s.base_settings();
-    const std::string rst = (fs::path(checkpoint_dir) / "current" / "bin.restart").string();
+    const std::string rst = (fs::path(dir) / "bin.restart").string();
     if (!is_lammps_restart(rst)) throw InputError("--resume", "'" + rst + "' is not a LAMMPS restart", "a checkpoint of rubblequake");
     s.lmp->command("read_restart " + rst);
     s.interactions(p.shake.gravity, 1.0, dt);
@@ -1128,14 +972,7 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
 
   // The energy fraction is against the schedule as given: a cap shows as energy not delivered.
   const double total_energy = given.total_energy();
-  auto delivered_now = [&] {
-    double e = 0.0;
-    for (size_t i = 0; i < schedule.events.size(); ++i) {
-      const auto& ev = schedule.events[i];
-      e += ev.energy * std::min(1.0, st.event_shaken[i] / ev.duration);
-    }
-    return e;
-  };
+  auto delivered_now = [&] { return delivered_energy(schedule, st.event_shaken); };
   // The wall program (shake_length, taper_length, wall_amplitude below).
   auto amp = [&](const ShakingEvent& ev, double tau) { return wall_amplitude(ev, tau, p.shake.follow_envelope); };
 
@@ -1179,8 +1016,7 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
     }
     s.run_steps(nsteps);
     if (moving) {
-      const double mean = s.lmp->evaluate("f_rqwork");
-      st.wall_work += mean * (nsteps + 1) * dt;
+      st.wall_work += chunk_work(s.lmp->evaluate("f_rqwork"), nsteps, dt);
       s.lmp->command("unfix rqwork");
       if (gravity_radius > 0) s.lmp->command("uncompute rqgw");
     }
@@ -1216,37 +1052,26 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
   };
 
   auto checkpoint = [&] {
-    if (checkpoint_dir.empty() || p.shake.checkpoint_interval <= 0) return;
-    if (st.run_time + 1e-12 < st.next_checkpoint) return;
-    while (st.next_checkpoint <= st.run_time + 1e-12) st.next_checkpoint += p.shake.checkpoint_interval;
-    const fs::path root(checkpoint_dir), cur = root / "current", nxt = root / "next";
-    std::error_code ec;
-    if (s.lmp->rank() == 0) {
-      fs::remove_all(nxt, ec);
-      fs::create_directories(nxt, ec);
-    }
-    s.lmp->command("write_restart " + (nxt / "bin.restart").string());
-    s.write_text((nxt / "state.json").string(), to_json(st).dump() + "\n");
-    if (s.lmp->rank() == 0) {
-      fs::remove_all(root / "old", ec);
-      if (fs::exists(cur)) fs::rename(cur, root / "old", ec);
-      fs::rename(nxt, cur, ec);
-      if (ec) throw RunError("cannot complete the checkpoint in '" + checkpoint_dir + "': " + ec.message());
-      fs::remove_all(root / "old", ec);
-    }
+    if (checkpoint_dir.empty() || !periodic_due(p.shake.checkpoint_interval, st.next_checkpoint, st.run_time)) return;
+    commit_checkpoint(
+        checkpoint_dir,
+        [&](const std::string& dir) {
+          s.lmp->command("write_restart " + (fs::path(dir) / "bin.restart").string());
+          s.write_text((fs::path(dir) / "state.json").string(), shake_state_text(st));
+        },
+        s.lmp->rank() == 0);
     // Continue from the checkpoint just written, exactly as a resumed run does, so that a run
     // killed and resumed ends in the same state as one that was not.
     s.lmp->command("clear");
     s.base_settings();
-    s.lmp->command("read_restart " + (cur / "bin.restart").string());
+    s.lmp->command("read_restart " + (fs::path(checkpoint_dir) / "current" / "bin.restart").string());
     s.interactions(p.shake.gravity, 1.0, dt);
   };
 
   // Dump interval: a LAMMPS dump (OVITO reads it) every so many seconds of simulated time, into
   // WORK/dumps/, numbered in order; the first at the start.
   auto trajectory_dump = [&] {
-    if (!(p.shake.dump_interval > 0) || st.run_time + 1e-12 < st.next_dump) return;
-    while (st.next_dump <= st.run_time + 1e-12) st.next_dump += p.shake.dump_interval;
+    if (!periodic_due(p.shake.dump_interval, st.next_dump, st.run_time)) return;
     const fs::path dir = fs::path(s.work) / "dumps";
     std::error_code ec;
     if (s.lmp->rank() == 0) fs::create_directories(dir, ec);
@@ -1306,7 +1131,6 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
     for (size_t i = 2; i < vel.size(); i += 3) v = std::max(v, vel[i]);  // the wall is at rest at an event's end
     return v;
   };
-  const double restitution = std::min(0.9, p.contact.restitution);
   double largest_diameter = 0.0;  // of the classes in the bed: "aloft" is two of them above its surface
   for (const auto& c : p.bed.classes)
     if (c.count > 0) largest_diameter = std::max(largest_diameter, c.diameter * (1.0 + p.bed.size_spread));
@@ -1329,16 +1153,11 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
       // The bed has landed (Landed fraction > 0): the grains below that height at rest, and at most
       // that fraction of all grains, fines only, still higher.
       const double top = st.rest_surface > 0 ? st.rest_surface + 2.0 * largest_diameter : INFINITY;
-      const Impl::Landing l = s.landing(p.shake.gravity, top);  // gathers once for both ratios
-      double ratio = l.ratio_all;
-      bool settled = ratio < p.shake.settle_ke_threshold && l.aloft == 0;
-      long aloft = 0;
-      if (!settled && l.aloft > 0 && l.ratio < p.shake.settle_ke_threshold && l.aloft_boulders == 0 &&
-          static_cast<double>(l.aloft) <= p.shake.landed_fraction * static_cast<double>(s.lmp->natoms())) {
-        settled = true;
-        ratio = l.ratio;
-        aloft = l.aloft;
-      }
+      const SettleVerdict verdict =
+          settle_verdict(s.landing(p.shake.gravity, top), p.shake.settle_ke_threshold, p.shake.landed_fraction);
+      const bool settled = verdict.settled;
+      const double ratio = verdict.ratio;
+      const long aloft = verdict.aloft;
       if (settled || st.settle_time >= st.settle_limit) {
         if (hooks.log)
           hooks.log("settle after event " + std::to_string(st.event + 1) + ": " +
@@ -1409,8 +1228,7 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
         // The settling limit from this event's flight: a grain leaving at v_up lands after
         // 2 v_up / g, its bounces of restitution e add up to 1/(1 - e) times that.
         st.up_speed = largest_up_speed();
-        st.settle_limit =
-            ballistic_flight_time(st.up_speed, p.shake.gravity, gravity_radius) / (1.0 - restitution) + p.shake.settle_margin;
+        st.settle_limit = settle_limit(st.up_speed, p.shake.gravity, gravity_radius, p.contact.restitution, p.shake.settle_margin);
         st.settling = true;
         st.settle_time = 0.0;
       } else {

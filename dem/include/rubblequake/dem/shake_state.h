@@ -1,0 +1,107 @@
+// The parts of Bin::shake that keep its state and take its decisions without LAMMPS: the state a
+// checkpoint holds, the checkpoint directory, the energy ledger and the at-rest verdict after an
+// event.  Each is unit-tested on its own (tests/test_dem_contact.cpp, ShakeParts.*); Bin::shake
+// runs LAMMPS around them.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "rubblequake/core/schedule.h"
+#include "rubblequake/dem/bin.h"
+
+namespace rubblequake::dem {
+
+/// The state of a shake in progress: what a resumed run needs besides the bin's restart file.
+struct ShakeState {
+  size_t event = 0;           ///< index into the foreground events
+  double tau = 0.0;           ///< time into that event, s
+  bool settling = false;      ///< between events (Between events = settle)
+  double settle_time = 0.0;   ///< time spent in the current settling phase, s
+  double settle_limit = 0.0;  ///< the current settling phase's limit (the event's flight + margin), s
+  double up_speed = 0.0;      ///< the largest upward grain speed at the event's end, m/s
+  double rest_surface = -1.0; ///< the bed's surface at rest before the current event, m (-1: not measured)
+  std::vector<Tap> taps;
+  long taps_not_at_rest = 0;
+  double shaken = 0.0;        ///< schedule time covered, s
+  double background_tau = 0.0;
+  double run_time = 0.0;      ///< simulated time, s
+  double delivered = 0.0;     ///< energy delivered, J/kg (delivered_energy)
+  double wall_work = 0.0;     ///< the wall's work on the grains so far, J
+  double ke0 = 0.0, pe0 = 0.0, el0 = 0.0, tb0 = 0.0;  ///< the ledger's start: kinetic, potential, elastic, tangential bound
+  long steps = 0;
+  long chunks = 0;
+  double next_checkpoint = 0.0;  ///< run time of the next checkpoint, s
+  double next_dump = 0.0;        ///< run time of the next trajectory dump (Dump interval > 0), s
+  long dumps = 0;
+  std::vector<Metrics> series;
+  std::vector<double> event_shaken;  ///< per event of the schedule, s
+  std::string stop_reason;
+  long escaped[3] = {0, 0, 0};       ///< grains escaped so far, S M L
+  long tap_escaped[3] = {0, 0, 0};   ///< of them, since the last tap
+  double escaped_energy = 0.0;       ///< J carried away
+  double max_overlap = 0.0;          ///< the largest contact overlap at the samples, m
+};
+
+/// The state as the text of a checkpoint's state.json: every double with 17 significant digits,
+/// which read back to the same bits, so that a resumed run continues exactly.
+std::string shake_state_text(const ShakeState& state);
+/// The state of a state.json text (`where` names the file in errors).  InputError("--resume") for a
+/// foreign format or a text that is not such a file.  Fields added by later versions (the
+/// contact-energy start, escapes, the overlap, the surface at rest) are optional.
+ShakeState read_shake_state(const std::string& text, const std::string& where);
+
+/// Whether a periodic action (a checkpoint, a trajectory dump) is due at run time `t`: true when
+/// interval > 0 and t has reached `next`, which is then moved past t by whole intervals.
+bool periodic_due(double interval, double& next, double t);
+
+/// A checkpoint directory ROOT.  ROOT/current is the last complete checkpoint; a new one is written
+/// into ROOT/next and only then takes current's place, so that a run killed while writing keeps
+/// the previous checkpoint.
+///
+/// commit_checkpoint: `write(dir)` writes the checkpoint's files into dir (called on every rank;
+/// the directory work is done by `rank0` only).  If `write` throws, ROOT/next is removed, current
+/// stays and the exception propagates.  RunError when the rotation itself fails.
+void commit_checkpoint(const std::string& root, const std::function<void(const std::string& dir)>& write, bool rank0);
+/// The directory of the checkpoint a resumed run reads: ROOT/current, or ROOT/old when a run was
+/// killed between the two renames of a commit (current moved away, next not yet in its place);
+/// "" when ROOT holds neither.
+std::string checkpoint_to_resume(const std::string& root);
+
+/// The energy ledger's parts.
+/// delivered_energy: each event's energy in proportion to the time it has been played, at most its
+/// duration (J/kg, the schedule's reading); event_shaken[i] the seconds event i has run.
+double delivered_energy(const ShakingSchedule& schedule, const std::vector<double>& event_shaken);
+/// The wall's work over a chunk of n steps of dt, from the running mean over its n + 1 samples
+/// (steps 0..n) of the power weighted by the trapezoidal rule (1/2 at steps 0 and n, 1 between):
+/// mean (n + 1) dt, the trapezoidal integral of the power, exact to O(dt^2).
+double chunk_work(double weighted_mean_power, long n, double dt);
+/// The trapezoidal weight of sample k of n + 1 (k = 0..n), as the LAMMPS variable of the wall's
+/// power applies it.
+double trapezoid_weight(long k, long n);
+
+/// The bed after an event, as the settling phase sees it (Impl::landing gathers it).
+struct LandingCounts {
+  double ratio_all = 0.0;    ///< mean kinetic energy per grain / (m_S g d_S), every grain
+  double ratio = 0.0;        ///< the same over the grains below `top` (two largest diameters above the surface at rest)
+  long aloft = 0;            ///< grains above top
+  long aloft_boulders = 0;   ///< of them, M and L
+  long natoms = 0;
+};
+struct SettleVerdict {
+  bool settled = false;  ///< the tap can be taken
+  double ratio = 0.0;    ///< the KE ratio the verdict rests on
+  long aloft = 0;        ///< fines still in flight left to the next event (landed, not at rest)
+};
+/// The at-rest policy.  At rest: the KE ratio of all grains below `threshold` and no grain aloft
+/// (the KE test alone passes a lone grain at its apex, where its speed goes through zero).  Landed
+/// (landed_fraction > 0): the grains below top at rest, no boulder aloft, and at most that
+/// fraction of all grains, fines only, still higher.
+SettleVerdict settle_verdict(const LandingCounts& l, double threshold, double landed_fraction);
+/// The settling limit after an event: the flight of a grain leaving at up_speed (gravity falling
+/// off with height above radius R when R > 0), its bounces of restitution e (at most 0.9) adding
+/// up to 1 / (1 - e) times that, plus the margin, s.
+double settle_limit(double up_speed, double g, double radius, double restitution, double margin);
+
+}  // namespace rubblequake::dem

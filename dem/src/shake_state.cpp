@@ -1,0 +1,229 @@
+// The state of Bin::shake that survives a checkpoint, the checkpoint directory, the energy
+// ledger's parts and the at-rest verdict (shake_state.h).  No LAMMPS here.
+#include "rubblequake/dem/shake_state.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "rubblequake/core/errors.h"
+#include "rubblequake/dem/options.h"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace rubblequake::dem {
+
+namespace {
+constexpr const char* kStateFormat = "rubblequake-shake-state-2";  // 2: taps and the settling limit
+
+// A double as a decimal string that reads back to the same bits.
+std::string num(double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, "%.17g", v);
+  return b;
+}
+double number_from_json(const json& j) { return std::stod(j.get<std::string>()); }
+
+json metrics_json(const Metrics& m) {
+  return {num(m.time), num(m.run_time), num(m.surface), m.medium_upper, m.large_upper, num(m.zcom_medium),
+          num(m.zcom_large), num(m.kinetic), num(m.zmax), num(m.energy_fraction), num(m.bottom), num(m.depth)};
+}
+
+Metrics metrics_from(const json& r) {
+  Metrics m;
+  m.time = number_from_json(r.at(0));
+  m.run_time = number_from_json(r.at(1));
+  m.surface = number_from_json(r.at(2));
+  m.medium_upper = r.at(3);
+  m.large_upper = r.at(4);
+  m.zcom_medium = number_from_json(r.at(5));
+  m.zcom_large = number_from_json(r.at(6));
+  m.kinetic = number_from_json(r.at(7));
+  m.zmax = number_from_json(r.at(8));
+  m.energy_fraction = number_from_json(r.at(9));
+  m.bottom = number_from_json(r.at(10));
+  m.depth = number_from_json(r.at(11));
+  return m;
+}
+
+ShakeState from_json(const json& j) {
+  if (j.value("format", "") != kStateFormat) throw InputError("--resume", "state.json has a foreign format", kStateFormat);
+  ShakeState st;
+  st.event = j.at("event");
+  st.tau = number_from_json(j.at("tau"));
+  st.settling = j.at("settling");
+  st.settle_time = number_from_json(j.at("settle_time"));
+  st.shaken = number_from_json(j.at("shaken"));
+  st.background_tau = number_from_json(j.at("background_tau"));
+  st.run_time = number_from_json(j.at("run_time"));
+  st.delivered = number_from_json(j.at("delivered"));
+  st.wall_work = number_from_json(j.at("wall_work"));
+  st.ke0 = number_from_json(j.at("ke0"));
+  st.pe0 = number_from_json(j.at("pe0"));
+  if (j.contains("el0")) st.el0 = number_from_json(j.at("el0"));  // absent in checkpoints of earlier versions
+  if (j.contains("tb0")) st.tb0 = number_from_json(j.at("tb0"));
+  st.steps = j.at("steps");
+  st.chunks = j.at("chunks");
+  st.next_checkpoint = number_from_json(j.at("next_checkpoint"));
+  st.next_dump = number_from_json(j.at("next_dump"));
+  st.dumps = j.at("dumps");
+  for (const auto& v : j.at("event_shaken")) st.event_shaken.push_back(number_from_json(v));
+  for (const auto& r : j.at("series")) st.series.push_back(metrics_from(r));
+  st.settle_limit = number_from_json(j.at("settle_limit"));
+  st.up_speed = number_from_json(j.at("up_speed"));
+  if (j.contains("rest_surface")) st.rest_surface = number_from_json(j.at("rest_surface"));
+  st.taps_not_at_rest = j.at("taps_not_at_rest");
+  for (const auto& t : j.at("taps")) {
+    Tap tap;
+    tap.event = t.at(0);
+    tap.gamma = number_from_json(t.at(1));
+    tap.time = number_from_json(t.at(2));
+    tap.settle_limit = number_from_json(t.at(3));
+    tap.up_speed = number_from_json(t.at(4));
+    tap.at_rest = t.at(5);
+    tap.metrics = metrics_from(t.at(6));
+    if (t.size() > 7)
+      for (int k = 0; k < 3; ++k) tap.escaped[k] = t.at(7).at(k);
+    if (t.size() > 8) tap.aloft = t.at(8);
+    st.taps.push_back(tap);
+  }
+  if (j.contains("escaped"))  // absent in checkpoints written before escape was counted
+    for (int k = 0; k < 3; ++k) {
+      st.escaped[k] = j.at("escaped").at(k);
+      st.tap_escaped[k] = j.at("tap_escaped").at(k);
+    }
+  if (j.contains("escaped_energy")) st.escaped_energy = number_from_json(j.at("escaped_energy"));
+  if (j.contains("max_overlap")) st.max_overlap = number_from_json(j.at("max_overlap"));
+  return st;
+}
+}  // namespace
+
+std::string shake_state_text(const ShakeState& st) {
+  json j;
+  j["format"] = kStateFormat;
+  j["event"] = st.event;
+  j["tau"] = num(st.tau);
+  j["settling"] = st.settling;
+  j["settle_time"] = num(st.settle_time);
+  j["shaken"] = num(st.shaken);
+  j["background_tau"] = num(st.background_tau);
+  j["run_time"] = num(st.run_time);
+  j["delivered"] = num(st.delivered);
+  j["wall_work"] = num(st.wall_work);
+  j["ke0"] = num(st.ke0);
+  j["pe0"] = num(st.pe0);
+  j["el0"] = num(st.el0);
+  j["tb0"] = num(st.tb0);
+  j["steps"] = st.steps;
+  j["chunks"] = st.chunks;
+  j["next_checkpoint"] = num(st.next_checkpoint);
+  j["next_dump"] = num(st.next_dump);
+  j["dumps"] = st.dumps;
+  json es = json::array();
+  for (double v : st.event_shaken) es.push_back(num(v));
+  j["event_shaken"] = es;
+  json ser = json::array();
+  for (const auto& m : st.series) ser.push_back(metrics_json(m));
+  j["series"] = ser;
+  j["settle_limit"] = num(st.settle_limit);
+  j["up_speed"] = num(st.up_speed);
+  j["rest_surface"] = num(st.rest_surface);
+  j["taps_not_at_rest"] = st.taps_not_at_rest;
+  json taps = json::array();
+  for (const Tap& t : st.taps)
+    taps.push_back({t.event, num(t.gamma), num(t.time), num(t.settle_limit), num(t.up_speed), t.at_rest,
+                    metrics_json(t.metrics), {t.escaped[0], t.escaped[1], t.escaped[2]}, t.aloft});
+  j["taps"] = taps;
+  j["escaped"] = {st.escaped[0], st.escaped[1], st.escaped[2]};
+  j["tap_escaped"] = {st.tap_escaped[0], st.tap_escaped[1], st.tap_escaped[2]};
+  j["escaped_energy"] = num(st.escaped_energy);
+  j["max_overlap"] = num(st.max_overlap);
+  return j.dump() + "\n";
+}
+
+ShakeState read_shake_state(const std::string& text, const std::string& where) {
+  try {
+    return from_json(json::parse(text));
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw InputError("--resume", "cannot read '" + where + "': " + e.what(), "a state.json written by rubblequake");
+  }
+}
+
+bool periodic_due(double interval, double& next, double t) {
+  if (!(interval > 0) || t + 1e-12 < next) return false;
+  while (next <= t + 1e-12) next += interval;
+  return true;
+}
+
+void commit_checkpoint(const std::string& root_dir, const std::function<void(const std::string& dir)>& write, bool rank0) {
+  const fs::path root(root_dir), cur = root / "current", nxt = root / "next", old = root / "old";
+  std::error_code ec;
+  if (rank0) {
+    fs::remove_all(nxt, ec);
+    fs::create_directories(nxt, ec);
+    if (ec) throw RunError("cannot create the checkpoint directory '" + nxt.string() + "': " + ec.message());
+  }
+  try {
+    write(nxt.string());
+  } catch (...) {
+    if (rank0) fs::remove_all(nxt, ec);  // the previous checkpoint stays current
+    throw;
+  }
+  if (!rank0) return;
+  fs::remove_all(old, ec);
+  ec.clear();
+  if (fs::exists(cur)) fs::rename(cur, old, ec);
+  if (!ec) fs::rename(nxt, cur, ec);
+  if (ec) throw RunError("cannot complete the checkpoint in '" + root_dir + "': " + ec.message());
+  fs::remove_all(old, ec);
+}
+
+std::string checkpoint_to_resume(const std::string& root_dir) {
+  const fs::path root(root_dir);
+  for (const char* d : {"current", "old"})
+    if (fs::exists(root / d / "state.json")) return (root / d).string();
+  return "";
+}
+
+double delivered_energy(const ShakingSchedule& schedule, const std::vector<double>& event_shaken) {
+  double e = 0.0;
+  for (size_t i = 0; i < schedule.events.size() && i < event_shaken.size(); ++i) {
+    const auto& ev = schedule.events[i];
+    e += ev.energy * std::min(1.0, event_shaken[i] / ev.duration);
+  }
+  return e;
+}
+
+double chunk_work(double weighted_mean_power, long n, double dt) {
+  return weighted_mean_power * static_cast<double>(n + 1) * dt;
+}
+
+double trapezoid_weight(long k, long n) { return 1.0 - 0.5 * (k == 0) - 0.5 * (k == n); }
+
+SettleVerdict settle_verdict(const LandingCounts& l, double threshold, double landed_fraction) {
+  SettleVerdict v;
+  v.ratio = l.ratio_all;
+  if (l.ratio_all < threshold && l.aloft == 0) {
+    v.settled = true;
+    return v;
+  }
+  if (l.aloft > 0 && l.ratio < threshold && l.aloft_boulders == 0 &&
+      static_cast<double>(l.aloft) <= landed_fraction * static_cast<double>(l.natoms)) {
+    v.settled = true;
+    v.ratio = l.ratio;
+    v.aloft = l.aloft;
+  }
+  return v;
+}
+
+double settle_limit(double up_speed, double g, double radius, double restitution, double margin) {
+  const double e = std::min(0.9, restitution);
+  return ballistic_flight_time(up_speed, g, radius) / (1.0 - e) + margin;
+}
+
+}  // namespace rubblequake::dem

@@ -1,0 +1,282 @@
+// The parts of Bin::shake that need no LAMMPS (shake_state.h): the checkpointed state, the
+// checkpoint directory, the energy ledger and the at-rest verdict after an event.
+#include <gtest/gtest.h>
+
+#include "support.h"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+#include <string>
+
+#include "rubblequake/core/errors.h"
+#include "rubblequake/dem/options.h"
+#include "rubblequake/dem/shake_state.h"
+
+using namespace rubblequake;
+using namespace rubblequake::dem;
+namespace fs = std::filesystem;
+
+namespace {
+Metrics some_metrics(double s) {
+  Metrics m;
+  m.time = s / 3.0;
+  m.run_time = s * M_PI;
+  m.surface = 1.0 + s / 7.0;
+  m.medium_upper = static_cast<long>(s) % 5;
+  m.large_upper = 1;
+  m.zcom_medium = std::nextafter(0.5, 1.0) + s * 1e-17;
+  m.zcom_large = 0.1 * s;
+  m.kinetic = 1e-300 * s;
+  m.zmax = 12.0 + s;
+  m.energy_fraction = s / 11.0;
+  m.bottom = -0.3;
+  m.depth = 1.2345678901234567;
+  return m;
+}
+void expect_same(const Metrics& a, const Metrics& b) {
+  EXPECT_EQ(a.time, b.time);
+  EXPECT_EQ(a.run_time, b.run_time);
+  EXPECT_EQ(a.surface, b.surface);
+  EXPECT_EQ(a.medium_upper, b.medium_upper);
+  EXPECT_EQ(a.large_upper, b.large_upper);
+  EXPECT_EQ(a.zcom_medium, b.zcom_medium);
+  EXPECT_EQ(a.zcom_large, b.zcom_large);
+  EXPECT_EQ(a.kinetic, b.kinetic);
+  EXPECT_EQ(a.zmax, b.zmax);
+  EXPECT_EQ(a.energy_fraction, b.energy_fraction);
+  EXPECT_EQ(a.bottom, b.bottom);
+  EXPECT_EQ(a.depth, b.depth);
+}
+std::string read(const fs::path& p) {
+  std::ifstream in(p);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+void write(const fs::path& p, const std::string& text) { std::ofstream(p) << text; }
+}  // namespace
+
+// A checkpoint's state reads back to the last bit (a resumed run continues exactly), and a file
+// that is not one is refused by name.
+TEST(ShakeParts, CheckpointStateReadsBackBitForBit) {
+  ShakeState st;
+  st.event = 7;
+  st.tau = 1.0 / 3.0;
+  st.settling = true;
+  st.settle_time = 123.456789012345678;
+  st.settle_limit = 1638.0 + 1e-9;
+  st.up_speed = 0.1571;
+  st.rest_surface = 1.2234;
+  st.taps_not_at_rest = 2;
+  st.shaken = 50.7614;
+  st.background_tau = std::sqrt(2.0);
+  st.run_time = 5589.000000001;
+  st.delivered = 7.87e4 / 3.0;
+  st.wall_work = 2078.5;
+  st.ke0 = 1e-12;
+  st.pe0 = 467.2;
+  st.el0 = -0.030;
+  st.tb0 = 1e-5;
+  st.steps = 2690000;
+  st.chunks = 4321;
+  st.next_checkpoint = 600.0;
+  st.next_dump = 0.0;
+  st.dumps = 3;
+  st.series = {some_metrics(1), some_metrics(2)};
+  st.event_shaken = {50.7614, 0.0, 1.0 / 7.0};
+  for (int k = 0; k < 2; ++k) {
+    Tap t;
+    t.event = k;
+    t.gamma = 101.35 / (k + 1);
+    t.time = 5000.0 + k / 3.0;
+    t.settle_limit = 3600.5;
+    t.up_speed = 0.07 * (k + 1);
+    t.at_rest = k == 0;
+    t.escaped[0] = 3 * k;
+    t.escaped[2] = k;
+    t.aloft = 5 - k;
+    t.metrics = some_metrics(3 + k);
+    st.taps.push_back(t);
+  }
+  st.escaped[0] = 3;
+  st.escaped[1] = 1;
+  st.tap_escaped[0] = 2;
+  st.escaped_energy = 1e-3 / 3.0;
+  st.max_overlap = 0.024 * 0.25;
+
+  const std::string text = shake_state_text(st);
+  const ShakeState b = read_shake_state(text, "state.json");
+  EXPECT_EQ(shake_state_text(b), text);
+  EXPECT_EQ(b.event, st.event);
+  EXPECT_EQ(b.tau, st.tau);
+  EXPECT_EQ(b.settling, st.settling);
+  EXPECT_EQ(b.settle_time, st.settle_time);
+  EXPECT_EQ(b.settle_limit, st.settle_limit);
+  EXPECT_EQ(b.up_speed, st.up_speed);
+  EXPECT_EQ(b.rest_surface, st.rest_surface);
+  EXPECT_EQ(b.background_tau, st.background_tau);
+  EXPECT_EQ(b.run_time, st.run_time);
+  EXPECT_EQ(b.delivered, st.delivered);
+  EXPECT_EQ(b.el0, st.el0);
+  EXPECT_EQ(b.steps, st.steps);
+  EXPECT_EQ(b.event_shaken, st.event_shaken);
+  ASSERT_EQ(b.series.size(), 2u);
+  expect_same(b.series[1], st.series[1]);
+  ASSERT_EQ(b.taps.size(), 2u);
+  EXPECT_EQ(b.taps[1].gamma, st.taps[1].gamma);
+  EXPECT_EQ(b.taps[1].aloft, 4);
+  EXPECT_EQ(b.taps[1].escaped[2], 1);
+  EXPECT_EQ(b.taps[0].at_rest, true);
+  expect_same(b.taps[1].metrics, st.taps[1].metrics);
+  EXPECT_EQ(b.escaped[1], 1);
+  EXPECT_EQ(b.tap_escaped[0], 2);
+  EXPECT_EQ(b.escaped_energy, st.escaped_energy);
+  EXPECT_EQ(b.max_overlap, st.max_overlap);
+
+  EXPECT_THROW(read_shake_state(R"({"format": "rubblequake-shake-state-1"})", "s.json"), InputError);
+  EXPECT_THROW(read_shake_state(text.substr(0, text.size() / 2), "s.json"), InputError);  // cut short
+  try {
+    read_shake_state("not json", "DIR/current/state.json");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("DIR/current/state.json"), std::string::npos) << e.what();
+  }
+}
+
+// Periodic actions fire once per interval however far a chunk oversteps them, and never at 0.
+TEST(ShakeParts, PeriodicActionsFireOncePerIntervalReached) {
+  double next = 10.0;
+  EXPECT_FALSE(periodic_due(10.0, next, 9.99));
+  EXPECT_TRUE(periodic_due(10.0, next, 10.0));
+  EXPECT_DOUBLE_EQ(next, 20.0);
+  EXPECT_FALSE(periodic_due(10.0, next, 10.5));
+  EXPECT_TRUE(periodic_due(10.0, next, 47.0));  // a long chunk: one action, the next after it
+  EXPECT_DOUBLE_EQ(next, 50.0);
+  double off = 0.0;
+  EXPECT_FALSE(periodic_due(0.0, off, 1e9));  // interval 0: never
+}
+
+// A checkpoint is committed whole or not at all: a failing write keeps the previous one, and a
+// run killed between the two renames of a commit resumes from the checkpoint moved aside.
+TEST(ShakeParts, CheckpointCommitKeepsTheLastWholeCheckpoint) {
+  const fs::path root = rq_test::fresh_dir("checkpoint");
+  EXPECT_EQ(checkpoint_to_resume(root.string()), "");
+  auto writer = [](const std::string& tag) {
+    return [tag](const std::string& dir) {
+      write(fs::path(dir) / "bin.restart", "restart " + tag);
+      write(fs::path(dir) / "state.json", "state " + tag);
+    };
+  };
+  commit_checkpoint(root.string(), writer("1"), true);
+  EXPECT_EQ(read(root / "current" / "state.json"), "state 1");
+  commit_checkpoint(root.string(), writer("2"), true);
+  EXPECT_EQ(read(root / "current" / "state.json"), "state 2");
+  EXPECT_EQ(read(root / "current" / "bin.restart"), "restart 2");
+  EXPECT_FALSE(fs::exists(root / "next"));
+  EXPECT_FALSE(fs::exists(root / "old"));
+
+  // The write fails halfway (a full disk, a LAMMPS error): checkpoint 2 stays, nothing half-written is left.
+  auto failing = [](const std::string& dir) {
+    write(fs::path(dir) / "bin.restart", "restart 3");
+    throw std::runtime_error("disk full");
+  };
+  EXPECT_THROW(commit_checkpoint(root.string(), failing, true), std::runtime_error);
+  EXPECT_EQ(read(root / "current" / "state.json"), "state 2");
+  EXPECT_FALSE(fs::exists(root / "next"));
+  EXPECT_EQ(checkpoint_to_resume(root.string()), (root / "current").string());
+
+  // Killed after current was moved aside and before next took its place.
+  fs::rename(root / "current", root / "old");
+  EXPECT_EQ(checkpoint_to_resume(root.string()), (root / "old").string());
+  commit_checkpoint(root.string(), writer("4"), true);  // the next commit cleans up
+  EXPECT_EQ(read(root / "current" / "state.json"), "state 4");
+  EXPECT_FALSE(fs::exists(root / "old"));
+
+  // Another rank writes its part only; the directories are rank 0's.
+  const fs::path other = rq_test::fresh_dir("checkpoint-rank1");
+  bool called = false;
+  commit_checkpoint(other.string(), [&](const std::string&) { called = true; }, false);
+  EXPECT_TRUE(called);
+  EXPECT_FALSE(fs::exists(other / "current"));
+}
+
+// The energy delivered: each event in proportion to the time played, never more than its energy.
+TEST(ShakeParts, EnergyDeliveredGrowsWithTheTimePlayedUpToEachEventsEnergy) {
+  ShakingSchedule s;
+  ShakingEvent a, b;
+  a.energy = 10.0;
+  a.duration = 100.0;
+  b.energy = 1.0;
+  b.duration = 5.0;
+  s.events = {a, b};
+  EXPECT_DOUBLE_EQ(delivered_energy(s, {0.0, 0.0}), 0.0);
+  EXPECT_DOUBLE_EQ(delivered_energy(s, {25.0, 0.0}), 2.5);
+  EXPECT_DOUBLE_EQ(delivered_energy(s, {100.0, 2.5}), 10.5);
+  EXPECT_DOUBLE_EQ(delivered_energy(s, {150.0, 7.5}), 11.0);  // shaken to whole half periods beyond the duration
+}
+
+// The wall's work of a chunk, from the trapezoid-weighted running mean LAMMPS keeps, is the
+// trapezoidal integral of the power: exact for a linear power, second order for a smooth one.
+TEST(ShakeParts, WallWorkOfAChunkIsTheTrapezoidalIntegralOfThePower) {
+  auto work_of = [](auto power, double t_end, long n) {
+    const double dt = t_end / n;
+    double mean = 0.0;  // fix ave/time ... ave running over the n + 1 samples of v_rqpw
+    for (long k = 0; k <= n; ++k) mean += trapezoid_weight(k, n) * power(k * dt);
+    mean /= static_cast<double>(n + 1);
+    return chunk_work(mean, n, dt);
+  };
+  auto linear = [](double t) { return 3.0 + 2.0 * t; };
+  EXPECT_NEAR(work_of(linear, 4.0, 8), 3.0 * 4.0 + 16.0, 1e-12);
+  // F v of a sinusoidal wall pushing a constant load: P = A w cos(w t); its integral A sin(w T).
+  const double A = 0.5623, w = 2 * M_PI * 0.0197, T = 12.0;
+  auto power = [&](double t) { return A * w * std::cos(w * t); };
+  const double exact = A * std::sin(w * T);
+  const double e1 = std::abs(work_of(power, T, 50) - exact), e2 = std::abs(work_of(power, T, 100) - exact);
+  EXPECT_GT(e1, 0.0);
+  EXPECT_NEAR(e1 / e2, 4.0, 0.05);  // halving dt quarters the error
+  EXPECT_LT(e2 / std::abs(exact), 1e-4);
+}
+
+// The at-rest verdict after an event, case by case.
+TEST(ShakeParts, AtRestVerdictNeedsEveryGrainDownOrOnlyAFewFinesAloft) {
+  const double thr = 1e-4;
+  LandingCounts l;
+  l.natoms = 605;
+  l.ratio_all = 5e-5;
+  l.ratio = 5e-5;
+  SettleVerdict v = settle_verdict(l, thr, 0.0);
+  EXPECT_TRUE(v.settled);
+  EXPECT_EQ(v.aloft, 0);
+  EXPECT_EQ(v.ratio, 5e-5);
+  // A lone fine at its apex: the bed's kinetic energy is tiny, but the grain is 10 m up. Not at rest.
+  l.aloft = 1;
+  l.ratio = 4e-5;
+  EXPECT_FALSE(settle_verdict(l, thr, 0.0).settled);
+  // With Landed fraction 0.01 (6 of 605) the bed has landed and the fine flies into the next event.
+  v = settle_verdict(l, thr, 0.01);
+  EXPECT_TRUE(v.settled);
+  EXPECT_EQ(v.aloft, 1);
+  EXPECT_EQ(v.ratio, 4e-5);  // the ratio of the grains below
+  l.aloft = 7;  // more than 1 % of 605 aloft
+  EXPECT_FALSE(settle_verdict(l, thr, 0.01).settled);
+  l.aloft = 1;
+  l.aloft_boulders = 1;  // a boulder aloft: never landed
+  EXPECT_FALSE(settle_verdict(l, thr, 0.1).settled);
+  l.aloft_boulders = 0;
+  l.ratio = 2e-4;  // the grains below still move
+  v = settle_verdict(l, thr, 0.1);
+  EXPECT_FALSE(v.settled);
+  EXPECT_EQ(v.ratio, l.ratio_all);  // the whole bed's ratio reported
+  l.aloft = 0;
+  l.ratio_all = 2e-4;  // every grain down, still moving
+  EXPECT_FALSE(settle_verdict(l, thr, 0.1).settled);
+}
+
+// The settling limit: the flight 2 v / g, the bounces' geometric series 1 / (1 - e), the margin.
+TEST(ShakeParts, SettlingLimitIsTheEventsFlightWithItsBounces) {
+  const double g = 8.5e-5, v = 0.0696;
+  EXPECT_NEAR(settle_limit(v, g, 0.0, 0.5, 100.0), 2 * v / g / 0.5 + 100.0, 1e-9);  // 3,375 s
+  EXPECT_NEAR(settle_limit(v, g, 0.0, 0.95, 0.0), 2 * v / g / 0.1, 1e-9);           // e capped at 0.9
+  EXPECT_GT(settle_limit(v, g, 144.5, 0.5, 0.0), settle_limit(v, g, 0.0, 0.5, 0.0));  // weaker g aloft: longer
+  EXPECT_NEAR(settle_limit(0.0, g, 0.0, 0.5, 60.0), 60.0, 1e-12);                    // nothing thrown: the margin
+}
