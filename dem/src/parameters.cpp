@@ -10,24 +10,20 @@
 #include "rubblequake/core/errors.h"
 #include "rubblequake/core/parameters.h"
 #include "rubblequake/core/physical_ranges.h"
+#include "rubblequake/core/prm_visit.h"
 
 namespace rubblequake::dem {
 
 namespace {
 namespace P = dealii::Patterns;
-// The shortest text that reads back to exactly v: a run's parameters.prm repeats the run.
-std::string num(double v) { return prm::number(v); }
-// The deal.II pattern of a physical range (--print-parameters shows it as "allowed").
-P::Double ranged(const physical::Range& r) { return P::Double(r.lo, r.hi); }
+using prm::ranged;
 const char* kClass[3] = {"Fines S", "Medium M", "Large L"};
 
 // Every entry of subsection "Regolith bin", once: its name, the field it is read into and
 // printed from, its pattern and documentation.  f.enter(S) / f.leave() open and close a
-// subsection; f(name, field, pattern, doc) is one entry (field: double, long, unsigned,
-// std::string or bool).  Declaring, reading and storing the subsection all walk this list.
-// (deal.II's ParameterHandler::add_parameter would bind the fields as well, but it prints a
-// double's default with 6 significant digits, Patterns::Tools::Convert<double>::to_string, so a
-// run's parameters.prm would not read back bit for bit; the walkers below write prm::number.)
+// subsection; f(name, field, pattern, doc) is one entry.  Declaring, reading and storing the
+// subsection all walk this list with the walkers of rubblequake/core/prm_visit.h, which write
+// doubles with prm::number (so a run's parameters.prm reads back bit for bit).
 template <class D, class F>
 void visit(D& d, F& f) {
   {
@@ -161,51 +157,10 @@ void visit(D& d, F& f) {
   }
 }
 
-std::string text(double v) { return num(v); }
-std::string text(long v) { return std::to_string(v); }
-std::string text(unsigned v) { return std::to_string(v); }
-std::string text(const std::string& v) { return v; }
-std::string text(bool v) { return v ? "true" : "false"; }
-
-// The walkers of visit(): each opens and closes the subsections in the handler.
-struct Walker {
-  dealii::ParameterHandler& prm;
-  void enter(const std::string& s) { prm.enter_subsection(s); }
-  void leave() { prm.leave_subsection(); }
-};
-struct Declare : Walker {
-  template <class T>
-  void operator()(const std::string& name, const T& field, const P::PatternBase& pattern, const std::string& doc) {
-    prm.declare_entry(name, text(field), pattern, doc);
-  }
-};
-struct Store : Walker {
-  template <class T>
-  void operator()(const std::string& name, const T& field, const P::PatternBase&, const std::string&) {
-    prm.set(name, text(field));
-  }
-};
-struct Read : Walker {
-  void operator()(const std::string& name, double& field, const P::PatternBase&, const std::string&) {
-    field = prm.get_double(name);
-  }
-  void operator()(const std::string& name, long& field, const P::PatternBase&, const std::string&) {
-    field = prm.get_integer(name);
-  }
-  void operator()(const std::string& name, unsigned& field, const P::PatternBase&, const std::string&) {
-    field = static_cast<unsigned>(prm.get_integer(name));
-  }
-  void operator()(const std::string& name, std::string& field, const P::PatternBase&, const std::string&) {
-    field = prm.get(name);
-  }
-  void operator()(const std::string& name, bool& field, const P::PatternBase&, const std::string&) {
-    field = prm.get_bool(name);
-  }
-};
 }  // namespace
 
 void declare_parameters(dealii::ParameterHandler& prm, const DemParameters& d) {
-  Declare f{{prm}};
+  prm::Declare f(prm);
   prm.enter_subsection("Regolith bin");
   visit(d, f);
   prm.leave_subsection();
@@ -213,7 +168,7 @@ void declare_parameters(dealii::ParameterHandler& prm, const DemParameters& d) {
 
 DemParameters parse_parameters(dealii::ParameterHandler& prm, const DemParameters& d) {
   DemParameters p = d;
-  Read f{{prm}};
+  prm::Read f(prm);
   prm.enter_subsection("Regolith bin");
   visit(p, f);
   prm.leave_subsection();
@@ -251,7 +206,7 @@ void print_parameters(std::ostream& out, const DemParameters& defaults) {
 }
 
 void store_parameters(dealii::ParameterHandler& prm, const DemParameters& p) {
-  Store f{{prm}};
+  prm::Store f(prm);
   prm.enter_subsection("Regolith bin");
   visit(p, f);
   prm.leave_subsection();
