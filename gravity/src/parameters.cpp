@@ -2,31 +2,47 @@
 
 #include <deal.II/base/parameter_handler.h>
 
+#include "rubblequake/core/prm_visit.h"
 
 namespace rubblequake::gravity {
+namespace {
+namespace P = dealii::Patterns;
+
+std::string model_name(GravityModel m) { return m == GravityModel::Local ? "local" : "constant"; }
+GravityModel parse_model(const std::string& name) { return name == "local" ? GravityModel::Local : GravityModel::Constant; }
+
+// Every entry of subsection "Gravity", once (rubblequake/core/prm_visit.h): declaring, reading
+// and storing it all walk this list.
+template <class D, class F>
+void visit(D& d, F& f) {
+  f.enter("Gravity");
+  f("Model", prm::choice(d.choice.model, model_name, parse_model), P::Selection("constant|local"),
+    "Gravity g at the patch for Gamma = a/g, A and D_min (rubblequake history) and for the receiver's "
+    "Gamma (rubblequake run): constant (Body/Surface gravity everywhere, as the paper) or local "
+    "(|g_eff| of the homogeneous ellipsoid of subsection Body at the surface point, closed form; "
+    "docs/gravity.md).");
+  f("Include spin", d.choice.include_spin, P::Bool(),
+    "Model = local: include the centrifugal acceleration of the spin about z (|g + g_c|), or not (|g|).");
+  f.leave();
+}
+}  // namespace
 
 void declare_parameters(dealii::ParameterHandler& prm) {
-  namespace P = dealii::Patterns;
-  const GravityChoice d;
-  prm.enter_subsection("Gravity");
-  prm.declare_entry("Model", d.model == GravityModel::Local ? "local" : "constant", P::Selection("constant|local"),
-                    "Gravity g at the patch for Gamma = a/g, A and D_min (rubblequake history) and for the receiver's "
-                    "Gamma (rubblequake run): constant (Body/Surface gravity everywhere, as the paper) or local "
-                    "(|g_eff| of the homogeneous ellipsoid of subsection Body at the surface point, closed form; "
-                    "docs/gravity.md).");
-  prm.declare_entry("Include spin", d.include_spin ? "true" : "false", P::Bool(),
-                    "Model = local: include the centrifugal acceleration of the spin about z (|g + g_c|), or not (|g|).");
-  prm.leave_subsection();
+  const GravityParameters d;
+  prm::Declare f(prm);
+  visit(d, f);
 }
 
 GravityParameters parse_parameters(dealii::ParameterHandler& prm) {
   GravityParameters out;
-  prm.enter_subsection("Gravity");
-  const std::string model = prm.get("Model");
-  out.choice.model = model == "local" ? GravityModel::Local : GravityModel::Constant;
-  out.choice.include_spin = prm.get_bool("Include spin");
-  prm.leave_subsection();
+  prm::Read f(prm);
+  visit(out, f);
   return out;
+}
+
+void store_parameters(dealii::ParameterHandler& prm, const GravityParameters& p) {
+  prm::Store f(prm);
+  visit(p, f);
 }
 
 }  // namespace rubblequake::gravity

@@ -31,5 +31,7 @@ void declare_parameters(dealii::ParameterHandler& prm);
 /// Reads subsection "Gravity" (constant_value stays GravityChoice's default: the caller sets it
 /// from Body/Surface gravity).
 GravityParameters parse_parameters(dealii::ParameterHandler& prm);
+/// Sets subsection "Gravity" (declared) from p.choice's model and spin.
+void store_parameters(dealii::ParameterHandler& prm, const GravityParameters& p);
 
 }  // namespace rubblequake::gravity
