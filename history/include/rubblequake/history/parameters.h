@@ -28,5 +28,8 @@ void parse_parameters(dealii::ParameterHandler& prm, HistoryConfig& config);
 /// sets them in a handler that has them declared (the run's parameters.prm lists them).
 std::vector<std::pair<std::string, std::string>> entry_values(dealii::ParameterHandler& prm);
 void set_entry_values(dealii::ParameterHandler& prm, const std::vector<std::pair<std::string, std::string>>& values);
+/// Sets subsection "History" (declared) from `config` (only the fields it declares; Lifetime in
+/// years), so that it reads back to the same values.
+void store_parameters(dealii::ParameterHandler& prm, const HistoryConfig& config);
 
 }  // namespace rubblequake::history
