@@ -18,6 +18,7 @@
 #include "rubblequake/core/hdf5_file.h"
 #include "rubblequake/core/parameters.h"
 #include "rubblequake/core/physical_ranges.h"
+#include "rubblequake/core/prm_visit.h"
 #include "rubblequake/dem/parameters.h"
 #include "rubblequake/diffusion/parameters.h"
 #include "rubblequake/gravity/parameters.h"
@@ -49,6 +50,38 @@ std::vector<StageParameters>& registry() {
       {90, "run", &declare_run_parameters},
   };
   return r;
+}
+
+// The run's own entries, once (rubblequake/core/prm_visit.h): declaring, reading and storing
+// them all walk this list.
+template <class D, class F>
+void visit_run_entries(D& d, F& f) {
+  f.enter("Seismic properties");
+  f("Frequency choice", d.frequency_choice, P::Selection("paper|lamb-equal-volume|fem-breathing"),
+    "Source of f: paper (Seismic frequency), lamb-equal-volume (Lamb's breathing mode of the "
+    "sphere with the body's volume, from P-wave speed and Poisson ratio) or fem-breathing (the "
+    "finite-element breathing-like mode of the ellipsoid, ~15 s).  Resolved as the first step "
+    "of the run.  See docs/modal.md.");
+  f("Poisson ratio", d.poisson, P::Double(-0.999, 0.499),
+    "Poisson ratio nu of the body for the modal frequency choices, -1 < nu < 0.5.");
+  f.leave();
+  f.enter("Signal");
+  f("Receiver", d.receiver, P::Anything(),
+    "Receiver: X1, X2, X3 (patch centres on the cuboid's faces) or x,y,z in m in the cuboid frame.");
+  f("Impact offset", d.impact_offset, prm::ranged(physical::source_width),
+    "Distance of the impact east (+x) of the receiver, m (fig:signature: 50 m).");
+  f.leave();
+  f.enter("Output");
+  f("Directory", d.output_directory, P::Anything(),
+    "Run directory (created; an earlier rubblequake run directory there is replaced).");
+  f("Figures", d.figures, P::Bool(), "Write PNG figures (needs gnuplot).");
+  f.leave();
+  f.enter("Run");
+  f("Beds", d.beds, P::Integer(1, 1000),
+    "Number of beds of the run's ensemble: bed b (0, 1, ...) is prepared with Regolith bin/Bed/Seed "
+    "+ b.  The ensemble's members are every pair (history, bed) of History/Histories x Beds; "
+    "`rubblequake run` shakes a bin for each (docs/pipeline.md).");
+  f.leave();
 }
 
 // deal.II's exception texts span many lines; keep "Additional information" as one line.
@@ -127,32 +160,8 @@ void declare_all_parameters(ParameterHandler& h) {
 
 void declare_run_parameters(ParameterHandler& h) {
   const RunParameters d;
-  h.enter_subsection("Seismic properties");
-  h.declare_entry("Frequency choice", d.frequency_choice, P::Selection("paper|lamb-equal-volume|fem-breathing"),
-                  "Source of f: paper (Seismic frequency), lamb-equal-volume (Lamb's breathing mode of the "
-                  "sphere with the body's volume, from P-wave speed and Poisson ratio) or fem-breathing (the "
-                  "finite-element breathing-like mode of the ellipsoid, ~15 s).  Resolved as the first step "
-                  "of the run.  See docs/modal.md.");
-  h.declare_entry("Poisson ratio", prm::number(d.poisson), P::Double(-0.999, 0.499),
-                  "Poisson ratio nu of the body for the modal frequency choices, -1 < nu < 0.5.");
-  h.leave_subsection();
-  h.enter_subsection("Signal");
-  h.declare_entry("Receiver", d.receiver, P::Anything(),
-                  "Receiver: X1, X2, X3 (patch centres on the cuboid's faces) or x,y,z in m in the cuboid frame.");
-  h.declare_entry("Impact offset", prm::number(d.impact_offset), P::Double(physical::source_width.lo, physical::source_width.hi),
-                  "Distance of the impact east (+x) of the receiver, m (fig:signature: 50 m).");
-  h.leave_subsection();
-  h.enter_subsection("Output");
-  h.declare_entry("Directory", d.output_directory, P::Anything(),
-                  "Run directory (created; an earlier rubblequake run directory there is replaced).");
-  h.declare_entry("Figures", d.figures ? "true" : "false", P::Bool(), "Write PNG figures (needs gnuplot).");
-  h.leave_subsection();
-  h.enter_subsection("Run");
-  h.declare_entry("Beds", std::to_string(d.beds), P::Integer(1, 1000),
-                  "Number of beds of the run's ensemble: bed b (0, 1, ...) is prepared with Regolith bin/Bed/Seed "
-                  "+ b.  The ensemble's members are every pair (history, bed) of History/Histories x Beds; "
-                  "`rubblequake run` shakes a bin for each (docs/pipeline.md).");
-  h.leave_subsection();
+  prm::Declare f(h);
+  visit_run_entries(d, f);
 }
 
 diffusion::DiffusionParameters RunParameters::diffusion_parameters() const {
@@ -233,21 +242,10 @@ RunParameters read_parameters(const std::string& file, const HandlerFn& declare_
   p.normalisation = dif.normalisation;
   p.surface_density = dif.surface_density;
   p.fall_off_fraction = dif.fall_off_fraction;
-  h.enter_subsection("Seismic properties");
-  p.frequency_choice = h.get("Frequency choice");
-  p.poisson = h.get_double("Poisson ratio");
-  h.leave_subsection();
-  h.enter_subsection("Signal");
-  p.receiver = h.get("Receiver");
-  p.impact_offset = h.get_double("Impact offset");
-  h.leave_subsection();
-  h.enter_subsection("Output");
-  p.output_directory = h.get("Directory");
-  p.figures = h.get_bool("Figures");
-  h.leave_subsection();
-  h.enter_subsection("Run");
-  p.beds = static_cast<int>(h.get_integer("Beds"));
-  h.leave_subsection();
+  {
+    prm::Read f(h);
+    visit_run_entries(p, f);
+  }
   p.gravity = gravity::parse_parameters(h).choice;
   p.gravity.constant_value = p.body.surface_gravity;  // one constant g: Body/Surface gravity
   try {
@@ -383,25 +381,11 @@ void write_parameters(const RunParameters& p, std::ostream& out, const HandlerFn
   dif.surface_density = p.surface_density;
   dif.fall_off_fraction = p.fall_off_fraction;
   diffusion::store_parameters(h, dif);
-  h.enter_subsection("Seismic properties");
-  h.set("Frequency choice", p.frequency_choice);
-  h.set("Poisson ratio", prm::number(p.poisson));
-  h.leave_subsection();
-  h.enter_subsection("Signal");
-  h.set("Receiver", p.receiver);
-  h.set("Impact offset", prm::number(p.impact_offset));
-  h.leave_subsection();
-  h.enter_subsection("Output");
-  h.set("Directory", p.output_directory);
-  h.set("Figures", p.figures ? "true" : "false");
-  h.leave_subsection();
-  h.enter_subsection("Run");
-  h.set("Beds", std::to_string(p.beds));
-  h.leave_subsection();
-  h.enter_subsection("Gravity");
-  h.set("Model", p.gravity.model == gravity::GravityModel::Local ? "local" : "constant");
-  h.set("Include spin", p.gravity.include_spin ? "true" : "false");
-  h.leave_subsection();
+  {
+    prm::Store f(h);
+    visit_run_entries(p, f);
+  }
+  gravity::store_parameters(h, gravity::GravityParameters{p.gravity});
   history::set_entry_values(h, p.history_entries);
   if (store_extra) store_extra(h);
   std::map<std::string, std::string> notes;
