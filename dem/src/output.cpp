@@ -2,10 +2,14 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
 
 #include "rubblequake/core/errors.h"
 #include "rubblequake/core/hdf5_file.h"
 #include "rubblequake/dem/bin.h"
+#include "rubblequake/dem/series_columns.h"
 
 namespace rubblequake::dem {
 
@@ -15,19 +19,60 @@ std::string g17(double v) {
   std::snprintf(b, sizeof b, "%.10g", v);
   return b;
 }
+
+// The one list of the series' columns (docs/dem.md, docs/schedule-format.md "metrics.h5").
+const std::vector<SeriesColumn> kSeriesColumns = {
+    {"time_s", "time", "s", "schedule time shaken", [](const Metrics& m) { return m.time; }, false},
+    {"run_time_s", "run_time", "s", "simulated time incl. settling", [](const Metrics& m) { return m.run_time; }, false},
+    {"surface_m", "surface", "m", "measured bed surface above the wall", [](const Metrics& m) { return m.surface; }, false},
+    {"depth_m", "depth", "m", "measured bed depth (surface - bottom)", [](const Metrics& m) { return m.depth; }, false},
+    {"medium_upper", "medium_upper", "1", "M boulders in the upper layer",
+     [](const Metrics& m) { return static_cast<double>(m.medium_upper); }, true},
+    {"large_upper", "large_upper", "1", "L boulders in the upper layer",
+     [](const Metrics& m) { return static_cast<double>(m.large_upper); }, true},
+    {"zcom_medium_normalized", "zcom_medium_normalized", "1", "z-COM of M / bed depth",
+     [](const Metrics& m) { return m.zcom_medium; }, false},
+    {"zcom_large_normalized", "zcom_large_normalized", "1", "z-COM of L / bed depth",
+     [](const Metrics& m) { return m.zcom_large; }, false},
+    {"kinetic_energy_J", "kinetic_energy", "J", "kinetic energy incl. rotation", [](const Metrics& m) { return m.kinetic; }, false},
+    {"zmax_m", nullptr, "m", "highest grain top", [](const Metrics& m) { return m.zmax; }, false},
+    {"energy_fraction", "energy_fraction", "1", "fraction of the schedule energy delivered",
+     [](const Metrics& m) { return m.energy_fraction; }, false},
+};
 }  // namespace
+
+const std::vector<SeriesColumn>& series_columns() { return kSeriesColumns; }
+
+int series_column(const std::string& name) {
+  for (std::size_t i = 0; i < kSeriesColumns.size(); ++i)
+    if (name == kSeriesColumns[i].name) return static_cast<int>(i) + 1;
+  throw std::invalid_argument("metrics.csv has no column '" + name + "' (columns: " + series_header() + ")");
+}
+
+std::string series_header() {
+  std::string h;
+  for (const auto& c : kSeriesColumns) h += (h.empty() ? "" : ",") + std::string(c.name);
+  return h;
+}
 
 void write_series_csv(const ShakeResult& r, const std::string& path) {
   const std::string tmp = path + ".tmp";
   {
     std::ofstream out(tmp);
-    out << "# rubblequake shake: segregation metrics (docs/dem.md)\n"
-        << "time_s,run_time_s,surface_m,depth_m,medium_upper,large_upper,zcom_medium_normalized,zcom_large_normalized,"
-           "kinetic_energy_J,zmax_m,energy_fraction\n";
-    for (const auto& m : r.series)
-      out << g17(m.time) << "," << g17(m.run_time) << "," << g17(m.surface) << "," << g17(m.depth) << "," << m.medium_upper << ","
-          << m.large_upper << "," << g17(m.zcom_medium) << "," << g17(m.zcom_large) << "," << g17(m.kinetic) << ","
-          << g17(m.zmax) << "," << g17(m.energy_fraction) << "\n";
+    out << "# rubblequake shake: segregation metrics (docs/dem.md)\n" << series_header() << "\n";
+    for (const auto& m : r.series) {
+      const char* sep = "";
+      for (const auto& c : kSeriesColumns) {
+        const double v = c.value(m);
+        out << sep;
+        if (c.count)
+          out << static_cast<long>(v);
+        else
+          out << g17(v);
+        sep = ",";
+      }
+      out << "\n";
+    }
     if (!out) throw RunError("cannot write '" + tmp + "'");
   }
   std::filesystem::rename(tmp, path);
@@ -38,21 +83,13 @@ void write_series_hdf5(const ShakeResult& r, const BedDescription& bed, const st
   {
     Hdf5File f(tmp);
     f.group("/series");
-    auto col = [&](const char* name, auto get, const char* units, const char* what) {
+    for (const auto& c : kSeriesColumns) {
+      if (!c.hdf5_name) continue;
       std::vector<double> v;
-      for (const auto& m : r.series) v.push_back(static_cast<double>(get(m)));
-      f.dataset(std::string("/series/") + name, v, units, what);
-    };
-    col("time", [](const Metrics& m) { return m.time; }, "s", "schedule time shaken");
-    col("run_time", [](const Metrics& m) { return m.run_time; }, "s", "simulated time incl. settling");
-    col("surface", [](const Metrics& m) { return m.surface; }, "m", "measured bed surface above the wall");
-    col("depth", [](const Metrics& m) { return m.depth; }, "m", "measured bed depth (surface - bottom)");
-    col("medium_upper", [](const Metrics& m) { return m.medium_upper; }, "1", "M boulders in the upper layer");
-    col("large_upper", [](const Metrics& m) { return m.large_upper; }, "1", "L boulders in the upper layer");
-    col("zcom_medium_normalized", [](const Metrics& m) { return m.zcom_medium; }, "1", "z-COM of M / bed depth");
-    col("zcom_large_normalized", [](const Metrics& m) { return m.zcom_large; }, "1", "z-COM of L / bed depth");
-    col("kinetic_energy", [](const Metrics& m) { return m.kinetic; }, "J", "kinetic energy incl. rotation");
-    col("energy_fraction", [](const Metrics& m) { return m.energy_fraction; }, "1", "fraction of the schedule energy delivered");
+      v.reserve(r.series.size());
+      for (const auto& m : r.series) v.push_back(c.value(m));
+      f.dataset(std::string("/series/") + c.hdf5_name, v, c.unit, c.what);
+    }
     // The run's single numbers: scalar datasets with a units attribute, plain names
     // (docs/schedule-format.md, "metrics.h5").
     f.attribute("/", "stop_reason", r.stop_reason);

@@ -1,0 +1,32 @@
+#pragma once
+// The columns of the metrics time series: one table, from which metrics.csv (header and rows),
+// the /series datasets of metrics.h5 and the column numbers of the figure scripts that plot
+// metrics.csv all come.  A script asks for a column by its name; a name not in the table throws.
+#include <string>
+#include <vector>
+
+#include "rubblequake/dem/bin.h"
+
+namespace rubblequake::dem {
+
+/// One column of metrics.csv (and, where hdf5_name is set, one dataset under /series in metrics.h5).
+struct SeriesColumn {
+  const char* name;                  ///< the field of metrics.csv's header line
+  const char* hdf5_name;             ///< the dataset /series/<hdf5_name>; nullptr: not in metrics.h5
+  const char* unit;                  ///< "s", "m", "J" or "1"
+  const char* what;                  ///< what it is (the dataset's description in metrics.h5)
+  double (*value)(const Metrics&);   ///< the sample's value
+  bool count;                        ///< a whole number (written as an integer in the CSV)
+};
+
+/// The columns of metrics.csv, in order.
+const std::vector<SeriesColumn>& series_columns();
+
+/// The 1-based number of the column `name` in metrics.csv (gnuplot's `using N`).
+/// std::invalid_argument when no column has that name.
+int series_column(const std::string& name);
+
+/// metrics.csv's header line (the column names joined by ',', no newline).
+std::string series_header();
+
+}  // namespace rubblequake::dem
