@@ -5,7 +5,7 @@
 find_package(LAMMPS REQUIRED)
 find_package(nlohmann_json REQUIRED)
 rq_add_library(dem
-  SOURCES src/options.cpp src/lammps.cpp src/bin.cpp src/shake_state.cpp src/output.cpp src/calibration.cpp
+  SOURCES src/options.cpp src/lammps.cpp src/bin.cpp src/shake_state.cpp src/output.cpp src/result_json.cpp src/calibration.cpp
   PUBLIC_DEPS rq_core
   PRIVATE_DEPS LAMMPS::lammps MPI::MPI_C nlohmann_json::nlohmann_json rq_hdf5io)
 set_property(GLOBAL APPEND PROPERTY RQ_APP_LIBS rq_dem)
