@@ -8,6 +8,10 @@
 //   store_parameters(prm, p)   sets them from values, so that a run's parameters.prm is
 //                              printed from the handler and reads back to the same values
 //
+// Each stage lists its entries once, in its .cpp, and declares, parses and stores them by walking
+// that list (rubblequake/core/prm_visit.h, which includes deal.II: never include it from a public
+// header such as this one).
+//
 // Subsections here: "Body" (Axes, Bulk density, Surface gravity), "Seismic properties"
 // (Impact velocity, Quality factor, Diffusivity, Seismic efficiency, P-wave speed, Seismic
 // frequency) and "Impactor" (Diameter, Density).  Axes are FULL LENGTHS (Body::axes).
