@@ -61,3 +61,9 @@ set_target_properties(dem_tap_study PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJEC
 add_test(NAME DemValidation.BrazilNutRisesAtGamma3NotBelowOne COMMAND dem_brazil_nut --cycles 40
          --work ${CMAKE_CURRENT_BINARY_DIR}/brazil_nut)
 set_tests_properties(DemValidation.BrazilNutRisesAtGamma3NotBelowOne PROPERTIES TIMEOUT 150)
+# Its similarity check in small: one bed, two cycles at Earth g and at g_A with the system scaled
+# (docs/dem.md § 8); the first cycle must repeat to rounding.  The 5-bed, 40-cycle version is the
+# validation run (dem_brazil_nut --similarity 8.5e-5 --seeds 5 --seed 1).
+add_test(NAME DemValidation.SimilarityAtAsteroidGravityRepeatsTheEarthRun COMMAND dem_brazil_nut --similarity 8.5e-5
+         --seeds 1 --cycles 2 --work ${CMAKE_CURRENT_BINARY_DIR}/brazil_nut_similarity)
+set_tests_properties(DemValidation.SimilarityAtAsteroidGravityRepeatsTheEarthRun PROPERTIES TIMEOUT 120)
