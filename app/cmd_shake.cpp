@@ -18,6 +18,8 @@
 #include "rubblequake/dem/bin.h"
 #include "rubblequake/dem/lammps.h"
 #include "rubblequake/dem/parameters.h"
+#include "rubblequake/dem/result_json.h"
+#include "rubblequake/dem/series_columns.h"
 #include "rubblequake/gravity/gravity.h"
 #include "rubblequake/history/ellipsoid.h"
 #include "rubblequake/output/zcom_compare.h"
@@ -125,10 +127,13 @@ std::string write_figures(const RunDirectory& rd, const dem::ShakeResult& r, dou
       << "plot $d using 2:xtic(1) title 'in the upper layer', '' using 3 title 'total'\n";
   }
   {
+    const int time = dem::series_column("time_s");  // metrics.csv's columns by name
     std::ofstream g(rd.path("fig_zcom.gp"));
     g << "set terminal pngcairo size 800,500\nset output 'fig_zcom.png'\nset datafile separator ','\n"
       << "set xlabel 'shaking time (s)'\nset ylabel 'z-COM of M / bed depth'\nset key bottom right\n"
-      << "plot 'metrics.csv' using 1:7 with lines lw 2 title 'M', '' using 1:8 with lines title 'L'\n";
+      << "plot 'metrics.csv' using " << time << ":" << dem::series_column("zcom_medium_normalized")
+      << " with lines lw 2 title 'M', '' using " << time << ":" << dem::series_column("zcom_large_normalized")
+      << " with lines title 'L'\n";
   }
   run_gnuplot(rd.path("fig_side_view.gp"));
   run_gnuplot(rd.path("fig_upper_layer.gp"));
@@ -387,17 +392,9 @@ int run_shake(const std::vector<std::string>& in_args) {
   j["energy_capped_J_per_kg"] = r.energy_capped;
   j["stop_reason"] = r.stop_reason;
   j["quiet_gamma"] = p.shake.quiet_gamma;
-  j["events_played"] = r.events_done;
-  j["events_elided"] = r.events_elided;
-  j["energy_elided_fraction"] = r.energy_total > 0 ? r.energy_elided / r.energy_total : 0.0;
-  j["gamma_elided_max"] = r.gamma_elided_max;
-  j["simulated_time_s"] = r.run_time;
-  j["taps"] = nlohmann::ordered_json::parse(dem::taps_json(r.taps));  // dem's own JSON text
-  j["taps_not_at_rest"] = r.taps_not_at_rest;
-  j["escape_speed_m_per_s"] = r.escape_speed;
-  j["grains_escaped"] = json_counts(r.escaped);
-  j["escaped_energy_J"] = r.escaped_energy;
-  j["max_overlap_over_d_s"] = r.max_overlap_over_d;
+  // events_played .. max_overlap_over_d_s: dem's writer of a shake's result (result_json.h)
+  const auto outcome = nlohmann::ordered_json::parse(dem::shake_result_json(r, dem::ResultJson::shake));
+  for (const auto& kv : outcome.items()) j[kv.key()] = kv.value();
   j["shaken_time_s"] = r.shaken_time;
   j["events_done"] = r.events_done;
   j["events_total"] = r.events_total;

@@ -26,6 +26,8 @@
 #include "rubblequake/dem/bin.h"
 #include "rubblequake/dem/lammps.h"
 #include "rubblequake/dem/parameters.h"
+#include "rubblequake/dem/result_json.h"
+#include "rubblequake/dem/series_columns.h"
 #include "rubblequake/gravity/gravity.h"
 #include "rubblequake/history/ellipsoid.h"
 #include "rubblequake/history/history.h"
@@ -201,7 +203,6 @@ struct Pipeline::State {
   nlohmann::json hist;
   std::string bed_note;
   dem::ShakeResult sr;       ///< single run: the bin's result (an ensemble: member 0's, from member.json)
-  std::string taps_text = "[]";  ///< member 0's taps as JSON
   dem::BedDescription bed;
   std::vector<nlohmann::json> members;
 
@@ -616,7 +617,6 @@ void Pipeline::stage_shake() {
     bin.write_deck((mdir / "in.lammps").string());
     if (!ensemble) {
       s.sr = msr;
-      s.taps_text = dem::taps_json(msr.taps);
       s.bed = mbed;
     } else if (ranks.group_rank == 0) {
       // The member's own files, then member.json last (its presence marks the member done).
@@ -636,7 +636,9 @@ void Pipeline::stage_shake() {
       }
       const dem::Metrics& f = msr.series.front();
       const dem::Metrics& l = msr.series.back();
-      const nlohmann::json mj = {
+      // The member's own keys, and the shake result's as dem writes them for a member (read back
+      // by stage_outputs with dem::shake_result_from_json).
+      nlohmann::json mj = {
           {"member", m}, {"history", h}, {"bed", b},
           {"history_seed", hist["per_history"].is_array() ? hist["per_history"][h]["seed"] : nlohmann::json(nullptr)},
           {"bed_seed", mbed.seed},
@@ -645,17 +647,9 @@ void Pipeline::stage_shake() {
           {"grains", {{"S", mbed.counts[0]}, {"M", mbed.counts[1]}, {"L", mbed.counts[2]}}},
           {"bed_depth_m", mbed.surface},
           {"boulders_in_upper_layer", {{"M", l.medium_upper}, {"L", l.large_upper}}},
-          {"boulders_total", {{"M", msr.medium_total}, {"L", msr.large_total}}},
           {"zcom_medium_initial", f.zcom_medium}, {"zcom_medium_final", l.zcom_medium}, {"zcom_large_final", l.zcom_large},
-          {"energy_fraction_delivered", msr.energy_fraction}, {"shaken_time_s", msr.shaken_time},
-          {"stop_reason", msr.stop_reason}, {"steps", msr.steps}, {"ranks", ranks.per_member},
-          {"events_total", msr.events_total}, {"events_played", msr.events_done}, {"events_elided", msr.events_elided},
-          {"taps", nlohmann::json::parse(dem::taps_json(msr.taps))}, {"taps_not_at_rest", msr.taps_not_at_rest},
-          {"grains_escaped", {{"S", msr.escaped[0]}, {"M", msr.escaped[1]}, {"L", msr.escaped[2]}}},
-          {"escape_speed_m_per_s", msr.escape_speed}, {"max_overlap_over_d_s", msr.max_overlap_over_d},
-          {"simulated_time_s", msr.run_time},
-          {"energy_elided_J_per_kg", msr.energy_elided}, {"gamma_elided_max", msr.gamma_elided_max},
-          {"wall_s", seconds_since(tm)}, {"series", series}};
+          {"ranks", ranks.per_member}, {"wall_s", seconds_since(tm)}, {"series", series}};
+      mj.update(nlohmann::json::parse(dem::shake_result_json(msr, dem::ResultJson::member)));
       output::write_file_atomically((mdir / "member.json").string(), mj.dump() + "\n");
       member_log.close();
     }
@@ -709,24 +703,9 @@ RunOutcome Pipeline::stage_outputs() {
     bed.box_x = bj.at("box_m").at(0).get<double>();
     bed.box_y = bj.at("box_m").at(1).get<double>();
     bed.packing_core = bj.value("packing_core", 0.0);
-    sr.medium_total = m0["boulders_total"]["M"].get<long>();
-    sr.large_total = m0["boulders_total"]["L"].get<long>();
-    sr.energy_fraction = num_of(m0["energy_fraction_delivered"]);
-    sr.shaken_time = num_of(m0["shaken_time_s"]);
-    sr.stop_reason = m0["stop_reason"].get<std::string>();
-    sr.steps = m0["steps"].get<long>();
-    sr.events_total = m0.value("events_total", 0L);
-    sr.events_done = m0.value("events_played", 0L);
-    sr.events_elided = m0.value("events_elided", 0L);
-    sr.energy_elided = m0.value("energy_elided_J_per_kg", 0.0);
-    sr.gamma_elided_max = m0.value("gamma_elided_max", 0.0);
-    sr.run_time = m0.value("simulated_time_s", 0.0);
-    sr.taps_not_at_rest = m0.value("taps_not_at_rest", 0L);
-    if (m0.contains("grains_escaped"))
-      for (int k = 0; k < 3; ++k) sr.escaped[k] = m0["grains_escaped"][std::string(1, "SML"[k])].get<long>();
-    sr.escape_speed = m0.value("escape_speed_m_per_s", 0.0);
-    sr.max_overlap_over_d = m0.value("max_overlap_over_d_s", 0.0);
-    s.taps_text = m0.contains("taps") ? m0["taps"].dump() : "[]";
+    // the shake result's keys (dem::shake_result_json for a member); the schedule's energy is member 0's schedule's
+    sr = dem::shake_result_from_json(m0.dump());
+    sr.energy_total = schedule.total_energy();
     dem::Metrics a, z;
     a.zcom_medium = num_of(m0["zcom_medium_initial"]);
     z.zcom_medium = num_of(m0["zcom_medium_final"]);
@@ -795,20 +774,25 @@ RunOutcome Pipeline::stage_outputs() {
 
   bool png = false;
   if (p.figures) {
+    // metrics.csv's columns by name (dem/series_columns.h)
+    const auto using_ = [](const char* y) { return " using " + std::to_string(dem::series_column("time_s")) + ":" +
+                                                   std::to_string(dem::series_column(y)); };
     std::ofstream g(rd.path("figures.gp"));
     g << "set terminal pngcairo size 800,500\nset datafile separator ','\nset grid\n";
     if (!ensemble) {
       g << "set output 'fig_zcom.png'\nset xlabel 'shaking time (s)'\nset ylabel 'z-COM / bed depth'\nset key bottom right\n"
-        << "plot 'metrics.csv' every ::2 using 1:7 with linespoints lw 2 title 'M', '' every ::2 using 1:8 with linespoints title 'L'\n"
+        << "plot 'metrics.csv' every ::2" << using_("zcom_medium_normalized") << " with linespoints lw 2 title 'M', '' every ::2"
+        << using_("zcom_large_normalized") << " with linespoints title 'L'\n"
         << "set output 'fig_upper_layer.png'\nset ylabel 'boulders in the upper layer'\n"
-        << "plot 'metrics.csv' every ::2 using 1:5 with linespoints lw 2 title 'M', '' every ::2 using 1:6 with linespoints title 'L'\n";
+        << "plot 'metrics.csv' every ::2" << using_("medium_upper") << " with linespoints lw 2 title 'M', '' every ::2"
+        << using_("large_upper") << " with linespoints title 'L'\n";
     } else {
       // the members' z-COM: fig_zcom_compare.png (write_zcom_comparison below)
       g << "set output 'fig_upper_layer.png'\nset xlabel 'shaking time (s)'\nset ylabel 'M in the upper layer'\n"
         << "set key outside right\nplot ";
       for (int m = 0; m < n_members; ++m)
-        g << (m ? ", " : "") << "'" << member_name(m, n_members) << "/metrics.csv' every ::2 using 1:5 with lines lw 2 title '"
-          << member_name(m, n_members) << "'";
+        g << (m ? ", " : "") << "'" << member_name(m, n_members) << "/metrics.csv' every ::2" << using_("medium_upper")
+          << " with lines lw 2 title '" << member_name(m, n_members) << "'";
       g << "\n";
     }
     g.close();
@@ -872,16 +856,9 @@ RunOutcome Pipeline::stage_outputs() {
   j["events_capped"] = events_capped;
   j["schedule_energy_played_fraction"] = number(energy_kept);
   j["quiet_gamma"] = number(dem_params.shake.quiet_gamma);
-  j["events_played"] = sr.events_done;
-  j["events_elided"] = sr.events_elided;
-  j["energy_elided_fraction"] = number(energy_elided_fraction);
-  j["gamma_elided_max"] = number(sr.gamma_elided_max);
-  j["simulated_time_s"] = number(sr.run_time);
-  j["taps"] = ojson::parse(s.taps_text);
-  j["taps_not_at_rest"] = sr.taps_not_at_rest;
-  j["escape_speed_m_per_s"] = number(sr.escape_speed);
-  j["grains_escaped"] = ojson{{"S", sr.escaped[0]}, {"M", sr.escaped[1]}, {"L", sr.escaped[2]}};
-  j["max_overlap_over_d_s"] = number(sr.max_overlap_over_d);
+  // events_played .. max_overlap_over_d_s: dem's writer of a shake's result (result_json.h)
+  const ojson shake_keys = ojson::parse(dem::shake_result_json(sr, dem::ResultJson::run));
+  for (const auto& kv : shake_keys.items()) j[kv.key()] = kv.value();
   j["grains"] = ojson{{"S", bed.counts[0]}, {"M", bed.counts[1]}, {"L", bed.counts[2]}};
   j["bed_depth_m"] = number(bed.surface);
   j["boulders_in_upper_layer"] = ojson{{"M", last.medium_upper}, {"L", last.large_upper}};
