@@ -29,6 +29,11 @@ if(TARGET test_run_ensemble)
     RQ_MPIEXEC="${MPIEXEC_EXECUTABLE}" RQ_MPIEXEC_NUMPROC_FLAG="${MPIEXEC_NUMPROC_FLAG}")
   add_dependencies(test_run_ensemble rubblequake)
 endif()
+# rubblequake::dem's tables of its outputs: metrics.csv's columns (the figure scripts' column
+# numbers) and a shake result's JSON keys (shake --json, result.json, member.json).
+if(TARGET rq_dem)
+  rq_add_test(test_series_columns SOURCES test_series_columns.cpp LIBS rubblequake::dem)  # nlohmann/json.hpp: header only
+endif()
 target_compile_definitions(test_cli PRIVATE RQ_EXE="$<TARGET_FILE:rubblequake>")
 add_dependencies(test_cli rubblequake)
 
