@@ -8,6 +8,9 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
 
 #include "cli.h"
 #include "output.h"
@@ -44,20 +47,99 @@ void require_writable(const std::string& option, const std::string& path) {
 }
 
 
+// A CSV's columns, in order: each the field of the header line and how a row writes its value.
+// The figure scripts take their column numbers from the same table (csv_column), by name.
+template <class Row>
+struct CsvColumn {
+  const char* name;
+  void (*write)(std::ostream&, const Row&);
+};
+template <class Row>
+void write_csv(std::ostream& out, const std::vector<CsvColumn<Row>>& columns, const std::vector<Row>& rows) {
+  for (std::size_t k = 0; k < columns.size(); ++k) out << (k ? "," : "") << columns[k].name;
+  out << "\n";
+  for (const Row& r : rows) {
+    for (std::size_t k = 0; k < columns.size(); ++k) {
+      if (k) out << ',';
+      columns[k].write(out, r);
+    }
+    out << "\n";
+  }
+}
+/// The 1-based number of the column `name` (gnuplot's `using N` or `$N`); std::invalid_argument
+/// when the table has no such column.
+template <class Row>
+int csv_column(const std::vector<CsvColumn<Row>>& columns, const std::string& name) {
+  for (std::size_t k = 0; k < columns.size(); ++k)
+    if (name == columns[k].name) return static_cast<int>(k) + 1;
+  throw std::invalid_argument("no CSV column '" + name + "'");
+}
+
+// impacts.csv: one row per impact.
+struct ImpactRow {
+  std::size_t index;
+  const Impact* impact;
+  const ImpactLoad* load;
+};
+const std::vector<CsvColumn<ImpactRow>>& impact_columns() {
+  static const std::vector<CsvColumn<ImpactRow>> c = {
+      {"index", [](std::ostream& o, const ImpactRow& r) { o << r.index; }},
+      {"time_s", [](std::ostream& o, const ImpactRow& r) { o << g17(r.impact->time); }},
+      {"site_x_m", [](std::ostream& o, const ImpactRow& r) { o << g17(r.impact->site[0]); }},
+      {"site_y_m", [](std::ostream& o, const ImpactRow& r) { o << g17(r.impact->site[1]); }},
+      {"site_z_m", [](std::ostream& o, const ImpactRow& r) { o << g17(r.impact->site[2]); }},
+      {"diameter_m", [](std::ostream& o, const ImpactRow& r) { o << g17(r.impact->diameter); }},
+      {"bin", [](std::ostream& o, const ImpactRow& r) { o << r.impact->bin; }},
+      {"distance_m", [](std::ostream& o, const ImpactRow& r) { o << g17(r.load->chord); }},
+      {"surface_distance_m", [](std::ostream& o, const ImpactRow& r) { o << g17(r.load->surface_distance); }},
+      {"peak_eps", [](std::ostream& o, const ImpactRow& r) { o << g17(r.load->peak_eps); }},
+      {"peak_time_s", [](std::ostream& o, const ImpactRow& r) { o << g17(r.load->peak_time); }},
+      {"gamma", [](std::ostream& o, const ImpactRow& r) { o << g17(r.load->gamma); }},
+      {"amplitude_m", [](std::ostream& o, const ImpactRow& r) { o << g17(r.load->amplitude); }},
+      {"fall_off_time_s", [](std::ostream& o, const ImpactRow& r) { o << g17(r.load->fall_off_time); }},
+      {"duration_s", [](std::ostream& o, const ImpactRow& r) { o << g17(r.load->duration); }},
+      {"integral_s", [](std::ostream& o, const ImpactRow& r) { o << g17(r.load->integral); }},
+      {"energy_literal_J_s_per_kg", [](std::ostream& o, const ImpactRow& r) { o << g17(r.load->energy_literal); }},
+      {"energy_dissipated_J_per_kg", [](std::ostream& o, const ImpactRow& r) { o << g17(r.load->energy_dissipated); }},
+  };
+  return c;
+}
 std::string impacts_csv(const std::vector<Impact>& im, const std::vector<ImpactLoad>& l) {
+  std::vector<ImpactRow> rows;
+  rows.reserve(im.size());
+  for (std::size_t i = 0; i < im.size(); ++i) rows.push_back({i, &im[i], &l[i]});
   std::ostringstream s;
-  s << "# rubblequake history: one row per impact, sorted by time; body frame (centred, principal axes)\n"
-       "index,time_s,site_x_m,site_y_m,site_z_m,diameter_m,bin,distance_m,surface_distance_m,peak_eps,"
-       "peak_time_s,gamma,amplitude_m,fall_off_time_s,duration_s,integral_s,energy_literal_J_s_per_kg,"
-       "energy_dissipated_J_per_kg\n";
-  for (std::size_t i = 0; i < im.size(); ++i)
-    s << i << ',' << g17(im[i].time) << ',' << g17(im[i].site[0]) << ',' << g17(im[i].site[1]) << ','
-      << g17(im[i].site[2]) << ',' << g17(im[i].diameter) << ',' << im[i].bin << ',' << g17(l[i].chord) << ','
-      << g17(l[i].surface_distance) << ',' << g17(l[i].peak_eps) << ',' << g17(l[i].peak_time) << ','
-      << g17(l[i].gamma) << ',' << g17(l[i].amplitude) << ',' << g17(l[i].fall_off_time) << ','
-      << g17(l[i].duration) << ',' << g17(l[i].integral) << ',' << g17(l[i].energy_literal) << ','
-      << g17(l[i].energy_dissipated) << "\n";
+  s << "# rubblequake history: one row per impact, sorted by time; body frame (centred, principal axes)\n";
+  write_csv(s, impact_columns(), rows);
   return s.str();
+}
+
+// limits_vs_size.csv (fig:grancompetentB).
+const std::vector<CsvColumn<SizeSweepRow>>& limit_columns() {
+  static const std::vector<CsvColumn<SizeSweepRow>> c = {
+      {"body_diameter_m", [](std::ostream& o, const SizeSweepRow& r) { o << g17(r.body_diameter); }},
+      {"d_min_m", [](std::ostream& o, const SizeSweepRow& r) { o << g17(r.d_min); }},
+      {"d_cut_m", [](std::ostream& o, const SizeSweepRow& r) { o << g17(r.d_cut); }},
+      {"d_max_m", [](std::ostream& o, const SizeSweepRow& r) { o << g17(r.d_max); }},
+      {"gravity_m_per_s2", [](std::ostream& o, const SizeSweepRow& r) { o << g17(r.gravity); }},
+      {"frequency_hz", [](std::ostream& o, const SizeSweepRow& r) { o << g17(r.frequency); }},
+  };
+  return c;
+}
+
+// ehistory.csv (fig:ehistory).
+const std::vector<CsvColumn<ImpactPointRatio>>& ehistory_columns() {
+  static const std::vector<CsvColumn<ImpactPointRatio>> c = {
+      {"index", [](std::ostream& o, const ImpactPointRatio& q) { o << q.index; }},
+      {"time_yr", [](std::ostream& o, const ImpactPointRatio& q) { o << g17(q.time / constants::seconds_per_year); }},
+      {"distance_m", [](std::ostream& o, const ImpactPointRatio& q) { o << g17(q.distance); }},
+      {"diameter_m", [](std::ostream& o, const ImpactPointRatio& q) { o << g17(q.diameter); }},
+      {"bin", [](std::ostream& o, const ImpactPointRatio& q) { o << q.bin; }},
+      {"eps_x", [](std::ostream& o, const ImpactPointRatio& q) { o << g17(q.eps_x); }},
+      {"eps_impact_point", [](std::ostream& o, const ImpactPointRatio& q) { o << g17(q.eps_0); }},
+      {"ratio", [](std::ostream& o, const ImpactPointRatio& q) { o << g17(q.ratio); }},
+  };
+  return c;
 }
 
 double weighted_distance(const std::vector<Impact>& im, const Vec3& x) {
@@ -131,11 +213,8 @@ void write_report(const HistoryConfig& c, const HistoryResult& r, const RunParam
   std::vector<double> sizes;
   for (int i = 0; i <= 12; ++i) sizes.push_back(100.0 * std::pow(10.0, i / 4.0));  // 0.1 .. 100 km
   std::ostringstream lim;
-  lim << "# D_min, D_c, D_max against the body diameter: the body scaled, g ~ D, f ~ 1/D, N of the reference body\n"
-         "body_diameter_m,d_min_m,d_cut_m,d_max_m,gravity_m_per_s2,frequency_hz\n";
-  for (const auto& row : limits_against_size(c, sizes))
-    lim << g17(row.body_diameter) << ',' << g17(row.d_min) << ',' << g17(row.d_cut) << ',' << g17(row.d_max) << ','
-        << g17(row.gravity) << ',' << g17(row.frequency) << "\n";
+  lim << "# D_min, D_c, D_max against the body diameter: the body scaled, g ~ D, f ~ 1/D, N of the reference body\n";
+  write_csv(lim, limit_columns(), limits_against_size(c, sizes));
   write_file_atomically(dir.path("limits_vs_size.csv"), lim.str());
 
   // fig:ehistory: eps_p at X over eps_p at the impact point against distance, first 1000 years
@@ -144,37 +223,45 @@ void write_report(const HistoryConfig& c, const HistoryResult& r, const RunParam
     std::ostringstream e;
     e << "# fig:ehistory: peak eps at X over the peak eps at the impact point (" << ratios.reference
       << "; loading " << r.loading_model << ", source width sigma = " << g17(c.source_width)
-      << " m), impacts of history 0 in the first 1000 years\n"
-         "index,time_yr,distance_m,diameter_m,bin,eps_x,eps_impact_point,ratio\n";
-    for (const auto& q : ratios.rows)
-      e << q.index << ',' << g17(q.time / yr) << ',' << g17(q.distance) << ',' << g17(q.diameter) << ',' << q.bin << ','
-        << g17(q.eps_x) << ',' << g17(q.eps_0) << ',' << g17(q.ratio) << "\n";
+      << " m), impacts of history 0 in the first 1000 years\n";
+    write_csv(e, ehistory_columns(), ratios.rows);
     write_file_atomically(dir.path("ehistory.csv"), e.str());
   }
 
-  // figures (gnuplot scripts beside the data)
+  // figures (gnuplot scripts beside the data), the CSVs' columns by name
+  const auto im_col = [](const char* name) { return std::to_string(csv_column(impact_columns(), name)); };
+  const auto eh_col = [](const char* name) { return std::to_string(csv_column(ehistory_columns(), name)); };
+  const auto lim_col = [](const char* name) { return std::to_string(csv_column(limit_columns(), name)); };
+  const std::string im_d = im_col("diameter_m"), im_bin = im_col("bin"), im_dist = im_col("distance_m");
   std::ostringstream gp;
   gp << "set terminal pngcairo size 900,600 enhanced font 'Sans,11'\nset datafile separator ','\nset grid\n"
      << "set output 'fig_exptdist.png'\nset title 'Impactor diameters of the history (" << to_string(c.sizes.distribution)
      << " within each bin)'\nset xlabel 'D (m)'\nset ylabel 'impacts per bin width'\nset logscale xy\n"
      << "binw(x) = 10**(floor(log10(x)*20)/20.0)\n"
-     << "plot 'impacts.csv' skip 2 using (binw($6)):($7==1?1:1/0) smooth frequency with steps lw 2 title 'bin 1', \\\n"
-     << "     '' skip 2 using (binw($6)):($7==2?1:1/0) smooth frequency with steps lw 2 title 'bin 2'\n"
+     << "plot 'impacts.csv' skip 2 using (binw($" << im_d << ")):($" << im_bin
+     << "==1?1:1/0) smooth frequency with steps lw 2 title 'bin 1', \\\n"
+     << "     '' skip 2 using (binw($" << im_d << ")):($" << im_bin << "==2?1:1/0) smooth frequency with steps lw 2 title 'bin 2'\n"
      << "unset logscale\nset output 'fig_ehistory.png'\nset title 'eps_p at X / eps_p at the impact point (sigma = "
      << f(c.source_width) << " m), first 1000 years'\n"
      << "set xlabel 'distance from X (m)'\nset ylabel 'eps_p / eps_{p0}'\nset logscale y\n"
-     << "plot 'ehistory.csv' skip 2 using 3:($5==1&&$8>0?$8:1/0) with points pt 7 ps 0.4 title 'bin 1', \\\n"
-     << "     '' skip 2 using 3:($5==2&&$8>0?$8:1/0) with points pt 7 ps 0.8 title 'bin 2'\n"
+     << "plot 'ehistory.csv' skip 2 using " << eh_col("distance_m") << ":($" << eh_col("bin") << "==1&&$" << eh_col("ratio")
+     << ">0?$" << eh_col("ratio") << ":1/0) with points pt 7 ps 0.4 title 'bin 1', \\\n"
+     << "     '' skip 2 using " << eh_col("distance_m") << ":($" << eh_col("bin") << "==2&&$" << eh_col("ratio") << ">0?$"
+     << eh_col("ratio") << ":1/0) with points pt 7 ps 0.8 title 'bin 2'\n"
      << "unset logscale\nset xrange [*:*]\nset yrange [*:*]\nset output 'fig_peakgamma.png'\nset title 'Gamma at X for bin-2 impacts'\n"
      << "set xlabel 'distance from X (m)'\nset ylabel 'Gamma'\nset logscale y\nset cblabel 'D (m)'\n"
-     << "plot 'impacts.csv' skip 2 using 8:($7==2?$12:1/0):6 with points pt 7 ps 0.6 palette title ''\n"
+     << "plot 'impacts.csv' skip 2 using " << im_dist << ":($" << im_bin << "==2?$" << im_col("gamma") << ":1/0):" << im_d
+     << " with points pt 7 ps 0.6 palette title ''\n"
      << "set output 'fig_falloff.png'\nset title 'Duration at X for bin-2 impacts (" << to_string(c.load.duration)
      << ")'\nset ylabel 'duration (s)'\n"
-     << "plot 'impacts.csv' skip 2 using 8:($7==2?$15:1/0):6 with points pt 7 ps 0.6 palette title ''\n"
+     << "plot 'impacts.csv' skip 2 using " << im_dist << ":($" << im_bin << "==2?$" << im_col("duration_s") << ":1/0):" << im_d
+     << " with points pt 7 ps 0.6 palette title ''\n"
      << "set output 'fig_grancompetentB.png'\nset title 'Impactor-size limits against the body diameter'\n"
      << "set xlabel 'body diameter (m)'\nset ylabel 'impactor diameter (m)'\nset logscale xy\nunset colorbox\n"
-     << "plot 'limits_vs_size.csv' skip 2 using 1:2 with linespoints lw 2 title 'D_{min}', \\\n"
-     << "     '' skip 2 using 1:4 with linespoints lw 2 title 'D_{max}'\n";
+     << "plot 'limits_vs_size.csv' skip 2 using " << lim_col("body_diameter_m") << ":" << lim_col("d_min_m")
+     << " with linespoints lw 2 title 'D_{min}', \\\n"
+     << "     '' skip 2 using " << lim_col("body_diameter_m") << ":" << lim_col("d_max_m")
+     << " with linespoints lw 2 title 'D_{max}'\n";
   write_file_atomically(dir.path("figures.gp"), gp.str());
   bool png = false;
   if (p.figures) png = run_gnuplot(dir.path("figures.gp"));
