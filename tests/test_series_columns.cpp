@@ -174,13 +174,10 @@ TEST(ShakeResultJson, RunAndMemberShowTheirOwnKeys) {
   const ShakeResult r = known_result();
   const ordered_json shake = ordered_json::parse(shake_result_json(r, ResultJson::shake));
   const ordered_json run = ordered_json::parse(shake_result_json(r, ResultJson::run));
-  // result.json: the shake's keys in the same order, less escaped_energy_J
-  ordered_json less = shake;
-  less.erase("escaped_energy_J");
-  EXPECT_EQ(run.dump(), less.dump());
+  // result.json: the shake's keys in the same order
+  EXPECT_EQ(run.dump(), shake.dump());
   const ordered_json member = ordered_json::parse(shake_result_json(r, ResultJson::member));
   EXPECT_FALSE(member.contains("energy_elided_fraction"));
-  EXPECT_FALSE(member.contains("escaped_energy_J"));
   EXPECT_EQ(member["energy_elided_J_per_kg"].get<double>(), 2.0);
   EXPECT_EQ(member["events_total"], 5);
   EXPECT_EQ(member["boulders_total"].dump(), R"({"M":4,"L":1})");
@@ -189,7 +186,7 @@ TEST(ShakeResultJson, RunAndMemberShowTheirOwnKeys) {
   EXPECT_EQ(member["stop_reason"], "budget time");
   EXPECT_EQ(member["steps"], 4738);
   for (const char* k : {"events_played", "events_elided", "gamma_elided_max", "simulated_time_s", "taps", "taps_not_at_rest",
-                        "escape_speed_m_per_s", "grains_escaped", "max_overlap_over_d_s"})
+                        "escape_speed_m_per_s", "grains_escaped", "escaped_energy_J", "max_overlap_over_d_s"})
     EXPECT_EQ(member[k], shake[k]) << k;
 }
 
@@ -205,6 +202,7 @@ TEST(ShakeResultJson, MemberRoundTrips) {
   EXPECT_EQ(back.run_time, r.run_time);
   EXPECT_EQ(back.taps_not_at_rest, r.taps_not_at_rest);
   EXPECT_EQ(back.escape_speed, r.escape_speed);
+  EXPECT_EQ(back.escaped_energy, r.escaped_energy);
   for (int k = 0; k < 3; ++k) EXPECT_EQ(back.escaped[k], r.escaped[k]) << k;
   EXPECT_EQ(back.max_overlap_over_d, r.max_overlap_over_d);
   EXPECT_EQ(back.medium_total, r.medium_total);

@@ -82,7 +82,7 @@ const std::vector<Key> kKeys = {
      [](const ojson& j, ShakeResult& r) { r.escape_speed = num_of(j); }},
     {"grains_escaped", kAll, [](const ShakeResult& r) { return counts_sml(r.escaped); },
      [](const ojson& j, ShakeResult& r) { read_sml(j, r.escaped); }},
-    {"escaped_energy_J", kShake, [](const ShakeResult& r) { return num(r.escaped_energy); },
+    {"escaped_energy_J", kAll, [](const ShakeResult& r) { return num(r.escaped_energy); },
      [](const ojson& j, ShakeResult& r) { r.escaped_energy = num_of(j); }},
     {"max_overlap_over_d_s", kAll, [](const ShakeResult& r) { return num(r.max_overlap_over_d); },
      [](const ojson& j, ShakeResult& r) { r.max_overlap_over_d = num_of(j); }},
