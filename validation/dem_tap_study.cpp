@@ -3,7 +3,7 @@
 // step, measured").  Each variant is a stiffness scale s (ContactSpec::stiffness_scale: K and k_t
 // times s; the time step follows, as the contact time of two fines over Steps per contact) and a
 // time-step factor f (the step times f: Steps per contact over f).  For each variant and each of B
-// beds (seeds 12345, 12346, ...), the bed is prepared at rest at g_A with that variant's contacts
+// beds (seeds 12345, 12346, ..., or from --first-seed), the bed is prepared at rest at g_A with that variant's contacts
 // and step, then shaken with T taps: one wall period each at --gamma (A = Gamma g / omega^2),
 // `Between events = settle`, so that each tap is followed until the bed is at rest again.  After
 // each tap the at-rest z-COM(M)/depth and the M and L boulders in the upper layer are recorded,
@@ -17,7 +17,7 @@
 // RunError: lost atoms at too large a time step, ...) is reported in its row; the others go on.  Prints a Markdown table per variant and, of the
 // variants with f = 1, the softest that keeps the outcome; writes tap_study.csv into --work (one
 // row per variant, bed and tap).
-//   dem_tap_study [--preset ci|quarter-laptop|laptop] [--beds B] [--taps T] [--gamma G]
+//   dem_tap_study [--preset ci|quarter-laptop|laptop] [--beds B] [--first-seed S] [--taps T] [--gamma G]
 //                 [--frequency F] [--stiffness s1,s2,...] [--dt-factor f1,f2,...]
 //                 [--box-height H] [--gravity-radius R] [--landed-fraction F] [--work DIR]
 // Defaults: ci, 3 beds, 3 taps, Gamma 101.35 (the paper's Gamma_3), f = 0.0197 Hz, stiffness 1,
@@ -132,6 +132,7 @@ int main(int argc, char** argv) {
   try {
     std::string box_name = "ci", work = "tap_study";
     int beds = 3, ntaps = 3;
+    unsigned first_seed = 12345u;  // beds first_seed, first_seed + 1, ... (a second process can take the later beds)
     double gamma = 101.35, frequency = 0.0197, box_height = 0, gravity_radius = 0, landed_fraction = 0;
     std::vector<double> stiffness = {1.0}, dt_factors = {1.0};
     for (int i = 1; i < argc; ++i) {
@@ -141,6 +142,7 @@ int main(int argc, char** argv) {
         return argv[++i];
       };
       if (a == "--preset") box_name = value();
+      else if (a == "--first-seed") first_seed = static_cast<unsigned>(parse_double(a, value(), 0, 2147483647, "a bed seed >= 0"));
       else if (a == "--beds") beds = static_cast<int>(parse_double(a, value(), 2, 50, "an integer 2 ... 50 (the spread needs two)"));
       else if (a == "--taps") ntaps = static_cast<int>(parse_double(a, value(), 1, 1000, "an integer 1 ... 1000"));
       else if (a == "--gamma") gamma = parse_double(a, value(), 1e-3, 1e4, "1e-3 ... 1e4");
@@ -153,14 +155,14 @@ int main(int argc, char** argv) {
       else if (a == "--work") work = value();
       else
         throw InputError(a, "unknown option",
-                         "--preset --beds --taps --gamma --frequency --stiffness --dt-factor --box-height --gravity-radius "
+                         "--preset --beds --first-seed --taps --gamma --frequency --stiffness --dt-factor --box-height --gravity-radius "
                          "--landed-fraction --work");
     }
     std::vector<Variant> variants;
     for (double s : stiffness)
       for (double f : dt_factors) variants.push_back({s, f});
     // Every variant's parameters checked before any work (a stiffness or step out of range).
-    for (const auto& v : variants) variant_parameters(box_name, 12345u, v, box_height, gravity_radius, landed_fraction);
+    for (const auto& v : variants) variant_parameters(box_name, first_seed, v, box_height, gravity_radius, landed_fraction);
     fs::create_directories(work);
     {  // one study per --work: its kept results hold for these settings only
       std::ostringstream settings;
@@ -184,7 +186,7 @@ int main(int argc, char** argv) {
     for (std::size_t k = 0; k < variants.size(); ++k) {
       const Variant& v = variants[k];
       for (int b = 0; b < beds && failed[k].empty(); ++b) try {
-        const unsigned seed = 12345u + static_cast<unsigned>(b);
+        const unsigned seed = first_seed + static_cast<unsigned>(b);
         const DemParameters p = variant_parameters(box_name, seed, v, box_height, gravity_radius, landed_fraction);
         const std::string tag = v.label() + "-" + std::to_string(seed);
         const fs::path bed_dir = fs::path(work) / ("bed-" + tag);
@@ -233,7 +235,7 @@ int main(int argc, char** argv) {
       } catch (const RunError& e) {
         // A variant the bin cannot run (lost atoms at too large a step, ...) is a result of the
         // study: reported in its row, and the other variants go on.
-        failed[k] = "bed " + std::to_string(12345 + b) + ": " + e.what();
+        failed[k] = "bed " + std::to_string(first_seed + static_cast<unsigned>(b)) + ": " + e.what();
         std::fprintf(stderr, "%s failed: %s\n", v.label().c_str(), failed[k].c_str());
       }
     }
@@ -277,7 +279,7 @@ int main(int argc, char** argv) {
         escaped += r.escaped;
         not_at_rest += r.taps_not_at_rest;
         for (std::size_t t = 0; t < r.zcom.size(); ++t)
-          csv << v.stiffness << "," << v.dt_factor << "," << 12345 + (&r - runs[k].data()) << "," << t << "," << r.zcom[t]
+          csv << v.stiffness << "," << v.dt_factor << "," << first_seed + (&r - runs[k].data()) << "," << t << "," << r.zcom[t]
               << "," << r.m_upper[t] << "," << r.l_upper[t] << "," << r.timestep << "," << r.steps << "," << r.wall << ","
               << r.max_overlap_over_d << "," << r.escaped << "," << r.taps_not_at_rest << "\n";
       }
