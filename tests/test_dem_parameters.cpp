@@ -160,3 +160,34 @@ TEST(DemParameters, EveryEntryReadsBackBitForBitFromItsPrintedValue) {
   EXPECT_EQ(back.prep.rotate, p.prep.rotate);
   EXPECT_EQ(back.bed.seed, 4242u);
 }
+
+// "auto" entries: the file says auto (or -1, as earlier versions wrote it), the library holds -1;
+// a number in range is read as it is; any other negative number is refused by name, not read as auto.
+TEST(DemParameters, AutoEntriesReadAutoOrANumberInRangeAndNothingElse) {
+  const DemParameters d = preset("ci");
+  std::ostringstream out;
+  print_parameters(out, d);
+  EXPECT_NE(out.str().find("set Escape speed"), std::string::npos);
+  EXPECT_NE(out.str().find("= auto"), std::string::npos) << "the defaults print as auto";
+  auto read_shaking = [](const std::string& name, const std::string& lines) {
+    return read_parameters_file(
+        write(name, "subsection Regolith bin\n subsection Shaking\n" + lines + " end\nend\n"), preset("ci"));
+  };
+  DemParameters p = read_shaking("auto1.prm", "  set Escape speed = auto\n  set Gravity radius = auto\n");
+  EXPECT_EQ(p.shake.escape_speed, -1.0);
+  EXPECT_EQ(p.shake.gravity_radius, -1.0);
+  p = read_shaking("auto2.prm", "  set Escape speed = -1\n  set Gravity radius = 144.5\n");
+  EXPECT_EQ(p.shake.escape_speed, -1.0);
+  EXPECT_EQ(p.shake.gravity_radius, 144.5);
+  p = read_shaking("auto3.prm", "  set Escape speed = 0\n");
+  EXPECT_EQ(p.shake.escape_speed, 0.0);  // removal off, not auto
+  for (const std::string& bad : {"-0.5", "fast", "2e4"}) {
+    try {
+      read_shaking("auto4.prm", "  set Escape speed = " + bad + "\n");
+      FAIL() << bad << " was accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("Escape speed"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("auto, or a number in [0, 10000]"), std::string::npos) << e.what();
+    }
+  }
+}

@@ -118,19 +118,19 @@ void visit(D& d, F& f) {
         "Events whose Gamma at the wall (background included, at this bin's g) is below this are "
         "elided: not simulated, but counted (number, energy, largest Gamma elided) in the log, "
         "summary.md and the JSON.  0: none elided.  Applied after the amplitude cap.");
-    f("Escape speed", d.shake.escape_speed, P::Double(-1, 1e4),
+    f("Escape speed", prm::auto_or(d.shake.escape_speed, 0, 1e4), P::Anything(),
         "Grains above the bed's surface moving up faster than this leave the body: removed from the "
         "bin and counted by class per tap and in total (grains_escaped), m/s.  0: none removed; "
-        "-1 (auto): rubblequake run takes the local escape speed at the patch from the gravity stage "
+        "auto: rubblequake run takes the local escape speed at the patch from the gravity stage "
         "(sqrt(2 |Phi_eff|) under Gravity/Model = local, sqrt(2 g R) of the equal-volume sphere "
         "under constant); shake takes sqrt(2 g R) with this bin's Gravity and R = 160 m.");
-    f("Gravity radius", d.shake.gravity_radius, P::Double(-1, 1e7),
+    f("Gravity radius", prm::auto_or(d.shake.gravity_radius, 0, 1e7), P::Anything(),
         "Gravity falling off with height: g(z) = Gravity (R / (R + z))^2 above the wall, R this "
-        "radius, m.  0: uniform.  -1 (auto): R from the gravity stage in rubblequake run "
+        "radius, m (0 to 1e7).  0: uniform.  auto: R from the gravity stage in rubblequake run "
         "(-2 g / (dg/dh) along the patch's normal; 160 m elsewhere), applied only when the strongest "
         "event's estimated apex exceeds Height gravity fraction x R.");
     f("Height gravity fraction", d.shake.height_gravity_fraction, P::Double(0, 1),
-        "With Gravity radius = -1: the height-dependent gravity is on when the strongest event's "
+        "With Gravity radius = auto: the height-dependent gravity is on when the strongest event's "
         "estimated apex, (2.5 A omega)^2 / (2 g), exceeds this fraction of R.");
     f("Budget time", d.shake.budget_time, ranged(physical::duration),
         "Stop after this much schedule time shaken, s (0: none).");

@@ -126,6 +126,21 @@ NumberOrInf<T> number_or_inf(T& field) {
   return {field};
 }
 
+/// A double that is "auto" or a number in [lo, hi]: the field holds -1 for auto (the library's
+/// sentinel) and the value otherwise.  The file says "auto" (-1 is read as auto too, the text
+/// of earlier versions); any other negative or out-of-range number is an InputError naming
+/// "Subsection/Entry" and the allowed values.
+template <class T>
+struct AutoOr {
+  T& field;
+  double lo, hi;
+};
+template <class T>
+AutoOr<T> auto_or(T& field, double lo, double hi) {
+  static_assert(std::is_same_v<std::remove_const_t<T>, double>, "auto_or adapts a double");
+  return {field, lo, hi};
+}
+
 // ---- the text of a field (declared default, stored value) ----------------------------------
 
 inline std::string text(double v, int digits) { return detail::number_text(v, digits); }
@@ -153,6 +168,10 @@ std::string text(const InUnits<T>& c, int digits) {
 template <class T>
 std::string text(const NumberOrInf<T>& c, int digits) {
   return text(static_cast<double>(c.field), digits);
+}
+template <class T>
+std::string text(const AutoOr<T>& c, int digits) {
+  return c.field < 0 ? std::string("auto") : text(static_cast<double>(c.field), digits);
 }
 // A string literal is not a field (it would convert to bool).
 void text(const char*, int) = delete;
@@ -238,6 +257,24 @@ struct Read : Walker {
   template <class T>
   void operator()(const std::string& name, const NumberOrInf<T>& c, const Pattern&, const std::string&) {
     c.field = detail::number_or_inf_from_text(entry_path(name), prm.get(name));
+  }
+  template <class T>
+  void operator()(const std::string& name, const AutoOr<T>& c, const Pattern&, const std::string&) {
+    const std::string t = prm.get(name);
+    const std::string allowed = "auto, or a number in [" + detail::number_text(c.lo) + ", " + detail::number_text(c.hi) + "]";
+    if (t == "auto") {
+      c.field = -1.0;
+      return;
+    }
+    char* end = nullptr;
+    const double v = std::strtod(t.c_str(), &end);
+    if (t.empty() || *end != '\0' || !std::isfinite(v)) throw InputError(entry_path(name), "'" + t + "'", allowed);
+    if (v == -1.0) {  // auto, as earlier versions wrote it
+      c.field = -1.0;
+      return;
+    }
+    if (v < c.lo || v > c.hi) throw InputError(entry_path(name), "got " + t, allowed);
+    c.field = v;
   }
 };
 
