@@ -46,35 +46,6 @@ void require_writable(const std::string& option, const std::string& path) {
   std::remove(probe.c_str());
 }
 
-
-// A CSV's columns, in order: each the field of the header line and how a row writes its value.
-// The figure scripts take their column numbers from the same table (csv_column), by name.
-template <class Row>
-struct CsvColumn {
-  const char* name;
-  void (*write)(std::ostream&, const Row&);
-};
-template <class Row>
-void write_csv(std::ostream& out, const std::vector<CsvColumn<Row>>& columns, const std::vector<Row>& rows) {
-  for (std::size_t k = 0; k < columns.size(); ++k) out << (k ? "," : "") << columns[k].name;
-  out << "\n";
-  for (const Row& r : rows) {
-    for (std::size_t k = 0; k < columns.size(); ++k) {
-      if (k) out << ',';
-      columns[k].write(out, r);
-    }
-    out << "\n";
-  }
-}
-/// The 1-based number of the column `name` (gnuplot's `using N` or `$N`); std::invalid_argument
-/// when the table has no such column.
-template <class Row>
-int csv_column(const std::vector<CsvColumn<Row>>& columns, const std::string& name) {
-  for (std::size_t k = 0; k < columns.size(); ++k)
-    if (name == columns[k].name) return static_cast<int>(k) + 1;
-  throw std::invalid_argument("no CSV column '" + name + "'");
-}
-
 // impacts.csv: one row per impact.
 struct ImpactRow {
   std::size_t index;
