@@ -5,6 +5,8 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "cli.h"
 #include "output.h"
@@ -23,6 +25,23 @@ std::string vec_text(const Vec3& v) {
   return "(" + format_number(v[0]) + ", " + format_number(v[1]) + ", " + format_number(v[2]) + ")";
 }
 double norm(const Vec3& v) { return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]); }
+double longitude_deg(const Vec3& p) { return std::atan2(p[1], p[0]) * 180.0 / constants::pi; }
+double latitude_deg(const Vec3& p) { return std::asin(p[2] / norm(p)) * 180.0 / constants::pi; }
+
+// surface.csv: one row per surface vertex; gravity_map.gp takes its column numbers from here by name.
+const std::vector<CsvColumn<SurfaceGravity>>& surface_columns() {
+  static const std::vector<CsvColumn<SurfaceGravity>> c = {
+      {"x_m", [](std::ostream& o, const SurfaceGravity& x) { o << x.point[0]; }},
+      {"y_m", [](std::ostream& o, const SurfaceGravity& x) { o << x.point[1]; }},
+      {"z_m", [](std::ostream& o, const SurfaceGravity& x) { o << x.point[2]; }},
+      {"longitude_deg", [](std::ostream& o, const SurfaceGravity& x) { o << longitude_deg(x.point); }},
+      {"latitude_deg", [](std::ostream& o, const SurfaceGravity& x) { o << latitude_deg(x.point); }},
+      {"g_m_s2", [](std::ostream& o, const SurfaceGravity& x) { o << x.g_magnitude(); }},
+      {"g_effective_m_s2", [](std::ostream& o, const SurfaceGravity& x) { o << x.g_effective_magnitude(); }},
+      {"slope_deg", [](std::ostream& o, const SurfaceGravity& x) { o << x.slope_deg; }},
+  };
+  return c;
+}
 
 /// Plain VTU (XML, ASCII) of a triangulated surface with per-vertex |g_eff|, slope and vectors.
 std::string vtu(const TriangleSurface& s, const std::vector<SurfaceGravity>& sg) {
@@ -226,26 +245,27 @@ int run_gravity(const std::vector<std::string>& args) {
     write_file_atomically(dir.path("surface.vtu"), vtu(map, all));
     std::ostringstream csv;
     csv.precision(9);
-    csv << "x_m,y_m,z_m,longitude_deg,latitude_deg,g_m_s2,g_effective_m_s2,slope_deg\n";
+    write_csv(csv, surface_columns(), all);
     double gmin = 1e300, gmax = 0, smax = 0;
     for (const auto& x : all) {
-      const Vec3& p = x.point;
-      const double lon = std::atan2(p[1], p[0]) * 180.0 / constants::pi;
-      const double lat = std::asin(p[2] / norm(p)) * 180.0 / constants::pi;
-      csv << p[0] << "," << p[1] << "," << p[2] << "," << lon << "," << lat << "," << x.g_magnitude() << ","
-          << x.g_effective_magnitude() << "," << x.slope_deg << "\n";
       gmin = std::min(gmin, x.g_effective_magnitude());
       gmax = std::max(gmax, x.g_effective_magnitude());
       smax = std::max(smax, x.slope_deg);
     }
     write_file_atomically(dir.path("surface.csv"), csv.str());
+    // surface.csv's columns by name
+    const auto col = [](const char* name) { return std::to_string(csv_column(surface_columns(), name)); };
+    const std::string lon_lat = col("longitude_deg") + ":" + col("latitude_deg");
     const std::string script =
         "set terminal pngcairo size 1100,1000\nset output 'gravity_map.png'\nset datafile separator ','\n"
         "set multiplot layout 2,1\nset xrange [-180:180]\nset yrange [-90:90]\nset xtics 45\nset ytics 30\n"
         "set xlabel 'longitude atan2(y,x) (deg)'\nset ylabel 'latitude asin(z/r) (deg)'\nset palette rgb 33,13,10\n"
-        "set format cb '%.2e'\nset title '|g_{eff}| (m/s^2)'\nplot 'surface.csv' using 4:5:7 skip 1 with points pt 7 ps 0.5 lc palette notitle\n"
+        "set format cb '%.2e'\nset title '|g_{eff}| (m/s^2)'\nplot 'surface.csv' using " +
+        lon_lat + ":" + col("g_effective_m_s2") +
+        " skip 1 with points pt 7 ps 0.5 lc palette notitle\n"
         "set format cb '%g'\nset title 'slope (deg): angle between -g_{eff} and the outward normal'\n"
-        "plot 'surface.csv' using 4:5:8 skip 1 with points pt 7 ps 0.5 lc palette notitle\nunset multiplot\n";
+        "plot 'surface.csv' using " +
+        lon_lat + ":" + col("slope_deg") + " skip 1 with points pt 7 ps 0.5 lc palette notitle\nunset multiplot\n";
     write_file_atomically(dir.path("gravity_map.gp"), script);
     run_gnuplot(dir.path("gravity_map.gp"));
     std::ostringstream md;
