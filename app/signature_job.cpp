@@ -3,6 +3,8 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "rubblequake/core/errors.h"
 #include "rubblequake/core/hdf5_file.h"
@@ -63,17 +65,37 @@ SignatureResult compute_signature(const RunParameters& p, int samples) {
 
 namespace {
 std::string f(double v) { return format_number(v); }
+
+// signature.csv: one row per sample; signature.gp takes its column numbers from here by name.
+struct SignatureSample {
+  double t, tau, eps_q, eps_inf;
+};
+/// The name of the Q-as-given column (its Q in the name, e.g. eps_Q1500).
+std::string eps_q_column(double quality) { return "eps_Q" + f(quality); }
+std::vector<CsvColumn<SignatureSample>> signature_columns(double quality) {
+  return {
+      {"t_s", [](std::ostream& o, const SignatureSample& s) { o << s.t; }},
+      {"tau", [](std::ostream& o, const SignatureSample& s) { o << s.tau; }},
+      {eps_q_column(quality), [](std::ostream& o, const SignatureSample& s) { o << s.eps_q; }},
+      {"eps_Qinf", [](std::ostream& o, const SignatureSample& s) { o << s.eps_inf; }},
+  };
 }
+}  // namespace
 
 void write_signature(const RunParameters& p, const SignatureResult& r, RunDirectory& dir, std::ostream& log) {
   std::ostringstream csv;
   csv.precision(12);
   csv << "# fig:signature: eps (mean-normalised seismic energy density) at the receiver; tau = t / "
       << SignatureCase::time_unit << " s\n";
-  csv << "t_s,tau,eps_Q" << f(p.seismic.quality) << ",eps_Qinf\n";
-  for (size_t i = 0; i < r.t.size(); ++i) csv << r.t[i] << "," << r.tau[i] << "," << r.eps_q[i] << "," << r.eps_inf[i] << "\n";
+  const auto columns = signature_columns(p.seismic.quality);
+  std::vector<SignatureSample> samples;
+  samples.reserve(r.t.size());
+  for (std::size_t i = 0; i < r.t.size(); ++i) samples.push_back({r.t[i], r.tau[i], r.eps_q[i], r.eps_inf[i]});
+  write_csv(csv, columns, samples);
   write_file_atomically(dir.path("signature.csv"), csv.str());
 
+  // signature.csv's columns by name
+  const auto col = [&](const std::string& name) { return csv_column(columns, name); };
   std::ostringstream gp;
   gp << "set terminal pngcairo size 900,600 enhanced font 'Sans,11'\n"
      << "set output 'signature.png'\n"
@@ -88,8 +110,9 @@ void write_signature(const RunParameters& p, const SignatureResult& r, RunDirect
      << "set label 1 sprintf('peak %.3g at {/Symbol t} = %.3g', " << r.metrics_q.peak_value << ", "
      << r.metrics_q.peak_time / SignatureCase::time_unit << ") at " << r.metrics_q.peak_time / SignatureCase::time_unit * 3
      << "," << r.metrics_q.peak_value << "\n"
-     << "plot 'signature.csv' skip 2 using 2:3 with lines lw 2 title 'Q = " << f(p.seismic.quality) << "', \\\n"
-     << "     '' skip 2 using 2:4 with lines lw 2 dt 2 title 'Q = {/Symbol \\245}'\n";
+     << "plot 'signature.csv' skip 2 using " << col("tau") << ":" << col(eps_q_column(p.seismic.quality))
+     << " with lines lw 2 title 'Q = " << f(p.seismic.quality) << "', \\\n"
+     << "     '' skip 2 using " << col("tau") << ":" << col("eps_Qinf") << " with lines lw 2 dt 2 title 'Q = {/Symbol \\245}'\n";
   write_file_atomically(dir.path("signature.gp"), gp.str());
   bool png = false;
   if (p.figures) png = run_gnuplot(dir.path("signature.gp"));
