@@ -8,6 +8,8 @@ rq_add_test(test_patch_signal SOURCES test_patch_signal.cpp LIBS rubblequake::di
 rq_add_test(test_transfer_table SOURCES test_transfer_table.cpp LIBS rubblequake::diffusion)
 rq_add_test(test_parameters SOURCES test_parameters.cpp LIBS rq_pipeline rq_appsupport rq_dem_prm rq_dealii)
 rq_add_test(test_cli SOURCES test_cli.cpp)
+# The command line's CSV column tables (app/output.h): header, rows and column numbers by name.
+rq_add_test(test_csv_columns SOURCES test_csv_columns.cpp LIBS rq_appsupport)
 # rubblequake run: the whole pipeline on a small ci bin (docs/pipeline.md).
 rq_add_test(test_pipeline SOURCES test_pipeline.cpp LIBS rq_hdf5io TIMEOUT 300)  # nlohmann/json.hpp: header only
 if(TARGET test_pipeline)
