@@ -204,6 +204,35 @@ void write_report(const HistoryConfig& c, const HistoryResult& r, const RunParam
   const auto eh_col = [](const char* name) { return std::to_string(csv_column(ehistory_columns(), name)); };
   const auto lim_col = [](const char* name) { return std::to_string(csv_column(limit_columns(), name)); };
   const std::string im_d = im_col("diameter_m"), im_bin = im_col("bin"), im_dist = im_col("distance_m");
+  // A figure with nothing to draw is left out (gnuplot stops the whole script at a plot without
+  // valid points): no impact in the first 1000 years, or a history without bin-2 impacts.
+  bool have_ratios = false, have_bin2 = false;
+  for (const auto& row : ratios.rows) have_ratios = have_ratios || row.ratio > 0;
+  for (const auto& i : im) have_bin2 = have_bin2 || i.bin == 2;
+  std::vector<std::string> figures = {"fig_exptdist.png"};
+  if (have_ratios) figures.push_back("fig_ehistory.png");
+  if (have_bin2) {
+    figures.push_back("fig_peakgamma.png");
+    figures.push_back("fig_falloff.png");
+  }
+  figures.push_back("fig_grancompetentB.png");
+  std::ostringstream ehistory_plot, bin2_plots;
+  ehistory_plot << "set output 'fig_ehistory.png'\nset title 'eps_p at X / eps_p at the impact point (sigma = "
+     << f(c.source_width) << " m), first 1000 years'\n"
+     << "set xlabel 'distance from X (m)'\nset ylabel 'eps_p / eps_{p0}'\nset logscale y\n"
+     << "plot 'ehistory.csv' skip 2 using " << eh_col("distance_m") << ":($" << eh_col("bin") << "==1&&$" << eh_col("ratio")
+     << ">0?$" << eh_col("ratio") << ":1/0) with points pt 7 ps 0.4 title 'bin 1', \\\n"
+     << "     '' skip 2 using " << eh_col("distance_m") << ":($" << eh_col("bin") << "==2&&$" << eh_col("ratio") << ">0?$"
+     << eh_col("ratio") << ":1/0) with points pt 7 ps 0.8 title 'bin 2'\n"
+     << "unset logscale\n";
+  bin2_plots << "set output 'fig_peakgamma.png'\nset title 'Gamma at X for bin-2 impacts'\n"
+     << "set xlabel 'distance from X (m)'\nset ylabel 'Gamma'\nset logscale y\nset cblabel 'D (m)'\n"
+     << "plot 'impacts.csv' skip 2 using " << im_dist << ":($" << im_bin << "==2?$" << im_col("gamma") << ":1/0):" << im_d
+     << " with points pt 7 ps 0.6 palette title ''\n"
+     << "set output 'fig_falloff.png'\nset title 'Duration at X for bin-2 impacts (" << to_string(c.load.duration)
+     << ")'\nset ylabel 'duration (s)'\n"
+     << "plot 'impacts.csv' skip 2 using " << im_dist << ":($" << im_bin << "==2?$" << im_col("duration_s") << ":1/0):" << im_d
+     << " with points pt 7 ps 0.6 palette title ''\n";
   std::ostringstream gp;
   gp << "set terminal pngcairo size 900,600 enhanced font 'Sans,11'\nset datafile separator ','\nset grid\n"
      << "set output 'fig_exptdist.png'\nset title 'Impactor diameters of the history (" << to_string(c.sizes.distribution)
@@ -212,21 +241,8 @@ void write_report(const HistoryConfig& c, const HistoryResult& r, const RunParam
      << "plot 'impacts.csv' skip 2 using (binw($" << im_d << ")):($" << im_bin
      << "==1?1:1/0) smooth frequency with steps lw 2 title 'bin 1', \\\n"
      << "     '' skip 2 using (binw($" << im_d << ")):($" << im_bin << "==2?1:1/0) smooth frequency with steps lw 2 title 'bin 2'\n"
-     << "unset logscale\nset output 'fig_ehistory.png'\nset title 'eps_p at X / eps_p at the impact point (sigma = "
-     << f(c.source_width) << " m), first 1000 years'\n"
-     << "set xlabel 'distance from X (m)'\nset ylabel 'eps_p / eps_{p0}'\nset logscale y\n"
-     << "plot 'ehistory.csv' skip 2 using " << eh_col("distance_m") << ":($" << eh_col("bin") << "==1&&$" << eh_col("ratio")
-     << ">0?$" << eh_col("ratio") << ":1/0) with points pt 7 ps 0.4 title 'bin 1', \\\n"
-     << "     '' skip 2 using " << eh_col("distance_m") << ":($" << eh_col("bin") << "==2&&$" << eh_col("ratio") << ">0?$"
-     << eh_col("ratio") << ":1/0) with points pt 7 ps 0.8 title 'bin 2'\n"
-     << "unset logscale\nset xrange [*:*]\nset yrange [*:*]\nset output 'fig_peakgamma.png'\nset title 'Gamma at X for bin-2 impacts'\n"
-     << "set xlabel 'distance from X (m)'\nset ylabel 'Gamma'\nset logscale y\nset cblabel 'D (m)'\n"
-     << "plot 'impacts.csv' skip 2 using " << im_dist << ":($" << im_bin << "==2?$" << im_col("gamma") << ":1/0):" << im_d
-     << " with points pt 7 ps 0.6 palette title ''\n"
-     << "set output 'fig_falloff.png'\nset title 'Duration at X for bin-2 impacts (" << to_string(c.load.duration)
-     << ")'\nset ylabel 'duration (s)'\n"
-     << "plot 'impacts.csv' skip 2 using " << im_dist << ":($" << im_bin << "==2?$" << im_col("duration_s") << ":1/0):" << im_d
-     << " with points pt 7 ps 0.6 palette title ''\n"
+     << "unset logscale\n" << (have_ratios ? ehistory_plot.str() : std::string())
+     << "set xrange [*:*]\nset yrange [*:*]\n" << (have_bin2 ? bin2_plots.str() : std::string())
      << "set output 'fig_grancompetentB.png'\nset title 'Impactor-size limits against the body diameter'\n"
      << "set xlabel 'body diameter (m)'\nset ylabel 'impactor diameter (m)'\nset logscale xy\nunset colorbox\n"
      << "plot 'limits_vs_size.csv' skip 2 using " << lim_col("body_diameter_m") << ":" << lim_col("d_min_m")
@@ -312,7 +328,12 @@ void write_report(const HistoryConfig& c, const HistoryResult& r, const RunParam
      << "), " << r.schedule.events.size() << " events, energy " << f(r.schedule.total_energy()) << " "
      << r.schedule.attributes.at("energy_units") << ", duration model " << to_string(c.load.duration) << ".\n\n"
      << "Files: `impacts.csv`, `ehistory.csv`, `schedule.h5`, `schedule.csv`, `limits_vs_size.csv`, `figures.gp`"
-     << (png ? ", `fig_exptdist.png`, `fig_ehistory.png`, `fig_peakgamma.png`, `fig_falloff.png`, `fig_grancompetentB.png`" : "")
+     << [&] {
+          std::string list;
+          if (png)
+            for (const auto& fig : figures) list += ", `" + fig + "`";
+          return list;
+        }()
      << ", `parameters.prm`.\n";
   write_file_atomically(dir.path("summary.md"), md.str());
   std::ostringstream prm;

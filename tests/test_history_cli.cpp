@@ -229,3 +229,30 @@ TEST(HistoryCli, EventEnvelopesStartAtOneFallAndSurviveTheHdf5File) {
   for (std::size_t i = 0; i < s.events.size(); ++i) EXPECT_EQ(t.events[i].envelope, s.events[i].envelope) << i;
   fs::remove_all(dir);
 }
+
+// The report's figures: a history without an impact in its first 1000 years (seed 3 of the small
+// history) has no fig:ehistory to draw; the script leaves that figure out and still draws the
+// others (gnuplot stops a whole script at a plot without valid points), and summary.md lists only
+// the figures drawn.
+TEST(HistoryCli, ReportLeavesOutAFigureWithNothingToDrawAndDrawsTheRest) {
+  const fs::path dir = fs::temp_directory_path() / ("rq_hist_report_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  const auto r = run_rubblequake(kSmall + "--seed 3 --report " + dir.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  std::ifstream eh(dir / "ehistory.csv");
+  long rows = 0;
+  for (std::string line; std::getline(eh, line);)
+    if (!line.empty() && line[0] != '#' && line.rfind("index,", 0) != 0) ++rows;
+  ASSERT_EQ(rows, 0) << "seed 3 was chosen for an empty first millennium";
+  std::ifstream gp_in(dir / "figures.gp");
+  const std::string gp((std::istreambuf_iterator<char>(gp_in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(gp.find("fig_ehistory.png"), std::string::npos);
+  EXPECT_NE(gp.find("fig_peakgamma.png"), std::string::npos);
+  std::ifstream md_in(dir / "summary.md");
+  const std::string md((std::istreambuf_iterator<char>(md_in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(md.find("fig_ehistory.png"), std::string::npos);
+  if (md.find("fig_exptdist.png") != std::string::npos)  // gnuplot drew the figures
+    for (const char* f : {"fig_exptdist.png", "fig_peakgamma.png", "fig_falloff.png", "fig_grancompetentB.png"})
+      EXPECT_TRUE(fs::exists(dir / f)) << f;
+  fs::remove_all(dir);
+}
