@@ -7,6 +7,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
@@ -15,6 +16,7 @@
 #include "rubblequake/history/history.h"
 #include "rubblequake/pipeline/loading.h"
 #include "rubblequake/pipeline/pipeline.h"
+#include "rubblequake/pipeline/run_state.h"
 #include "support.h"
 
 namespace fs = std::filesystem;
@@ -28,6 +30,10 @@ const fs::path& dir() {
   return d;
 }
 std::string small_prm() { return rq_test::small_run_prm(dir()); }
+std::string slurp(const fs::path& f) {
+  std::ifstream in(f);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
 RunOptions options(const std::string& out) {
   RunOptions o;
   o.parameters_file = small_prm();
@@ -87,7 +93,7 @@ TEST(PipelineLibrary, InProcessRunEqualsTheCommandLineAndResumesAfterAStopOption
   resumed.resume = true;
   const json r = json::parse(rubblequake::pipeline::run(resumed).result_json);
   expect_same_outcome(w, r);
-  EXPECT_EQ(r["resumed"], json({"frequency", "history", "bed"}));
+  EXPECT_EQ(r["resumed"], json({"frequency", "loading", "history", "bed"}));
   EXPECT_FALSE(fs::exists(dir() / "stopped.partial"));
 }
 
@@ -145,6 +151,228 @@ TEST(PipelineLibrary, FemTableLoadingIsComputedOnceCachedAndReadAsATable) {
   c.loading = "fem-table:ellipsoid:20";
   c.source_width = 0.0;
   EXPECT_THROW(rubblequake::history::make_loading(c), rubblequake::InputError);
+}
+
+// ---- The run state (rubblequake/pipeline/run_state.h): DIR.partial/manifest.json ----
+
+// The canonical entries of a parameter text and the selection a stage hashes: subsections and
+// single entries by path, comments (also after a value) dropped, in file order.
+TEST(RunState, ParameterEntriesAreCanonicalAndSelectedByPath) {
+  using namespace rubblequake::pipeline;
+  const std::string prm =
+      "# a comment\nsubsection Body\n  # doc\n  set Axes = 1, 2, 3\nend\nsubsection History\n  set Patch = X2  # note\n"
+      "  set Seed = 4\n  subsection Inner\n    set A = b c\n  end\nend\nsubsection Bodyless\n  set X = 1\nend\n";
+  const auto e = parameter_entries(prm);
+  ASSERT_EQ(e.size(), 5u);
+  EXPECT_EQ(e[0], (std::pair<std::string, std::string>{"Body/Axes", "1, 2, 3"}));
+  EXPECT_EQ(e[1], (std::pair<std::string, std::string>{"History/Patch", "X2"}));
+  EXPECT_EQ(e[3], (std::pair<std::string, std::string>{"History/Inner/A", "b c"}));
+  EXPECT_EQ(entries_text(e, {"Body", "History/Patch"}), "Body/Axes = 1, 2, 3\nHistory/Patch = X2\n");  // not Bodyless
+  EXPECT_EQ(entries_text(e, {"History"}), "History/Patch = X2\nHistory/Seed = 4\nHistory/Inner/A = b c\n");
+  EXPECT_NE(stage_key("a", "x"), stage_key("b", "x"));
+  EXPECT_NE(stage_key("a", "x"), stage_key("a", "y"));
+  EXPECT_EQ(stage_key("a", "x").size(), 16u);
+}
+
+// The runner alone, with stages that count their runs: a fresh run records each stage as
+// finished; a resume reuses the finished stages of the same key, runs the one whose inputs
+// changed (its stale product discarded first) and continues a started one of the same key.
+TEST(RunState, ResumeReusesStagesOfTheSameKeyAndRunsTheOthers) {
+  using namespace rubblequake::pipeline;
+  const fs::path partial = dir() / "state.partial";
+  fs::create_directories(partial);
+  std::map<std::string, std::string> inputs = {{"a", "1"}, {"b", "2"}, {"c", "3"}};
+  std::map<std::string, int> runs, loads, discards;
+  std::map<std::string, bool> continued;
+  std::vector<std::string> lines;
+  RunState::Hooks hooks;
+  hooks.log = [&](const std::string& l) { lines.push_back(l); };
+  auto stage = [&](const std::string& n) {
+    Stage st;
+    st.name = n;
+    st.inputs = [&, n] { return inputs[n]; };
+    st.load = [&, n] { return ++loads[n], true; };
+    st.run = [&, n](bool c) { ++runs[n], continued[n] = c; };
+    st.discard = [&, n] { ++discards[n]; };
+    return st;
+  };
+  {
+    RunState rs(partial, false, true, RunManifest{}, "ci", hooks);
+    rs.write();
+    for (const char* n : {"a", "b", "c"}) rs.run(stage(n));
+  }
+  bool ok = false;
+  RunManifest m = RunManifest::parse(slurp((partial / "manifest.json").string()), &ok);
+  ASSERT_TRUE(ok);
+  EXPECT_EQ(m.preset, "ci");
+  ASSERT_EQ(m.stages.size(), 3u);
+  for (const auto& r : m.stages) {
+    EXPECT_TRUE(r.finished) << r.name;
+    EXPECT_EQ(r.key, stage_key(r.name, inputs[r.name])) << r.name;
+    EXPECT_EQ(r.inputs, inputs[r.name] + "\n") << r.name;  // kept as lines
+  }
+  EXPECT_TRUE(lines.empty());  // a run that is not resumed logs nothing of the run state
+  // b's inputs change; c was interrupted (started, same key)
+  inputs["b"] = "2'";
+  m.stages[2].finished = false;
+  runs.clear();
+  RunState rs(partial, true, true, m, "ci", hooks);
+  EXPECT_TRUE(rs.run(stage("a")).reused);
+  EXPECT_FALSE(rs.run(stage("b")).reused);
+  const auto c = rs.run(stage("c"));
+  EXPECT_FALSE(c.reused);
+  EXPECT_TRUE(c.continued);
+  EXPECT_EQ(runs, (std::map<std::string, int>{{"b", 1}, {"c", 1}}));
+  EXPECT_EQ(discards, (std::map<std::string, int>{{"b", 1}}));
+  EXPECT_FALSE(continued["b"]);
+  ASSERT_EQ(lines.size(), 3u);
+  EXPECT_EQ(lines[0], "resume: a reused (key " + stage_key("a", "1") + ")");
+  EXPECT_NE(lines[1].find("resume: b runs again"), std::string::npos) << lines[1];
+  EXPECT_NE(lines[1].find("its inputs changed"), std::string::npos) << lines[1];
+  EXPECT_NE(lines[2].find("resume: c continued"), std::string::npos) << lines[2];
+  EXPECT_EQ(rs.manifest().find("b")->key, stage_key("b", "2'"));
+  // not a manifest: no stage
+  RunManifest::parse("{\"format\": 99}", &ok);
+  EXPECT_FALSE(ok);
+}
+
+namespace {
+// A variant of the small run's parameters: `extra` appended inside the same file.
+std::string prm_with(const std::string& name, const std::string& budget, const std::string& history = "") {
+  const std::string f = (dir() / (name + ".prm")).string();
+  std::ofstream(f) << "subsection Regolith bin\n subsection Bed\n  set Fines S count = 150\n  set Medium M count = 2\n"
+                      "  set Large L count = 0\n  set Box x = 1.6\n  set Box y = 1.6\n  set Box height = 12\n end\n"
+                      " subsection Shaking\n  set Budget time = "
+                   << budget << "\n end\nend\n"
+                   << (history.empty() ? "" : "subsection History\n" + history + "\nend\n");
+  return f;
+}
+RunOptions options_for(const std::string& out, const std::string& prm) {
+  RunOptions o = options(out);
+  o.parameters_file = prm;
+  return o;
+}
+// Stops the run right after `stage`.
+RunOptions stopped_after(RunOptions o, const std::string& stage) {
+  o.after_stage = [stage](const std::string& s) {
+    if (s == stage) throw Stop("stop after " + stage);
+  };
+  return o;
+}
+json manifest_of(const std::string& out) {
+  std::ifstream in(dir() / (out + ".partial") / "manifest.json");
+  return json::parse(in);
+}
+std::string run_log(const std::string& out) { return slurp((dir() / out / "run.log").string()); }
+bool has(const std::string& text, const std::string& what) { return text.find(what) != std::string::npos; }
+}  // namespace
+
+// (a) Stopped after the history: the manifest lists frequency, loading and history, finished,
+// each with the key of its inputs; nothing of the later stages.  A resume of a DIR without an
+// interrupted run is still an InputError.
+TEST(RunManifest, ListsTheFinishedStagesWithTheirKeys) {
+  EXPECT_THROW(rubblequake::pipeline::run(stopped_after(options("m_a"), "history")), Stop);
+  const json m = manifest_of("m_a");
+  EXPECT_EQ(m["format"], 1);
+  EXPECT_EQ(m["preset"], "ci");
+  ASSERT_EQ(m["stages"].size(), 3u) << m.dump(2);
+  const std::vector<std::string> names = {"frequency", "loading", "history"};
+  for (std::size_t i = 0; i < 3; ++i) {
+    const json& st = m["stages"][i];
+    EXPECT_EQ(st["name"], names[i]);
+    EXPECT_EQ(st["status"], "finished");
+    std::string inputs;
+    for (const auto& l : st["inputs"]) inputs += l.get<std::string>() + "\n";
+    EXPECT_EQ(st["key"], rubblequake::pipeline::stage_key(names[i], inputs)) << names[i];
+  }
+  // upstream keys are inputs: loading names frequency's key, history loading's
+  EXPECT_EQ(m["stages"][1]["inputs"][0], "frequency key = " + m["stages"][0]["key"].get<std::string>());
+  EXPECT_EQ(m["stages"][2]["inputs"][0], "loading key = " + m["stages"][1]["key"].get<std::string>());
+  RunOptions none = options("m_none");
+  none.resume = true;
+  EXPECT_THROW(rubblequake::pipeline::run(none), rubblequake::InputError);
+  // another preset is refused, and the partial run is kept
+  RunOptions laptop = options("m_a");
+  laptop.resume = true;
+  laptop.preset = "laptop";
+  EXPECT_THROW(rubblequake::pipeline::run(laptop), rubblequake::InputError);
+  EXPECT_TRUE(fs::exists(dir() / "m_a.partial" / "manifest.json"));
+}
+
+// (b) The resume after that reuses frequency, loading and history (their saved files untouched),
+// runs the bed and the shaking, and ends with the uninterrupted run's result.
+TEST(RunManifest, ResumeReusesTheFinishedStagesAndEndsLikeAnUninterruptedRun) {
+  const json whole = json::parse(rubblequake::pipeline::run(options("m_whole")).result_json);
+  EXPECT_THROW(rubblequake::pipeline::run(stopped_after(options("m_b"), "history")), Stop);
+  const fs::path sched = dir() / "m_b.partial" / "schedule.h5";
+  const auto mtime = fs::last_write_time(sched);
+  RunOptions resumed = options("m_b");
+  resumed.resume = true;
+  bool checked = false;
+  resumed.after_stage = [&](const std::string& s) {
+    if (s != "history") return;
+    EXPECT_EQ(fs::last_write_time(sched), mtime);  // not written again
+    checked = true;
+  };
+  const json r = json::parse(rubblequake::pipeline::run(resumed).result_json);
+  EXPECT_TRUE(checked);
+  expect_same_outcome(whole, r);
+  EXPECT_EQ(r["resumed"], json({"frequency", "loading", "history"}));
+  const std::string log = run_log("m_b");
+  for (const char* s : {"resume: frequency reused (key ", "resume: loading reused (key ", "resume: history reused (key ",
+                        "resume: bed runs again", "resume: shake runs again"})
+    EXPECT_TRUE(has(log, s)) << s << "\n" << log;
+  EXPECT_FALSE(has(run_log("m_whole"), "resume:"));
+  // the reports agree but for the wall times and the resume
+  EXPECT_EQ(slurp((dir() / "m_whole" / "metrics.csv").string()), slurp((dir() / "m_b" / "metrics.csv").string()));
+  EXPECT_FALSE(fs::exists(dir() / "m_b.partial"));
+}
+
+// (c) Stopped after the bed, resumed with another shaking budget (an entry only the bin's
+// shaking reads): every stage up to the bed is reused, the shaking runs with the new budget, and
+// the result is that of a fresh run with it.
+TEST(RunManifest, ChangedShakingRerunsOnlyTheShake) {
+  EXPECT_THROW(rubblequake::pipeline::run(stopped_after(options_for("m_c", prm_with("budget2", "2")), "bed")), Stop);
+  RunOptions resumed = options_for("m_c", prm_with("budget15", "1.5"));
+  resumed.resume = true;
+  const json r = json::parse(rubblequake::pipeline::run(resumed).result_json);
+  const json fresh = json::parse(rubblequake::pipeline::run(options_for("m_c_fresh", prm_with("budget15", "1.5"))).result_json);
+  expect_same_outcome(fresh, r);
+  EXPECT_LT(r["shaken_time_s"].get<double>(), 1.6);
+  EXPECT_EQ(r["resumed"], json({"frequency", "loading", "history", "bed"}));
+  const std::string log = run_log("m_c");
+  EXPECT_TRUE(has(log, "resume: bed reused (key ")) << log;
+  EXPECT_TRUE(has(log, "resume: shake runs again")) << log;
+}
+
+// (d) Stopped after the bed, resumed with another History entry (the seed): frequency and
+// loading are reused, the history runs again and so does the shaking that reads it; the bed,
+// whose preparation reads nothing of the history here (constant gravity), keeps its key and is
+// reused.  The result is that of a fresh run with the new seed.
+TEST(RunManifest, ChangedHistoryRerunsTheHistoryAndTheShake) {
+  EXPECT_THROW(rubblequake::pipeline::run(stopped_after(options_for("m_d", prm_with("seed1", "2")), "bed")), Stop);
+  const json first = manifest_of("m_d");
+  RunOptions resumed = options_for("m_d", prm_with("seed2", "2", "  set Seed = 2"));
+  resumed.resume = true;
+  json during;
+  resumed.after_stage = [&](const std::string& s) {
+    if (s == "bed") during = manifest_of("m_d");
+  };
+  const json r = json::parse(rubblequake::pipeline::run(resumed).result_json);
+  const json fresh = json::parse(rubblequake::pipeline::run(options_for("m_d_fresh", prm_with("seed2", "2", "  set Seed = 2"))).result_json);
+  expect_same_outcome(fresh, r);
+  EXPECT_EQ(r["gamma_eq"], fresh["gamma_eq"]);
+  EXPECT_EQ(r["resumed"], json({"frequency", "loading", "bed"}));
+  const std::string log = run_log("m_d");
+  EXPECT_TRUE(has(log, "resume: history runs again")) << log;
+  EXPECT_TRUE(has(log, "its inputs changed")) << log;
+  EXPECT_TRUE(has(log, "resume: shake runs again")) << log;
+  // the manifest after the bed: the history's key is new, the others are the interrupted run's
+  ASSERT_EQ(during["stages"].size(), 4u) << during.dump(2);
+  EXPECT_EQ(during["stages"][0]["key"], first["stages"][0]["key"]);
+  EXPECT_EQ(during["stages"][1]["key"], first["stages"][1]["key"]);
+  EXPECT_NE(during["stages"][2]["key"], first["stages"][2]["key"]);
+  EXPECT_EQ(during["stages"][3]["key"], first["stages"][3]["key"]);
 }
 
 namespace {

@@ -2,8 +2,9 @@
 // model -> collision history -> shaking schedule -> regolith bin (LAMMPS, at a preset) ->
 // segregation metrics.  Every stage is the library call its own subcommand makes
 // (resolve_frequency, history::make_loading / run_history, dem::Bin); each stage's result is
-// saved in DIR.partial as it finishes, so that a resume continues from the last finished stage
-// (or the bin's own checkpoint).  DIR appears only when the run is complete.
+// saved in DIR.partial as it finishes, with its key in DIR.partial/manifest.json
+// (rubblequake/pipeline/run_state.h), so that a resume reuses every stage whose inputs are
+// unchanged (and the bin's own checkpoint).  DIR appears only when the run is complete.
 #include "rubblequake/pipeline/pipeline.h"
 
 #include <mpi.h>
@@ -16,6 +17,7 @@
 #include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <map>
 #include <sstream>
 
 #include "artifacts.h"
@@ -36,6 +38,8 @@
 #include "rubblequake/output/progress.h"
 #include "rubblequake/output/zcom_compare.h"
 #include "rubblequake/pipeline/run_parameters.h"
+#include "rubblequake/pipeline/run_state.h"
+#include "rubblequake/core/content_key.h"
 
 namespace fs = std::filesystem;
 
@@ -186,7 +190,12 @@ struct Pipeline::State {
   bool resume = false;
   int n_hist = 1, n_beds = 1, n_members = 1;
   bool ensemble = false;
-  std::string given_prm;  ///< the parameters as given: they identify the run for a resume
+  std::string given_prm;  ///< the parameters as given (the stages' inputs are taken from it)
+  std::vector<std::pair<std::string, std::string>> entries;  ///< given_prm's entries
+  RunManifest previous;  ///< the interrupted run's manifest (resume)
+  bool previous_ok = false;
+  RunState run_state;  ///< DIR.partial/manifest.json and the reuse of stages (run_state.h)
+  std::map<std::string, std::string> keys;  ///< the key of each stage reached
   std::unique_ptr<output::RunDirectory> rd;
   std::string work;
   std::unique_ptr<Progress> stages;
@@ -197,8 +206,8 @@ struct Pipeline::State {
   std::string frequency_from;
   history::HistoryConfig c;
   std::string cache_note;
-  std::unique_ptr<diffusion::PatchSignal> loading;
   std::string loading_name;
+  double loading_volume = 0.0;
   std::vector<ShakingSchedule> schedules;
   nlohmann::json hist;
   std::string bed_note;
@@ -299,12 +308,21 @@ void Pipeline::check_inputs() {
   }
   s.partial = s.out + ".partial";
   s.resume = o.resume;
+  s.entries = parameter_entries(s.given_prm);
+  // A resume needs the manifest of the interrupted run (DIR.partial/manifest.json, read by rank
+  // 0 and shared).  Changed parameters are allowed: the stages whose keys they change run again.
+  // Another --preset is refused: it changes every default of the bin, and is far more often a
+  // forgotten option than a wish to throw the bed and the shaking away.
   if (s.resume) {
-    if (!fs::exists(s.partial / "parameters.prm"))
+    if (!fs::exists(s.partial / "manifest.json"))
       throw InputError("--resume", "'" + s.partial.string() + "' holds no interrupted run", "the DIR of an interrupted run");
-    if (read_text(s.partial / "parameters.prm") != s.given_prm)
-      throw InputError("--resume", "the parameters differ from those of the interrupted run in '" + s.partial.string() + "'",
-                       "the same parameter file and preset");
+    const std::string text = s.ranks.broadcast(s.root ? read_text(s.partial / "manifest.json") : std::string());
+    s.previous = RunManifest::parse(text, &s.previous_ok);
+    if (s.previous_ok && s.previous.preset != dem_params.preset)
+      throw InputError("--resume",
+                       "the interrupted run in '" + s.partial.string() + "' used --preset " + s.previous.preset + ", not " +
+                           dem_params.preset,
+                       "--preset " + s.previous.preset + " (changed parameters are fine: the stages they touch run again)");
   }
 }
 
@@ -324,8 +342,8 @@ void Pipeline::open_run_directory() {
           std::error_code ec;
           fs::remove_all(partial, ec);
           fs::create_directories(partial);
-          output::write_file_atomically((partial / "parameters.prm").string(), s.given_prm);
         }
+        output::write_file_atomically((partial / "parameters.prm").string(), s.given_prm);
         s.work = s.rd->path("");
       } catch (const InputError& e) {
         failure = e.what();
@@ -339,6 +357,23 @@ void Pipeline::open_run_directory() {
     }
   }
   dem::Lammps::remove_on_fatal_error(s.work);
+  // The run state: every rank decides alike (the same manifest, the flags ANDed over the ranks);
+  // rank 0 writes it before any stage runs (its presence marks DIR.partial as a run to resume).
+  RunState::Hooks hooks;
+  hooks.all = [&ranks](bool v) {
+    if (!ranks.mpi || ranks.world_size == 1) return v;
+    int x = v ? 1 : 0;
+    MPI_Allreduce(MPI_IN_PLACE, &x, 1, MPI_INT, MPI_LAND, MPI_COMM_WORLD);
+    return x != 0;
+  };
+  hooks.sync = [&ranks] { ranks.barrier(); };
+  hooks.log = [&s](const std::string& line) { s.log(line); };
+  s.run_state = RunState(partial, resume, root, s.previous, s.dem_params.preset, hooks);
+  if (resume && !s.previous_ok && root)
+    std::fprintf(stderr, "\nrubblequake: resume: '%s' is not a manifest of this version: every stage runs again\n",
+                 (partial / "manifest.json").string().c_str());
+  s.run_state.write();
+  ranks.barrier();
 }
 
 RunOutcome Pipeline::run() {
@@ -379,6 +414,35 @@ RunOutcome Pipeline::run() {
 }
 
 
+// ---- The stages' inputs and the files they keep in DIR.partial ----
+// Each stage is a Stage of run_state.h: its canonical inputs (the entries of the given
+// parameters it reads, the keys of the stages it reads from), how to load its saved product, how
+// to run it and how to remove a stale product.  RunState decides, for every stage alike, whether
+// a resume reuses it (a finished record of the same key) or runs it again.
+namespace {
+
+// The key and file lines of a file a stage reads (a transfer table, a mesh): its bytes' key.
+std::string file_inputs(const std::string& what, const std::string& file) {
+  std::error_code ec;
+  if (!fs::is_regular_file(file, ec)) return what + " = " + file + " (absent)\n";
+  return what + " = " + file + ", bytes key " + content_key(read_text(file)) + "\n";
+}
+
+// Removes the entries of `dir` named `name` or starting with one of `prefixes`.
+void remove_entries(const fs::path& dir, const std::vector<std::string>& names, const std::vector<std::string>& prefixes) {
+  std::error_code ec;
+  std::vector<fs::path> gone;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    const std::string n = e.path().filename().string();
+    bool match = std::find(names.begin(), names.end(), n) != names.end();
+    for (const auto& p : prefixes) match |= n.rfind(p, 0) == 0;
+    if (match) gone.push_back(e.path());
+  }
+  for (const auto& g : gone) fs::remove_all(g, ec);
+}
+
+}  // namespace
+
 // ---- 1. frequency (every rank: the modal stage may be collective; rank 0 saves it) ----
 void Pipeline::stage_frequency() {
   State& s = *state_;
@@ -386,54 +450,103 @@ void Pipeline::stage_frequency() {
   Clock::time_point t0 = Clock::now();
   const fs::path freq_file = s.partial / "frequency.json";
   s.frequency_from = p.frequency_choice;
-  if (s.resume && fs::exists(freq_file)) {
-    const auto j = nlohmann::json::parse(read_text(freq_file));
+  Stage st;
+  st.name = "frequency";
+  st.inputs = [&] { return entries_text(s.entries, {"Body", "Seismic properties"}); };
+  st.load = [&] {
+    if (!fs::exists(freq_file)) return false;
+    const auto j = nlohmann::json::parse(read_text(freq_file), nullptr, false);
+    if (j.is_discarded() || !j.contains("frequency_hz") || !j.contains("choice")) return false;
     p.seismic.frequency = j.at("frequency_hz").get<double>();
-    p.frequency_resolved_from = j.at("from").get<std::string>();
-    p.frequency_choice = "paper";
+    p.frequency_resolved_from = j.at("resolved_from").get<std::string>();
+    p.frequency_choice = j.at("choice").get<std::string>();
     s.frequency_from = j.at("from").get<std::string>();
-    s.resumed.push_back("frequency");
-  } else {
+    return true;
+  };
+  st.run = [&](bool) {
     std::ostringstream flog;
     resolve_frequency(p, flog);
     if (s.root && !flog.str().empty()) s.runlog << flog.str();
     if (s.root)
-      output::write_file_atomically(freq_file.string(),
-                                    nlohmann::json{{"frequency_hz", p.seismic.frequency}, {"from", s.frequency_from}}.dump() + "\n");
-  }
+      output::write_file_atomically(freq_file.string(), nlohmann::json{{"frequency_hz", p.seismic.frequency},
+                                                                       {"from", s.frequency_from},
+                                                                       {"resolved_from", p.frequency_resolved_from},
+                                                                       {"choice", p.frequency_choice}}
+                                                                .dump() + "\n");
+  };
+  st.discard = [&] { remove_entries(s.partial, {"frequency.json"}, {}); };
+  const RunState::Outcome r = s.run_state.run(st);
+  s.keys["frequency"] = r.key;
+  if (r.reused) s.resumed.push_back("frequency");
   s.wall[0] = seconds_since(t0);
   s.log("frequency f = " + format_number(p.seismic.frequency) + " Hz (" + s.frequency_from + ")");
   s.stages->update(1);
   after(options_, "frequency");
 }
 
-// ---- 2. loading model ----
+// ---- 2. loading model (saved as loading.json: the model's name and volume, and the loading the
+// history reads, "table:FILE" for a transfer table computed into the cache) ----
 void Pipeline::stage_loading() {
   State& s = *state_;
   const RunParameters& p = s.p;
   Clock::time_point t0 = Clock::now();
   s.c = history_config(p);
   history::HistoryConfig& c = s.c;
-  if (c.loading.rfind("fem-table:", 0) == 0) {
-    bool reused = false;
-    std::ostringstream tlog;
-    const Vec3 x = history::parse_surface_point("History/Patch", c.patch, history::Ellipsoid::from_full_axes(c.body.axes));
-    std::string mesh = c.loading.substr(10);
-    std::optional<Vec3> curved;
-    if (const auto h = builtin_ellipsoid_size(c.loading)) {
-      mesh = cached_ellipsoid_mesh(c.body.axes, *h, p.diffusion_parameters().source_width, x, options_.cache, tlog, s.ranks);
-      curved = c.body.axes;
+  const fs::path loading_file = s.partial / "loading.json";
+  Stage st;
+  st.name = "loading";
+  st.inputs = [&] {
+    std::string in = "frequency key = " + s.keys.at("frequency") + "\n" +
+                     entries_text(s.entries, {"Body", "Seismic properties", "Cuboid", "Source", "History/Patch", "History/Loading"});
+    if (c.loading.rfind("table:", 0) == 0) in += file_inputs("table", c.loading.substr(6));
+    if (c.loading.rfind("fem-table:", 0) == 0 && !builtin_ellipsoid_size(c.loading)) in += file_inputs("mesh", c.loading.substr(10));
+    return in;
+  };
+  st.load = [&] {
+    if (!fs::exists(loading_file)) return false;
+    const auto j = nlohmann::json::parse(read_text(loading_file), nullptr, false);
+    if (j.is_discarded() || !j.contains("loading") || !j.contains("model")) return false;
+    const std::string loading = j.at("loading").get<std::string>();
+    if (loading.rfind("table:", 0) == 0 && !fs::is_regular_file(loading.substr(6))) return false;  // the cache was emptied
+    c.loading = loading;
+    s.loading_name = j.at("model").get<std::string>();
+    s.loading_volume = j.at("volume").get<double>();
+    s.cache_note = j.at("cache_note").get<std::string>();
+    return true;
+  };
+  st.run = [&](bool) {
+    if (c.loading.rfind("fem-table:", 0) == 0) {
+      bool reused = false;
+      std::ostringstream tlog;
+      const Vec3 x = history::parse_surface_point("History/Patch", c.patch, history::Ellipsoid::from_full_axes(c.body.axes));
+      std::string mesh = c.loading.substr(10);
+      std::optional<Vec3> curved;
+      if (const auto h = builtin_ellipsoid_size(c.loading)) {
+        mesh = cached_ellipsoid_mesh(c.body.axes, *h, p.diffusion_parameters().source_width, x, options_.cache, tlog, s.ranks);
+        curved = c.body.axes;
+      }
+      c.loading = "table:" + cached_transfer_table(mesh, p.diffusion_parameters(), x,
+                                                      std::max({c.body.axes[0], c.body.axes[1], c.body.axes[2]}), curved,
+                                                      options_.cache, reused, tlog, s.ranks);
+      if (s.root) s.runlog << tlog.str();
+      s.cache_note = reused ? "transfer table reused from the cache" : "transfer table computed and cached";
     }
-    c.loading = "table:" + cached_transfer_table(mesh, p.diffusion_parameters(), x,
-                                                    std::max({c.body.axes[0], c.body.axes[1], c.body.axes[2]}), curved,
-                                                    options_.cache, reused, tlog, s.ranks);
-    if (s.root) s.runlog << tlog.str();
-    s.cache_note = reused ? "transfer table reused from the cache" : "transfer table computed and cached";
-  }
-  s.loading = history::make_loading(c);
-  s.loading_name = s.loading->model_name();
+    const auto loading = history::make_loading(c);
+    s.loading_name = loading->model_name();
+    s.loading_volume = loading->volume();
+    if (s.root)
+      output::write_file_atomically(loading_file.string(), nlohmann::json{{"loading", c.loading},
+                                                                          {"model", s.loading_name},
+                                                                          {"volume", s.loading_volume},
+                                                                          {"cache_note", s.cache_note}}
+                                                                   .dump() + "\n");
+  };
+  st.discard = [&] { remove_entries(s.partial, {"loading.json"}, {}); };
+  const RunState::Outcome r = s.run_state.run(st);
+  s.keys["loading"] = r.key;
+  if (r.reused) s.resumed.push_back("loading");
   s.wall[1] = seconds_since(t0);
-  s.log("loading model " + s.loading_name + " at " + c.patch + ", volume " + format_number(s.loading->volume()) + " m^3" +
+  s.log("loading model " + s.loading_name + " at " + c.patch + ", volume " + format_number(s.loading_volume) + " m^3" +
         (s.cache_note.empty() ? "" : "; " + s.cache_note));
   s.stages->update(2);
   after(options_, "loading");
@@ -450,13 +563,21 @@ void Pipeline::stage_history() {
   s.schedules.assign(static_cast<std::size_t>(n_hist), ShakingSchedule{});
   auto& schedules = s.schedules;
   nlohmann::json& hist = s.hist;
-  bool have_saved = s.resume && fs::exists(hist_file);
-  for (int k = 0; k < n_hist && have_saved; ++k) have_saved = fs::exists(s.sched_file(k));
-  if (have_saved) {
+  Stage st;
+  st.name = "history";
+  st.inputs = [&] {
+    return "loading key = " + s.keys.at("loading") + "\n" +
+           entries_text(s.entries, {"Body", "Seismic properties", "Impactor", "Gravity", "Cuboid", "Source", "Signal", "History"});
+  };
+  st.load = [&] {
+    bool have_saved = fs::exists(hist_file);
+    for (int k = 0; k < n_hist && have_saved; ++k) have_saved = fs::exists(s.sched_file(k));
+    if (!have_saved) return false;
     for (int k = 0; k < n_hist; ++k) schedules[k] = read_schedule_hdf5(s.sched_file(k).string());
     hist = nlohmann::json::parse(read_text(hist_file));
-    s.resumed.push_back("history");
-  } else {
+    return true;
+  };
+  st.run = [&](bool) {
     const history::HistoryResult r = history::run_history(c);
     if (r.no_impacts)
       throw RunError("no impactor sizes between D_min = " + format_number(r.bins.d_min) + " m and D_max = " +
@@ -490,7 +611,11 @@ void Pipeline::stage_history() {
       }
       output::write_file_atomically(hist_file.string(), hist.dump() + "\n");
     }
-  }
+  };
+  st.discard = [&] { remove_entries(s.partial, {"history.json", "schedule.h5"}, {"schedule-"}); };
+  const RunState::Outcome r = s.run_state.run(st);
+  s.keys["history"] = r.key;
+  if (r.reused) s.resumed.push_back("history");
   for (const auto& sch : schedules) sch.validate();
   const ShakingSchedule& schedule = schedules[0];
   // The bin's g_A follows the one gravity choice (docs/gravity.md): under Gravity/Model = local
@@ -517,7 +642,9 @@ void Pipeline::stage_history() {
 // ---- 4. the beds: bed b by group b mod groups (bed b seeded Bed/Seed + b) ----
 // Prepared beds are cached like transfer tables (docs/pipeline.md, "Caches"; artifacts.h): a
 // later run with the same inputs copies the bed instead of preparing it again, so that the
-// examples at one preset share their bed and the bin then costs only its shaking.
+// examples at one preset share their bed and the bin then costs only its shaking.  The stage's
+// inputs are those of its beds' preparation (bed_inputs, with g_A from the history under
+// Gravity/Model = local), so a change of the history or the shaking alone keeps the beds.
 void Pipeline::stage_beds() {
   State& s = *state_;
   const Ranks& ranks = s.ranks;
@@ -525,48 +652,73 @@ void Pipeline::stage_beds() {
   Clock::time_point t0 = Clock::now();
   const bool bed_cache = options_.bed_cache;
   const fs::path cache_dir = options_.cache;
-  int beds_from_cache = 0, beds_prepared = 0;
-  bool any_bed_resumed = false;
-  for (int b = ranks.group; b < n_beds; b += ranks.groups) {
-    if (s.resume && fs::exists(s.bed_dir(b) / "bed.json")) {
-      any_bed_resumed = true;
-      continue;
+  const fs::path note_file = s.partial / "beds.json";
+  Stage st;
+  st.name = "bed";
+  st.inputs = [&] {
+    std::string in = "Run/Beds = " + std::to_string(n_beds) + "\n";
+    for (int b = 0; b < n_beds; ++b)
+      in += "bed " + std::to_string(b) + ": " + bed_cache_entry(s.bed_parameters(b), ranks.per_member, cache_dir).inputs + "\n";
+    return in;
+  };
+  st.load = [&] {
+    for (int b = 0; b < n_beds; ++b)
+      if (!fs::exists(s.bed_dir(b) / "bed.json")) return false;
+    if (fs::exists(note_file)) {
+      const auto j = nlohmann::json::parse(read_text(note_file), nullptr, false);
+      if (!j.is_discarded()) s.bed_note = j.value("bed_cache", std::string());
     }
-    const BedCacheEntry entry = bed_cache_entry(s.bed_parameters(b), ranks.per_member, cache_dir);
-    const int hit = ranks.group_broadcast(bed_cache && ranks.group_rank == 0 && bed_cache_has(entry) ? 1 : 0);
-    if (hit) {
-      if (ranks.group_rank == 0) copy_bed_files(entry.dir, s.bed_dir(b));
-      ranks.group_barrier();
-      ++beds_from_cache;
-      continue;
+    return true;
+  };
+  st.run = [&](bool continue_partial) {
+    int beds_from_cache = 0, beds_prepared = 0;
+    bool any_bed_resumed = false;
+    for (int b = ranks.group; b < n_beds; b += ranks.groups) {
+      if (continue_partial && fs::exists(s.bed_dir(b) / "bed.json")) {
+        any_bed_resumed = true;
+        continue;
+      }
+      const BedCacheEntry entry = bed_cache_entry(s.bed_parameters(b), ranks.per_member, cache_dir);
+      const int hit = ranks.group_broadcast(bed_cache && ranks.group_rank == 0 && bed_cache_has(entry) ? 1 : 0);
+      if (hit) {
+        if (ranks.group_rank == 0) copy_bed_files(entry.dir, s.bed_dir(b));
+        ranks.group_barrier();
+        ++beds_from_cache;
+        continue;
+      }
+      const std::string prep_work = s.ensemble ? (s.partial / ("prep-" + std::to_string(b))).string() : s.work;
+      std::ofstream prep_log;
+      if (ranks.group_rank == 0 && s.ensemble) {
+        fs::create_directories(prep_work);
+        prep_log.open((fs::path(prep_work) / "prep.log").string());
+      }
+      auto bin_hooks = hooks_for(s.ensemble ? &prep_log : (s.root ? &s.runlog : nullptr), "bed " + std::to_string(b));
+      dem::Bin prep(s.bed_parameters(b), prep_work, ranks.fortran_comm);
+      prep.prepare(bin_hooks.hooks);
+      prep.save_bed(s.bed_dir(b).string());
+      ++beds_prepared;
+      if (bed_cache && ranks.group_rank == 0) bed_cache_store(entry, s.bed_dir(b));
     }
-    const std::string prep_work = s.ensemble ? (s.partial / ("prep-" + std::to_string(b))).string() : s.work;
-    std::ofstream prep_log;
-    if (ranks.group_rank == 0 && s.ensemble) {
-      fs::create_directories(prep_work);
-      prep_log.open((fs::path(prep_work) / "prep.log").string());
+    if (ranks.mpi) {
+      int counts[2] = {ranks.group_rank == 0 ? beds_from_cache : 0, ranks.group_rank == 0 ? beds_prepared : 0};
+      MPI_Allreduce(MPI_IN_PLACE, counts, 2, MPI_INT, MPI_SUM, MPI_COMM_WORLD);
+      beds_from_cache = counts[0];
+      beds_prepared = counts[1];
     }
-    auto bin_hooks = hooks_for(s.ensemble ? &prep_log : (s.root ? &s.runlog : nullptr), "bed " + std::to_string(b));
-    dem::Bin prep(s.bed_parameters(b), prep_work, ranks.fortran_comm);
-    prep.prepare(bin_hooks.hooks);
-    prep.save_bed(s.bed_dir(b).string());
-    ++beds_prepared;
-    if (bed_cache && ranks.group_rank == 0) bed_cache_store(entry, s.bed_dir(b));
-  }
-  if (ranks.mpi) {
-    int counts[2] = {ranks.group_rank == 0 ? beds_from_cache : 0, ranks.group_rank == 0 ? beds_prepared : 0};
-    MPI_Allreduce(MPI_IN_PLACE, counts, 2, MPI_INT, MPI_SUM, MPI_COMM_WORLD);
-    beds_from_cache = counts[0];
-    beds_prepared = counts[1];
-  }
-  if (beds_from_cache > 0)
-    s.bed_note = (n_beds == 1 ? std::string("bed") : std::to_string(beds_from_cache) + " of " + std::to_string(n_beds) + " beds") +
-                 " reused from the cache " + cache_dir.string();
-  else if (beds_prepared > 0)
-    s.bed_note = bed_cache ? "prepared and cached" : "prepared (--no-bed-cache)";
+    if (beds_from_cache > 0)
+      s.bed_note = (n_beds == 1 ? std::string("bed") : std::to_string(beds_from_cache) + " of " + std::to_string(n_beds) + " beds") +
+                   " reused from the cache " + cache_dir.string();
+    else if (beds_prepared > 0)
+      s.bed_note = bed_cache ? "prepared and cached" : "prepared (--no-bed-cache)";
+    ranks.barrier();
+    if (continue_partial && ranks.broadcast(any_bed_resumed ? 1 : 0)) s.resumed.push_back(n_beds == 1 ? "bed" : "beds");
+    if (s.root) output::write_file_atomically(note_file.string(), nlohmann::json{{"bed_cache", s.bed_note}}.dump() + "\n");
+  };
+  st.discard = [&] { remove_entries(s.partial, {"bed", "beds.json"}, {"bed-", "prep-"}); };
+  const RunState::Outcome r = s.run_state.run(st);
+  s.keys["bed"] = r.key;
+  if (r.reused) s.resumed.push_back(n_beds == 1 ? "bed" : "beds");
   if (!s.bed_note.empty()) s.log("bed: " + s.bed_note);
-  ranks.barrier();
-  if (s.resume && ranks.broadcast(any_bed_resumed ? 1 : 0)) s.resumed.push_back(n_beds == 1 ? "bed" : "beds");
   s.wall[3] = seconds_since(t0);
   s.stages->update(4);
   after(options_, "bed");
@@ -574,8 +726,10 @@ void Pipeline::stage_beds() {
 
 // ---- 5. shaking: member m by group m mod groups, always from its saved bed (so that a
 // resumed run and an uninterrupted one start the bin from the same restart file).  A single
-// run writes into DIR itself; an ensemble member into DIR.partial/member-NN/, which a resume
-// keeps (a finished member is not run again) and which moves into DIR at the end ----
+// run writes into DIR itself (so its product is not kept in DIR.partial: a resume shakes again,
+// from the bin's checkpoint if the stage's key is the same); an ensemble member into
+// DIR.partial/member-NN/, which a resume of the same key keeps (a finished member is not run
+// again) and which moves into DIR at the end ----
 void Pipeline::stage_shake() {
   State& s = *state_;
   const Ranks& ranks = s.ranks;
@@ -584,88 +738,105 @@ void Pipeline::stage_shake() {
   const fs::path& partial = s.partial;
   const nlohmann::json& hist = s.hist;
   Clock::time_point t0 = Clock::now();
-  std::vector<int> members_resumed;
-  for (int m = ranks.group; m < n_members; m += ranks.groups) {
-    const int h = m / n_beds, b = m % n_beds;
-    const fs::path mdir = ensemble ? partial / member_name(m, n_members) : fs::path(s.work);
-    if (ensemble && s.resume && fs::exists(mdir / "member.json")) {
-      members_resumed.push_back(m);
-      continue;
-    }
-    if (ensemble) {
-      std::error_code ec;
-      fs::create_directories(mdir, ec);
-    }
-    const Clock::time_point tm = Clock::now();
-    std::ofstream member_log;
-    if (ensemble && ranks.group_rank == 0) member_log.open((mdir / "run.log").string());
-    auto bin_hooks = hooks_for(ensemble ? &member_log : (s.root ? &s.runlog : nullptr),
-                               ensemble ? "bin " + member_name(m, n_members) : std::string("bin"));
-    const ShakingSchedule& sch = s.schedules[static_cast<std::size_t>(h)];
-    dem::Bin bin(s.bed_parameters(b), mdir.string(), ranks.fortran_comm);
-    const dem::BedDescription mbed = bin.load_bed(s.bed_dir(b).string());
-    bin.save_bed((mdir / "bed").string());
-    bin.dump((mdir / "initial.dump").string());
-    const fs::path ckpt = ensemble ? partial / ("bin-" + std::to_string(m)) : partial / "bin";
-    if (ranks.group_rank == 0) fs::create_directories(ckpt);
-    ranks.group_barrier();
-    const bool bin_resume = s.resume && fs::exists(ckpt / "current" / "state.json");
-    if (bin_resume) s.resumed.push_back(ensemble ? "shake " + member_name(m, n_members) + " (checkpoint)" : "shake (checkpoint)");
-    const dem::ShakeResult msr = bin.shake(sch, bin_hooks.hooks, ckpt.string(), bin_resume);
-    bin_hooks.bar->finish();
-    bin.dump((mdir / "final.dump").string());
-    bin.write_deck((mdir / "in.lammps").string());
-    if (!ensemble) {
-      s.sr = msr;
-      s.bed = mbed;
-    } else if (ranks.group_rank == 0) {
-      // The member's own files, then member.json last (its presence marks the member done).
-      dem::write_series_csv(msr, (mdir / "metrics.csv").string());
-      dem::write_series_hdf5(msr, mbed, (mdir / "metrics.h5").string());
-      write_schedule_hdf5(sch, (mdir / "schedule.h5").string());
-      write_schedule_csv(sch, (mdir / "schedule.csv").string());
-      nlohmann::json series = {{"time", nlohmann::json::array()}, {"zcom_medium", nlohmann::json::array()},
-                               {"zcom_large", nlohmann::json::array()}, {"medium_upper", nlohmann::json::array()},
-                               {"large_upper", nlohmann::json::array()}};
-      for (const auto& x : msr.series) {
-        series["time"].push_back(x.time);
-        series["zcom_medium"].push_back(x.zcom_medium);
-        series["zcom_large"].push_back(x.zcom_large);
-        series["medium_upper"].push_back(x.medium_upper);
-        series["large_upper"].push_back(x.large_upper);
-      }
-      const dem::Metrics& f = msr.series.front();
-      const dem::Metrics& l = msr.series.back();
-      // The member's own keys, and the shake result's as dem writes them for a member (read back
-      // by stage_outputs with dem::shake_result_from_json).
-      nlohmann::json mj = {
-          {"member", m}, {"history", h}, {"bed", b},
-          {"history_seed", hist["per_history"].is_array() ? hist["per_history"][h]["seed"] : nlohmann::json(nullptr)},
-          {"bed_seed", mbed.seed},
-          {"impacts_per_bin", hist["per_history"].is_array() ? hist["per_history"][h]["sampled_impacts"] : nlohmann::json(nullptr)},
-          {"schedule_events", sch.events.size()}, {"schedule_duration_s", sch.total_duration()},
-          {"grains", {{"S", mbed.counts[0]}, {"M", mbed.counts[1]}, {"L", mbed.counts[2]}}},
-          {"bed_depth_m", mbed.surface},
-          {"boulders_in_upper_layer", {{"M", l.medium_upper}, {"L", l.large_upper}}},
-          {"zcom_medium_initial", f.zcom_medium}, {"zcom_medium_final", l.zcom_medium}, {"zcom_large_final", l.zcom_large},
-          {"ranks", ranks.per_member}, {"wall_s", seconds_since(tm)}, {"series", series}};
-      mj.update(nlohmann::json::parse(dem::shake_result_json(msr, dem::ResultJson::member)));
-      output::write_file_atomically((mdir / "member.json").string(), mj.dump() + "\n");
-      member_log.close();
-    }
-    after(options_, "member");
+  Stage st;
+  st.name = "shake";
+  st.inputs = [&] {
+    return "history key = " + s.keys.at("history") + "\nbed key = " + s.keys.at("bed") + "\npreset = " + s.dem_params.preset +
+           "\nranks per member = " + std::to_string(ranks.per_member) + "\n" + entries_text(s.entries, {"Regolith bin", "Run"});
+  };
+  if (ensemble) {
+    st.load = [&] {
+      for (int m = 0; m < n_members; ++m)
+        if (!fs::exists(partial / member_name(m, n_members) / "member.json")) return false;
+      return true;
+    };
   }
+  int members_resumed = 0;
+  st.run = [&](bool continue_partial) {
+    for (int m = ranks.group; m < n_members; m += ranks.groups) {
+      const int h = m / n_beds, b = m % n_beds;
+      const fs::path mdir = ensemble ? partial / member_name(m, n_members) : fs::path(s.work);
+      if (ensemble && continue_partial && fs::exists(mdir / "member.json")) {
+        if (ranks.group_rank == 0) ++members_resumed;  // counted once per member, whatever its ranks
+        continue;
+      }
+      if (ensemble) {
+        std::error_code ec;
+        fs::create_directories(mdir, ec);
+      }
+      const Clock::time_point tm = Clock::now();
+      std::ofstream member_log;
+      if (ensemble && ranks.group_rank == 0) member_log.open((mdir / "run.log").string());
+      auto bin_hooks = hooks_for(ensemble ? &member_log : (s.root ? &s.runlog : nullptr),
+                                 ensemble ? "bin " + member_name(m, n_members) : std::string("bin"));
+      const ShakingSchedule& sch = s.schedules[static_cast<std::size_t>(h)];
+      dem::Bin bin(s.bed_parameters(b), mdir.string(), ranks.fortran_comm);
+      const dem::BedDescription mbed = bin.load_bed(s.bed_dir(b).string());
+      bin.save_bed((mdir / "bed").string());
+      bin.dump((mdir / "initial.dump").string());
+      const fs::path ckpt = ensemble ? partial / ("bin-" + std::to_string(m)) : partial / "bin";
+      if (ranks.group_rank == 0) fs::create_directories(ckpt);
+      ranks.group_barrier();
+      const bool bin_resume = continue_partial && fs::exists(ckpt / "current" / "state.json");
+      if (bin_resume) s.resumed.push_back(ensemble ? "shake " + member_name(m, n_members) + " (checkpoint)" : "shake (checkpoint)");
+      const dem::ShakeResult msr = bin.shake(sch, bin_hooks.hooks, ckpt.string(), bin_resume);
+      bin_hooks.bar->finish();
+      bin.dump((mdir / "final.dump").string());
+      bin.write_deck((mdir / "in.lammps").string());
+      if (!ensemble) {
+        s.sr = msr;
+        s.bed = mbed;
+      } else if (ranks.group_rank == 0) {
+        // The member's own files, then member.json last (its presence marks the member done).
+        dem::write_series_csv(msr, (mdir / "metrics.csv").string());
+        dem::write_series_hdf5(msr, mbed, (mdir / "metrics.h5").string());
+        write_schedule_hdf5(sch, (mdir / "schedule.h5").string());
+        write_schedule_csv(sch, (mdir / "schedule.csv").string());
+        nlohmann::json series = {{"time", nlohmann::json::array()}, {"zcom_medium", nlohmann::json::array()},
+                                 {"zcom_large", nlohmann::json::array()}, {"medium_upper", nlohmann::json::array()},
+                                 {"large_upper", nlohmann::json::array()}};
+        for (const auto& x : msr.series) {
+          series["time"].push_back(x.time);
+          series["zcom_medium"].push_back(x.zcom_medium);
+          series["zcom_large"].push_back(x.zcom_large);
+          series["medium_upper"].push_back(x.medium_upper);
+          series["large_upper"].push_back(x.large_upper);
+        }
+        const dem::Metrics& f = msr.series.front();
+        const dem::Metrics& l = msr.series.back();
+        // The member's own keys, and the shake result's as dem writes them for a member (read back
+        // by stage_outputs with dem::shake_result_from_json).
+        nlohmann::json mj = {
+            {"member", m}, {"history", h}, {"bed", b},
+            {"history_seed", hist["per_history"].is_array() ? hist["per_history"][h]["seed"] : nlohmann::json(nullptr)},
+            {"bed_seed", mbed.seed},
+            {"impacts_per_bin", hist["per_history"].is_array() ? hist["per_history"][h]["sampled_impacts"] : nlohmann::json(nullptr)},
+            {"schedule_events", sch.events.size()}, {"schedule_duration_s", sch.total_duration()},
+            {"grains", {{"S", mbed.counts[0]}, {"M", mbed.counts[1]}, {"L", mbed.counts[2]}}},
+            {"bed_depth_m", mbed.surface},
+            {"boulders_in_upper_layer", {{"M", l.medium_upper}, {"L", l.large_upper}}},
+            {"zcom_medium_initial", f.zcom_medium}, {"zcom_medium_final", l.zcom_medium}, {"zcom_large_final", l.zcom_large},
+            {"ranks", ranks.per_member}, {"wall_s", seconds_since(tm)}, {"series", series}};
+        mj.update(nlohmann::json::parse(dem::shake_result_json(msr, dem::ResultJson::member)));
+        output::write_file_atomically((mdir / "member.json").string(), mj.dump() + "\n");
+        member_log.close();
+      }
+      after(options_, "member");
+    }
+    ranks.barrier();
+  };
+  st.discard = [&] { remove_entries(partial, {"bin"}, {"bin-", "member-"}); };
+  const RunState::Outcome r = s.run_state.run(st);
+  s.keys["shake"] = r.key;
   {
-    int n = static_cast<int>(members_resumed.size());
+    int n = r.reused ? (ranks.world_rank == 0 ? n_members : 0) : members_resumed;
     if (ranks.mpi && ranks.world_size > 1) MPI_Allreduce(MPI_IN_PLACE, &n, 1, MPI_INT, MPI_SUM, MPI_COMM_WORLD);
     if (n > 0) s.resumed.push_back(std::to_string(n) + " finished member" + (n > 1 ? "s" : ""));
   }
-  ranks.barrier();
   s.wall[4] = seconds_since(t0);
   s.stages->update(5);
   after(options_, "shake");
 }
-
 
 // ---- 6. outputs (rank 0 gathers the members from their member.json and writes the run) ----
 RunOutcome Pipeline::stage_outputs() {
@@ -934,7 +1105,7 @@ RunOutcome Pipeline::stage_outputs() {
      << (!o.parameters_file.empty() ? "- parameter file " + o.parameters_file + "\n" : "- the built-in defaults\n")
      << "\n## Stages\n\n| stage | key numbers | wall time (s) |\n|---|---|---|\n"
      << "| frequency | f = " << format_number(p.seismic.frequency) << " Hz (" << s.frequency_from << ") | " << format_number(wall[0]) << " |\n"
-     << "| loading | " << s.loading_name << ", volume " << format_number(s.loading->volume()) << " m^3"
+     << "| loading | " << s.loading_name << ", volume " << format_number(s.loading_volume) << " m^3"
      << (s.cache_note.empty() ? "" : "; " + s.cache_note) << " | " << format_number(wall[1]) << " |\n"
      << "| history | D_min " << format_number(hist["d_min_m"].get<double>()) << " m, D_c " << format_number(hist["d_cut_m"].get<double>())
      << " m, D_max " << format_number(hist["d_max_m"].get<double>()) << " m; impacts " << hist["sampled_impacts"][0].get<long>()

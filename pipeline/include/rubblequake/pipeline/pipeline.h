@@ -8,8 +8,9 @@
 //
 // In the deal.II tutorials' shape: Pipeline(options).run() checks every input before anything is
 // written, then runs the stages in order, saving each stage's result in DIR.partial as it
-// finishes (so that RunOptions::resume continues from the last finished stage, or from the bin's
-// own checkpoint), and writes DIR only when the run is complete.
+// finishes, with its key in DIR.partial/manifest.json (run_state.h; so that RunOptions::resume
+// reuses every stage whose inputs are unchanged and continues the bin from its own checkpoint),
+// and writes DIR only when the run is complete.
 //
 // No deal.II, LAMMPS or MPI in this header.  Under mpirun (MPI initialised by the caller) the
 // ranks are split into groups of RunOptions::ranks_per_member that run whole ensemble members.
@@ -41,7 +42,9 @@ struct RunOptions {
   std::string cache = "runs/cache";
   /// Under mpirun: ranks of each group (one LAMMPS instance per member).
   int ranks_per_member = 1;
-  /// Continue the interrupted run of the same parameters from DIR.partial.
+  /// Continue the interrupted run of DIR from DIR.partial: every stage whose key (its inputs,
+  /// run_state.h) is that of DIR.partial/manifest.json is reused, the others run again, so the
+  /// parameters may have changed (InputError: no interrupted run, or another preset).
   bool resume = false;
   /// Reuse a cached bed of the same inputs, and cache the beds prepared.
   bool bed_cache = true;
