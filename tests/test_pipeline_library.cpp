@@ -375,6 +375,35 @@ TEST(RunManifest, ChangedHistoryRerunsTheHistoryAndTheShake) {
   EXPECT_EQ(during["stages"][3]["key"], first["stages"][3]["key"]);
 }
 
+// (e) An ensemble of two beds stopped after its first member, resumed with another shaking
+// budget: the beds are reused, the finished member is not (its key changed: every member shakes
+// again), and the members are those of a fresh run with the new budget.
+TEST(RunManifest, ChangedShakingOfAnEnsembleKeepsTheBedsAndShakesEveryMemberAgain) {
+  const std::string beds = "subsection Run\n  set Beds = 2\nend\n";
+  auto ensemble_prm = [&](const std::string& name, const std::string& budget) {
+    const std::string f = prm_with(name, budget);
+    std::ofstream(f, std::ios::app) << beds;
+    return f;
+  };
+  EXPECT_THROW(rubblequake::pipeline::run(stopped_after(options_for("m_e", ensemble_prm("ens2", "2")), "member")), Stop);
+  EXPECT_TRUE(fs::exists(dir() / "m_e.partial" / "member-00" / "member.json"));
+  RunOptions resumed = options_for("m_e", ensemble_prm("ens15", "1.5"));
+  resumed.resume = true;
+  const json r = json::parse(rubblequake::pipeline::run(resumed).result_json);
+  const json fresh = json::parse(rubblequake::pipeline::run(options_for("m_e_fresh", ensemble_prm("ens15", "1.5"))).result_json);
+  EXPECT_EQ(r["resumed"], json({"frequency", "loading", "history", "beds"}));
+  ASSERT_EQ(r["members"].size(), 2u);
+  ASSERT_EQ(fresh["members"].size(), 2u);
+  for (std::size_t m = 0; m < 2; ++m) {
+    json a = r["members"][m], b = fresh["members"][m];
+    a.erase("wall_s");
+    b.erase("wall_s");
+    EXPECT_EQ(a, b) << m;
+    EXPECT_LT(a["shaken_time_s"].get<double>(), 1.6);
+  }
+  EXPECT_TRUE(has(run_log("m_e"), "resume: shake runs again")) << run_log("m_e");
+}
+
 namespace {
 // Remove this process's scratch directory after the last test.
 class Cleanup : public ::testing::Environment {
