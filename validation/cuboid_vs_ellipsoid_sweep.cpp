@@ -31,6 +31,7 @@
 #include "rubblequake/diffusion/metrics.h"
 #include "rubblequake/diffusion/paper_cases.h"
 #include "rubblequake/meshes/meshes.h"
+#include "rubblequake/output/csv_columns.h"
 #include "rubblequake/output/output.h"
 
 using namespace rubblequake;
@@ -48,6 +49,44 @@ struct Row {
 };
 
 double ratio(double a, double b) { return (std::isfinite(a) && std::isfinite(b) && b != 0.0) ? a / b : NAN; }
+
+// A line of sweep_X<i>.csv: the row and its Gamma ratios (each body's mean-normalised peak over its volume).
+struct CsvRow {
+  const Row& r;
+  double gamma_bb, gamma_ev;
+};
+using Col = output::CsvColumn<CsvRow>;
+// The columns of sweep_X<i>.csv, in order; sweep.gp takes its column numbers from here by name.
+const std::vector<Col>& sweep_columns() {
+  static const std::vector<Col> c = {
+      {"arc_m", [](std::ostream& o, const CsvRow& x) { o << x.r.arc; }},
+      {"distance_m", [](std::ostream& o, const CsvRow& x) { o << x.r.distance; }},
+      {"site_x", [](std::ostream& o, const CsvRow& x) { o << x.r.site[0]; }},
+      {"site_y", [](std::ostream& o, const CsvRow& x) { o << x.r.site[1]; }},
+      {"site_z", [](std::ostream& o, const CsvRow& x) { o << x.r.site[2]; }},
+      {"fem_peak", [](std::ostream& o, const CsvRow& x) { o << x.r.fem.peak_value; }},
+      {"fem_peak_time", [](std::ostream& o, const CsvRow& x) { o << x.r.fem.peak_time; }},
+      {"fem_fall_off", [](std::ostream& o, const CsvRow& x) { o << x.r.fem.fall_off_time; }},
+      {"fem_integral", [](std::ostream& o, const CsvRow& x) { o << x.r.fem.integral; }},
+      {"bb_peak", [](std::ostream& o, const CsvRow& x) { o << x.r.box.peak_value; }},
+      {"bb_peak_time", [](std::ostream& o, const CsvRow& x) { o << x.r.box.peak_time; }},
+      {"bb_fall_off", [](std::ostream& o, const CsvRow& x) { o << x.r.box.fall_off_time; }},
+      {"bb_integral", [](std::ostream& o, const CsvRow& x) { o << x.r.box.integral; }},
+      {"ev_peak", [](std::ostream& o, const CsvRow& x) { o << x.r.eqv.peak_value; }},
+      {"ev_peak_time", [](std::ostream& o, const CsvRow& x) { o << x.r.eqv.peak_time; }},
+      {"ev_fall_off", [](std::ostream& o, const CsvRow& x) { o << x.r.eqv.fall_off_time; }},
+      {"ev_integral", [](std::ostream& o, const CsvRow& x) { o << x.r.eqv.integral; }},
+      {"bb_gamma_ratio", [](std::ostream& o, const CsvRow& x) { o << x.gamma_bb; }},
+      {"ev_gamma_ratio", [](std::ostream& o, const CsvRow& x) { o << x.gamma_ev; }},
+      {"bb_peak_time_ratio", [](std::ostream& o, const CsvRow& x) { o << ratio(x.r.box.peak_time, x.r.fem.peak_time); }},
+      {"ev_peak_time_ratio", [](std::ostream& o, const CsvRow& x) { o << ratio(x.r.eqv.peak_time, x.r.fem.peak_time); }},
+      {"bb_fall_off_ratio", [](std::ostream& o, const CsvRow& x) { o << ratio(x.r.box.fall_off_time, x.r.fem.fall_off_time); }},
+      {"ev_fall_off_ratio", [](std::ostream& o, const CsvRow& x) { o << ratio(x.r.eqv.fall_off_time, x.r.fem.fall_off_time); }},
+      {"bb_integral_ratio", [](std::ostream& o, const CsvRow& x) { o << ratio(x.r.box.integral, x.r.fem.integral); }},
+      {"ev_integral_ratio", [](std::ostream& o, const CsvRow& x) { o << ratio(x.r.eqv.integral, x.r.fem.integral); }},
+  };
+  return c;
+}
 
 // Surface points of the ellipsoid (semi-axes s) in the plane of axes i, j, from the apex +s_i e_i
 // over to the opposite apex, at straight-line distances >= d_min from the apex.
@@ -147,10 +186,8 @@ int main(int argc, char** argv) {
       };
       std::ostringstream csv;
       csv << "# patch X" << pc << "; ratios cuboid/ellipsoid; eps normalised by each body's mean\n"
-          << "arc_m,distance_m,site_x,site_y,site_z,fem_peak,fem_peak_time,fem_fall_off,fem_integral,"
-          << "bb_peak,bb_peak_time,bb_fall_off,bb_integral,ev_peak,ev_peak_time,ev_fall_off,ev_integral,"
-          << "bb_gamma_ratio,ev_gamma_ratio,bb_peak_time_ratio,ev_peak_time_ratio,bb_fall_off_ratio,"
-          << "ev_fall_off_ratio,bb_integral_ratio,ev_integral_ratio\n";
+          << output::csv_header(sweep_columns()) << "\n";
+      csv.precision(8);
       for (int j = 0; j < 3; ++j) {
         if (j == i) continue;
         for (const Vec3& site : path(semi, i, j, 25.0, 12)) {
@@ -159,15 +196,7 @@ int main(int argc, char** argv) {
           rows.push_back(row);
           const double gb = std::sqrt(ratio(row.box.peak_value / bb.volume(), row.fem.peak_value / v_e));
           const double ge = std::sqrt(ratio(row.eqv.peak_value / ev.volume(), row.fem.peak_value / v_e));
-          csv.precision(8);
-          csv << row.arc << "," << row.distance << "," << site[0] << "," << site[1] << "," << site[2] << "," << row.fem.peak_value << ","
-              << row.fem.peak_time << "," << row.fem.fall_off_time << "," << row.fem.integral << "," << row.box.peak_value
-              << "," << row.box.peak_time << "," << row.box.fall_off_time << "," << row.box.integral << ","
-              << row.eqv.peak_value << "," << row.eqv.peak_time << "," << row.eqv.fall_off_time << "," << row.eqv.integral
-              << "," << gb << "," << ge << "," << ratio(row.box.peak_time, row.fem.peak_time) << ","
-              << ratio(row.eqv.peak_time, row.fem.peak_time) << "," << ratio(row.box.fall_off_time, row.fem.fall_off_time)
-              << "," << ratio(row.eqv.fall_off_time, row.fem.fall_off_time) << ","
-              << ratio(row.box.integral, row.fem.integral) << "," << ratio(row.eqv.integral, row.fem.integral) << "\n";
+          output::write_csv_row(csv, sweep_columns(), CsvRow{row, gb, ge});
         }
         csv << "\n\n";  // gnuplot: one block per path
       }
@@ -229,12 +258,14 @@ int main(int argc, char** argv) {
        << "set key bottom right\nset yrange [0:2.5]\n";
     for (char pc : patches) {
       const std::string f = "sweep_X" + std::string(1, pc) + ".csv";
+      auto col = [](const char* name) { return std::to_string(output::csv_column(sweep_columns(), name)); };
+      const std::string u = "' using " + col("arc_m") + ":";
       gp << "set title 'X" << pc << "'\n"
-         << "plot '" << f << "' using 1:18 with linespoints pt 7 ps 0.5 lw 2 title '{/Symbol G} bounding-box', \\\n"
-         << "     '' using 1:19 with linespoints pt 6 ps 0.5 lw 2 dt 2 title '{/Symbol G} equal-volume', \\\n"
-         << "     '' using 1:20 with linespoints pt 5 ps 0.5 title 'peak time bb', \\\n"
-         << "     '' using 1:22 with linespoints pt 9 ps 0.5 title 'fall-off bb', \\\n"
-         << "     '' using 1:24 with linespoints pt 11 ps 0.5 title 'integral bb'\n";
+         << "plot '" << f << u << col("bb_gamma_ratio") << " with linespoints pt 7 ps 0.5 lw 2 title '{/Symbol G} bounding-box', \\\n"
+         << "     '" << u << col("ev_gamma_ratio") << " with linespoints pt 6 ps 0.5 lw 2 dt 2 title '{/Symbol G} equal-volume', \\\n"
+         << "     '" << u << col("bb_peak_time_ratio") << " with linespoints pt 5 ps 0.5 title 'peak time bb', \\\n"
+         << "     '" << u << col("bb_fall_off_ratio") << " with linespoints pt 9 ps 0.5 title 'fall-off bb', \\\n"
+         << "     '" << u << col("bb_integral_ratio") << " with linespoints pt 11 ps 0.5 title 'integral bb'\n";
     }
     gp << "unset multiplot\n";
     output::write_file_atomically(dir.path("sweep.gp"), gp.str());
