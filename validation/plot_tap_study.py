@@ -32,7 +32,7 @@ def main(argv):
         raise SystemExit(__doc__)
     head, rows = read(argv[1])
     variants = sorted({(float(r["stiffness_scale"]), float(r["dt_factor"])) for r in rows}, reverse=True)
-    fig, axes = plt.subplots(2, len(variants), figsize=(5 * len(variants), 7), sharex=True, squeeze=False)
+    fig, axes = plt.subplots(2, len(variants), figsize=(max(8, 5 * len(variants)), 7), sharex=True, squeeze=False)
     for k, (s, f) in enumerate(variants):
         mine = [r for r in rows if float(r["stiffness_scale"]) == s and float(r["dt_factor"]) == f]
         seeds = sorted({int(r["bed_seed"]) for r in mine})
