@@ -163,6 +163,51 @@ TEST(ShakeParts, WallProgramRoundsToHalfPeriodsAndRampsToZero) {
   EXPECT_DOUBLE_EQ(wall_amplitude(e, 1.0, false), 0.002);            // the envelope only when asked for
 }
 
+// Shaking/Duration rounding: the paper's reading ("exact": the event's own duration) and the
+// energy-keeping one ("energy": whole half periods at A sqrt(D / D')) beside the default.
+TEST(ShakeParts, DurationRoundingPlaysTheDurationOrKeepsTheEnergy) {
+  ShakingEvent e;
+  e.frequency = 0.2;  // half period 2.5 s
+  e.amplitude = 0.002;
+  e.gamma = 2.0;
+  e.energy = 3.0;
+  e.duration = 1.0;   // shorter than half a period, like the loud events at 0.0197 Hz
+  EXPECT_DOUBLE_EQ(shake_length(e, "exact"), 1.0);
+  EXPECT_DOUBLE_EQ(taper_length(e, "exact"), 0.25);  // a quarter of the shaking
+  EXPECT_DOUBLE_EQ(wall_amplitude(e, 0.5, false, "exact"), 0.002);
+  EXPECT_NEAR(wall_amplitude(e, 0.875, false, "exact"), 0.001, 1e-15);
+  EXPECT_DOUBLE_EQ(wall_amplitude(e, 1.0, false, "exact"), 0.0);  // at rest at D itself
+  ShakingSchedule s;
+  s.kind = "all";
+  s.events = {e};
+  ShakingEvent bg = e;
+  bg.background = true;
+  bg.duration = 7.0;
+  s.events.push_back(bg);
+  ShakeSpec spec;
+  // half periods: 2.5 s at A, 2.5 times the event's energy in the program.
+  EXPECT_DOUBLE_EQ(program_energy_ratio(round_durations(s, spec), spec), 2.5);
+  spec.duration_rounding = "exact";
+  EXPECT_DOUBLE_EQ(program_energy_ratio(round_durations(s, spec), spec), 1.0);
+  spec.duration_rounding = "energy";
+  const ShakingSchedule r = round_durations(s, spec);
+  EXPECT_DOUBLE_EQ(r.events[0].duration, 2.5);
+  EXPECT_NEAR(r.events[0].amplitude, 0.002 * std::sqrt(1.0 / 2.5), 1e-18);
+  EXPECT_NEAR(r.events[0].gamma, 2.0 * std::sqrt(1.0 / 2.5), 1e-15);
+  EXPECT_DOUBLE_EQ(r.events[0].energy, 3.0);  // A^2 D kept
+  EXPECT_NEAR(r.events[0].amplitude * r.events[0].amplitude * r.events[0].duration, 0.002 * 0.002 * 1.0, 1e-20);
+  EXPECT_EQ(r.events[1].duration, 7.0);  // the background is not a wall program of its own
+  EXPECT_EQ(r.events[1].amplitude, 0.002);
+  EXPECT_NEAR(program_energy_ratio(r, spec), 1.0, 1e-15);
+  // An event of 1.4 half periods: cut to one, so the amplitude goes up.
+  s.events[0].duration = 3.5;
+  EXPECT_NEAR(round_durations(s, spec).events[0].amplitude, 0.002 * std::sqrt(3.5 / 2.5), 1e-18);
+  spec.duration_rounding = "half periods";
+  EXPECT_NEAR(program_energy_ratio(round_durations(s, spec), spec), 2.5 / 3.5, 1e-15);
+  spec.duration_rounding = "nearest";
+  EXPECT_THROW(spec.validate(), InputError);
+}
+
 // The stop policy of Bin::shake, each stop on its own and in its order.
 TEST(ShakeParts, StopPolicyNamesTheStopItReaches) {
   ShakeSpec s;

@@ -181,9 +181,9 @@ TEST(DemParameters, AutoEntriesReadAutoOrANumberInRangeAndNothingElse) {
   EXPECT_EQ(p.shake.gravity_radius, 144.5);
   p = read_shaking("auto3.prm", "  set Escape speed = 0\n");
   EXPECT_EQ(p.shake.escape_speed, 0.0);  // removal off, not auto
-  for (const std::string& bad : {"-0.5", "fast", "2e4"}) {
+  for (const char* bad : {"-0.5", "fast", "2e4"}) {
     try {
-      read_shaking("auto4.prm", "  set Escape speed = " + bad + "\n");
+      read_shaking("auto4.prm", std::string("  set Escape speed = ") + bad + "\n");
       FAIL() << bad << " was accepted";
     } catch (const InputError& e) {
       EXPECT_NE(std::string(e.what()).find("Escape speed"), std::string::npos) << e.what();

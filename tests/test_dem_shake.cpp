@@ -462,6 +462,47 @@ TEST(DemShake, EachEventIsFollowedToRestWithinItsFlightAndMeasuredAsATap) {
   EXPECT_EQ(r1.taps[0].metrics.zcom_medium, r.taps[0].metrics.zcom_medium);  // the same first tap
 }
 
+// Shaking/Duration rounding on the bed: an event of 1 s at 0.2 Hz (half period 2.5 s) is played
+// for 2.5 s at its amplitude (half periods), for 1 s (exact, the paper's reading), or for 2.5 s at
+// A sqrt(1 / 2.5) (energy); each delivers the whole event, and the tap's Gamma is the wall's.
+TEST(DemShake, DurationRoundingPlaysAShortEventForItsDurationOrItsEnergy) {
+  ShakingSchedule s;
+  s.kind = "manual";
+  ShakingEvent e;
+  e.frequency = 0.2;
+  e.amplitude = 1.6e-4;  // Gamma 2.97 at g_A
+  e.gamma = e.amplitude * std::pow(2 * M_PI * 0.2, 2) / 8.5e-5;
+  e.duration = 1.0;
+  e.energy = 1.0;
+  s.events = {e};
+  struct Case {
+    const char* rounding;
+    double shaken, amplitude;
+  };
+  double work[3] = {0, 0, 0};
+  int k = 0;
+  for (const Case& c : {Case{"half periods", 2.5, 1.6e-4}, Case{"exact", 1.0, 1.6e-4},
+                        Case{"energy", 2.5, 1.6e-4 * std::sqrt(1.0 / 2.5)}}) {
+    DemParameters p = small_bed();
+    p.shake.duration_rounding = c.rounding;
+    Bin bin(p, rq_test::fresh_dir(std::string("rounding-") + std::to_string(k)).string());
+    bin.load_bed(prepared().string());
+    const ShakeResult r = bin.shake(s);
+    EXPECT_EQ(r.stop_reason, "schedule complete") << c.rounding;
+    EXPECT_NEAR(r.shaken_time, c.shaken, r.timestep * 2) << c.rounding;
+    EXPECT_NEAR(r.energy_fraction, 1.0, 1e-3) << c.rounding;
+    ASSERT_EQ(r.taps.size(), 1u);
+    EXPECT_NEAR(r.taps[0].gamma, c.amplitude * std::pow(2 * M_PI * 0.2, 2) / p.shake.gravity, 1e-9) << c.rounding;
+    work[k++] = r.wall_work;
+    std::printf("%s: %.4g s shaken, wall work %.4g J\n", c.rounding, r.shaken_time, r.wall_work);
+  }
+  // The wall's work is done mostly by its start, which kicks the bed up at A omega (measured:
+  // 4.6e-4 J for 2.5 s and for 1 s at A alike), so it goes as A^2: under "energy" A^2 is 0.4
+  // times the others' (measured 0.51 times the work).
+  EXPECT_LT(work[2], 0.8 * work[0]);
+  EXPECT_LT(work[2], 0.8 * work[1]);
+}
+
 // Dump interval: a trajectory dump every so many seconds of simulated time, numbered in order,
 // each with every grain (OVITO's LAMMPS reader needs the ITEM: ATOMS header and one line a grain).
 TEST(DemShake, DumpIntervalWritesTrajectoryDumpsInOrder) {

@@ -113,12 +113,14 @@ struct Bin::Impl {
 
   std::string contact_args(double kscale) const { return p.contact.lammps_arguments(kscale); }
 
-  void interactions(double g, double kscale_now, double timestep) {
+  // skin_over_d: the neighbour skin in fine diameters (0.1 while preparing; Shaking/Neighbor skin
+  // while shaking, docs/dem.md section 9).
+  void interactions(double g, double kscale_now, double timestep, double skin_over_d = 0.1) {
     const double kscale = kscale_now;
     this->kscale = kscale_now;
     gravity = g;
     dt = timestep;
-    const double skin = 0.1 * p.bed.classes[0].diameter;
+    const double skin = skin_over_d * p.bed.classes[0].diameter;
     lmp->command("pair_style granular");
     lmp->command("pair_coeff * * " + contact_args(kscale));
     lmp->command("neighbor " + num(skin) + " multi");
@@ -849,7 +851,7 @@ BedDescription Bin::load_bed(const std::string& path) {
                                   " grains, bed.json " + std::to_string(s.expected_atoms),
                      "a restart and description written together");
   const double dt_work = s.p.shake.timestep > 0 ? s.p.shake.timestep : s.auto_timestep(1.0, s.p.contact.reference_velocity);
-  s.interactions(s.p.shake.gravity, 1.0, dt_work);
+  s.interactions(s.p.shake.gravity, 1.0, dt_work, s.p.shake.neighbor_skin);
   return s.bed;
 }
 
@@ -862,7 +864,7 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
   require_playable(given, p.shake);  // the schedule as given, then the wall inside the box
   long events_capped = 0;
   Elision elided;
-  const ShakingSchedule schedule = elide_quiet(cap_amplitudes(given, p.shake, events_capped), p.shake, elided);
+  const ShakingSchedule schedule = played_schedule(given, p.shake, events_capped, elided);
   const auto wall_start = std::chrono::steady_clock::now();
   auto wall_elapsed = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
@@ -951,7 +953,7 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
     const std::string rst = (fs::path(dir) / "bin.restart").string();
     if (!is_lammps_restart(rst)) throw InputError("--resume", "'" + rst + "' is not a LAMMPS restart", "a checkpoint of rubblequake");
     s.lmp->command("read_restart " + rst);
-    s.interactions(p.shake.gravity, 1.0, dt);
+    s.interactions(p.shake.gravity, 1.0, dt, p.shake.neighbor_skin);
     s.run_time = st.run_time;
     s.expected_atoms -= st.escaped[0] + st.escaped[1] + st.escaped[2];  // they left before the checkpoint
     if (hooks.log) hooks.log("resume: event " + std::to_string(st.event) + " of " + std::to_string(fg.size()) +
@@ -974,7 +976,9 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
   const double total_energy = given.total_energy();
   auto delivered_now = [&] { return delivered_energy(schedule, st.event_shaken); };
   // The wall program (shake_length, taper_length, wall_amplitude below).
-  auto amp = [&](const ShakingEvent& ev, double tau) { return wall_amplitude(ev, tau, p.shake.follow_envelope); };
+  auto amp = [&](const ShakingEvent& ev, double tau) {
+    return wall_amplitude(ev, tau, p.shake.follow_envelope, p.shake.duration_rounding);
+  };
 
   auto set_wall = [&](const std::vector<Term>& terms, long nsteps) {
     s.wall_z = 0.0;
@@ -1065,7 +1069,7 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
     s.lmp->command("clear");
     s.base_settings();
     s.lmp->command("read_restart " + (fs::path(checkpoint_dir) / "current" / "bin.restart").string());
-    s.interactions(p.shake.gravity, 1.0, dt);
+    s.interactions(p.shake.gravity, 1.0, dt, p.shake.neighbor_skin);
   };
 
   // Dump interval: a LAMMPS dump (OVITO reads it) every so many seconds of simulated time, into
@@ -1142,7 +1146,7 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
       break;
     }
     const ShakingEvent& ev = schedule.events[fg[st.event]];
-    const double len = shake_length(ev), taper = taper_length(ev);
+    const double len = shake_length(ev, p.shake.duration_rounding), taper = taper_length(ev, p.shake.duration_rounding);
     if (st.settling) {
       set_wall({}, 1);
       const long n = max_chunk;
@@ -1295,18 +1299,52 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
   return r;
 }
 
-double shake_length(const ShakingEvent& ev) {
+double shake_length(const ShakingEvent& ev, const std::string& rounding) {
+  if (rounding == "exact") return ev.duration;
   const double half = 0.5 / ev.frequency;
   return std::max(half, std::round(ev.duration / half) * half);
 }
 
-double taper_length(const ShakingEvent& ev) { return std::min(0.25 / ev.frequency, 0.25 * shake_length(ev)); }
+double taper_length(const ShakingEvent& ev, const std::string& rounding) {
+  return std::min(0.25 / ev.frequency, 0.25 * shake_length(ev, rounding));
+}
 
-double wall_amplitude(const ShakingEvent& ev, double tau, bool follow_envelope) {
-  const double len = shake_length(ev), taper = taper_length(ev);
+double wall_amplitude(const ShakingEvent& ev, double tau, bool follow_envelope, const std::string& rounding) {
+  const double len = shake_length(ev, rounding), taper = taper_length(ev, rounding);
   double a = ev.amplitude * (follow_envelope && !ev.envelope.empty() ? ev.envelope_at(std::min(tau, ev.duration * (1 - 1e-12))) : 1.0);
   if (tau > len - taper) a *= std::max(0.0, (len - tau) / taper);
   return a;
+}
+
+ShakingSchedule round_durations(const ShakingSchedule& schedule, const ShakeSpec& shake) {
+  if (shake.duration_rounding != "energy") return schedule;
+  ShakingSchedule out = schedule;
+  for (ShakingEvent& e : out.events) {
+    if (e.background) continue;
+    const double played = shake_length(e, "half periods");
+    const double k = std::sqrt(e.duration / played);
+    e.amplitude *= k;
+    e.gamma *= k;
+    e.duration = played;
+  }
+  return out;
+}
+
+double program_energy_ratio(const ShakingSchedule& played, const ShakeSpec& shake) {
+  bool any_foreground = false;
+  for (const ShakingEvent& e : played.events) any_foreground = any_foreground || !e.background;
+  double carried = 0.0, programmed = 0.0;
+  for (const ShakingEvent& e : played.events) {
+    if (e.background && any_foreground) continue;
+    carried += e.energy;
+    programmed += e.energy * shake_length(e, shake.duration_rounding) / e.duration;
+  }
+  return carried > 0 ? programmed / carried : 1.0;
+}
+
+ShakingSchedule played_schedule(const ShakingSchedule& schedule, const ShakeSpec& shake, long& capped,
+                                Elision& elided) {
+  return elide_quiet(cap_amplitudes(round_durations(schedule, shake), shake, capped), shake, elided);
 }
 
 std::string stop_reason(const ShakeSpec& spec, const std::vector<Tap>& taps, const std::vector<Metrics>& series,
@@ -1367,7 +1405,7 @@ void require_playable(const ShakingSchedule& given, const ShakeSpec& shake) {
   given.validate();
   long capped = 0;
   Elision elided;
-  const ShakingSchedule schedule = elide_quiet(cap_amplitudes(given, shake, capped), shake, elided);
+  const ShakingSchedule schedule = played_schedule(given, shake, capped, elided);
   double background = 0.0;
   bool any_foreground = false;
   for (const ShakingEvent& e : schedule.events) {
@@ -1396,7 +1434,7 @@ std::string outcome_sentence(const ShakeResult& r, const ShakingSchedule& schedu
   if (r.stop_reason != "schedule complete") {
     long capped = 0;
     Elision e;
-    const ShakingSchedule played = elide_quiet(cap_amplitudes(schedule, shake, capped), shake, e);
+    const ShakingSchedule played = played_schedule(schedule, shake, capped, e);
     auto g = [&](const ShakingEvent& ev) { return ev.amplitude * std::pow(2 * kPi * ev.frequency, 2) / shake.gravity; };
     double g_bg = 0.0;
     std::vector<const ShakingEvent*> fg;
@@ -1447,22 +1485,6 @@ std::string outcome_sentence(const ShakeResult& r, const ShakingSchedule& schedu
   return s.str();
 }
 
-std::string taps_json(const std::vector<Tap>& taps) {
-  json a = json::array();
-  for (const Tap& t : taps)
-    a.push_back({{"event", t.event},
-                 {"gamma", t.gamma},
-                 {"time_s", t.time},
-                 {"at_rest", t.at_rest},
-                 {"settle_limit_s", t.settle_limit},
-                 {"up_speed_m_per_s", t.up_speed},
-                 {"zcom_medium", t.metrics.zcom_medium},
-                 {"depth_m", t.metrics.depth},
-                 {"upper_layer", {{"M", t.metrics.medium_upper}, {"L", t.metrics.large_upper}}},
-                 {"escaped", {{"S", t.escaped[0]}, {"M", t.escaped[1]}, {"L", t.escaped[2]}}},
-                 {"aloft", t.aloft}});
-  return a.dump();
-}
 
 ShakingSchedule elide_quiet(const ShakingSchedule& schedule, const ShakeSpec& shake, Elision& elided) {
   elided = Elision{};

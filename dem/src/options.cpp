@@ -147,6 +147,9 @@ void ShakeSpec::validate() const {
   require_in_range("landed fraction", landed_fraction, 0.0, 0.1, "");
   if (between_events != "settle" && between_events != "immediate")
     throw InputError("between events", "'" + between_events + "'", "settle | immediate");
+  if (duration_rounding != "half periods" && duration_rounding != "exact" && duration_rounding != "energy")
+    throw InputError("duration rounding", "'" + duration_rounding + "'", "half periods | exact | energy");
+  require_in_range("neighbor skin", neighbor_skin, 0.01, 2.0, "d_S");
   require_positive("shake settle ke threshold", settle_ke_threshold, "");
   if (!std::isfinite(gravity_radius) || gravity_radius > 1e7 || (gravity_radius > 0 && gravity_radius <= max_wall_amplitude))
     throw InputError("gravity radius", format_number(gravity_radius) + " m",

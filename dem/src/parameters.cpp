@@ -108,6 +108,15 @@ void visit(D& d, F& f) {
         "Stop after this many played events (taps); 0: none.");
     f("Follow envelope", d.shake.follow_envelope, P::Bool(),
         "Amplitude A(t) ~ sqrt(eps(t)) from each event's envelope, where it has one.");
+    f("Duration rounding", d.shake.duration_rounding, P::Selection("half periods|exact|energy"),
+        "How an event of duration D is played (the wall ends at rest, ramped to 0 over the last quarter "
+        "period): half periods: D rounded to whole half periods (at least one) at the event's amplitude; "
+        "exact: D itself (the paper as written); energy: whole half periods at A sqrt(D / D'), the "
+        "event's energy delivered.");
+    f("Neighbor skin", d.shake.neighbor_skin, P::Double(0.01, 2),
+        "The LAMMPS neighbour skin while shaking, in fine diameters (0.01 to 2; the preparation keeps "
+        "0.1): the cost of the neighbour lists against their rebuilds; the results change at the level "
+        "of rounding only.");
     f("Background", d.shake.background, P::Bool(),
         "Superimpose background (SEE) events on the others.");
     f("Amplitude cap", d.shake.amplitude_cap, P::Double(0, max_wall_amplitude),

@@ -32,7 +32,27 @@ void read_sml(const ojson& j, long (&n)[3]) {
   for (int k = 0; k < 3; ++k) n[k] = j.at(std::string(1, "SML"[k])).get<long>();
 }
 
-// The taps' keys are written by taps_json (bin.h); read back here.
+// The one writer of a tap's keys (taps_json, shake --json, result.json, member.json) and its reader.
+ojson tap_json(const Tap& t) {
+  return ojson{{"event", t.event},
+               {"gamma", num(t.gamma)},
+               {"time_s", num(t.time)},
+               {"at_rest", t.at_rest},
+               {"settle_limit_s", num(t.settle_limit)},
+               {"up_speed_m_per_s", num(t.up_speed)},
+               {"zcom_medium", num(t.metrics.zcom_medium)},
+               {"depth_m", num(t.metrics.depth)},
+               {"upper_layer", {{"M", t.metrics.medium_upper}, {"L", t.metrics.large_upper}}},
+               {"escaped", counts_sml(t.escaped)},
+               {"aloft", t.aloft}};
+}
+
+ojson taps_array(const std::vector<Tap>& taps) {
+  ojson a = ojson::array();
+  for (const Tap& t : taps) a.push_back(tap_json(t));
+  return a;
+}
+
 Tap tap_of(const ojson& t) {
   Tap a;
   a.event = t.at("event").get<long>();
@@ -71,7 +91,7 @@ const std::vector<Key> kKeys = {
      [](const ojson& j, ShakeResult& r) { r.gamma_elided_max = num_of(j); }},
     {"simulated_time_s", kAll, [](const ShakeResult& r) { return num(r.run_time); },
      [](const ojson& j, ShakeResult& r) { r.run_time = num_of(j); }},
-    {"taps", kAll, [](const ShakeResult& r) { return ojson::parse(taps_json(r.taps)); },
+    {"taps", kAll, [](const ShakeResult& r) { return taps_array(r.taps); },
      [](const ojson& j, ShakeResult& r) {
        r.taps.clear();
        for (const ojson& t : j) r.taps.push_back(tap_of(t));
@@ -129,5 +149,7 @@ ShakeResult shake_result_from_json(const std::string& text) {
   }
   return r;
 }
+
+std::string taps_json(const std::vector<Tap>& taps) { return taps_array(taps).dump(); }
 
 }  // namespace rubblequake::dem

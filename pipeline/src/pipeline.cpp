@@ -987,13 +987,17 @@ RunOutcome Pipeline::stage_outputs() {
   // Shaking/Amplitude cap: what the bin played of the schedule (history 0's, for an ensemble).
   long events_capped = 0;
   const double energy_kept = schedule.total_energy() > 0
-                                 ? dem::cap_amplitudes(schedule, dem_params.shake, events_capped).total_energy() / schedule.total_energy()
+                                 ? dem::cap_amplitudes(dem::round_durations(schedule, dem_params.shake), dem_params.shake, events_capped).total_energy() / schedule.total_energy()
                                  : 1.0;
   const std::string cap_note =
       dem_params.shake.amplitude_cap > 0
           ? "; amplitude cap " + format_number(dem_params.shake.amplitude_cap) + " m: " + std::to_string(events_capped) +
                 " events capped, energy played " + format_number(energy_kept) + " of the schedule's"
           : "";
+  long capped_again = 0;
+  dem::Elision elided_again;
+  const double program_ratio = dem::program_energy_ratio(
+      dem::played_schedule(schedule, dem_params.shake, capped_again, elided_again), dem_params.shake);
   const double energy_elided_fraction = schedule.total_energy() > 0 ? sr.energy_elided / schedule.total_energy() : 0.0;
 
   ojson stage_wall = ojson::object();
@@ -1026,6 +1030,8 @@ RunOutcome Pipeline::stage_outputs() {
   j["amplitude_cap_m"] = number(dem_params.shake.amplitude_cap);
   j["events_capped"] = events_capped;
   j["schedule_energy_played_fraction"] = number(energy_kept);
+  j["duration_rounding"] = dem_params.shake.duration_rounding;
+  j["program_energy_ratio"] = number(program_ratio);
   j["quiet_gamma"] = number(dem_params.shake.quiet_gamma);
   // events_played .. max_overlap_over_d_s: dem's writer of a shake's result (result_json.h)
   const ojson shake_keys = ojson::parse(dem::shake_result_json(sr, dem::ResultJson::run));
@@ -1118,7 +1124,9 @@ RunOutcome Pipeline::stage_outputs() {
      << "| bed | depth " << format_number(bed.surface) << " m" << (ensemble ? " (member 0)" : ", packing " + format_number(bed.packing_core) + " (core)")
      << (s.bed_note.empty() ? "" : "; " + s.bed_note) << " | " << format_number(wall[3]) << " |\n"
      << "| shake | " << format_number(sr.shaken_time) << " s shaken (" << sr.stop_reason << "), " << sr.steps
-     << " steps, energy fraction delivered " << format_number(sr.energy_fraction)
+     << " steps, energy fraction delivered " << format_number(sr.energy_fraction) << "; durations played as "
+     << dem_params.shake.duration_rounding << " (the wall's program carries " << format_number(program_ratio)
+     << " times the played events' energy)"
      << (dem_params.shake.quiet_gamma > 0
              ? "; " + std::to_string(sr.events_done) + " of " + std::to_string(sr.events_total) + " events played, " +
                    std::to_string(sr.events_elided) + " quiet ones elided (Gamma at the wall below " +

@@ -178,15 +178,22 @@ class Bin {
 
 // ---- the parts of Bin::shake that need no LAMMPS (each unit-tested in test_dem_contact) ----
 
-/// The wall program of one event: it shakes for its duration rounded to whole half periods (at
-/// least one), so that the wall ends at its rest position ...
-double shake_length(const ShakingEvent& event);
+/// The wall program of one event (ShakeSpec::duration_rounding): it shakes for its duration
+/// rounded to whole half periods (at least one: "half periods", "energy"), or for its duration
+/// itself ("exact"), ...
+double shake_length(const ShakingEvent& event, const std::string& rounding = "half periods");
 /// ... and over the last quarter period (at most a quarter of the shaking) the amplitude ramps
 /// linearly to 0, so that the wall never jumps back.
-double taper_length(const ShakingEvent& event);
+double taper_length(const ShakingEvent& event, const std::string& rounding = "half periods");
 /// The wall's amplitude tau s into the event: A (times the envelope e(tau) when follow_envelope
 /// and the event has one), times the ramp over the taper.
-double wall_amplitude(const ShakingEvent& event, double tau, bool follow_envelope);
+double wall_amplitude(const ShakingEvent& event, double tau, bool follow_envelope,
+                      const std::string& rounding = "half periods");
+/// The schedule with its durations as ShakeSpec::duration_rounding plays them.  "energy": each
+/// foreground event lasts its duration rounded to whole half periods (at least one), D', at the
+/// amplitude A sqrt(D / D') (Gamma alike), so that A^2 D, and the event's energy, are kept.
+/// "half periods" and "exact": the schedule unchanged (the wall program rounds or not).
+ShakingSchedule round_durations(const ShakingSchedule& schedule, const ShakeSpec& shake);
 
 /// The stop policy: the stop the spec's budgets and plateaus call for after `taps` taps, `shaken`
 /// s of schedule time and `wall_seconds` of wall time, with the metrics `series` sampled so far
@@ -203,10 +210,25 @@ std::string stop_reason(const ShakeSpec& spec, const std::vector<Tap>& taps, con
 /// when the background alone reaches the cap.
 ShakingSchedule cap_amplitudes(const ShakingSchedule& schedule, const ShakeSpec& shake, long& capped);
 
-/// The taps as a JSON array (text): one object per played event with "event", "gamma", "time_s",
-/// "at_rest", "settle_limit_s", "up_speed_m_per_s", "zcom_medium", "depth_m" and "upper_layer"
-/// ({"M": n, "L": n}): the keys of shake --json and run's result.json (docs/dem.md § 5).
+/// The taps as a JSON array (text): one object per played event with, in this order, "event",
+/// "gamma", "time_s", "at_rest", "settle_limit_s", "up_speed_m_per_s", "zcom_medium", "depth_m",
+/// "upper_layer" ({"M": n, "L": n}), "escaped" ({"S", "M", "L"}) and "aloft" (not finite: null):
+/// the keys of shake --json, run's result.json and member.json (docs/dem.md § 5), written by the
+/// one tap writer of result_json.cpp.
 std::string taps_json(const std::vector<Tap>& taps);
+
+/// The energy the wall program plays over the energy the events carry, for the foreground
+/// events of `played` (played_schedule's result): sum E_i L_i / D_i over sum E_i, with L_i
+/// shake_length (the program keeps the amplitude, so energy goes as the time shaken).  1 under
+/// "exact" and "energy"; above 1 under "half periods" when events shorter than half a period are
+/// stretched to one (below 1 when they are cut).  1 for a schedule with no energy.
+double program_energy_ratio(const ShakingSchedule& played, const ShakeSpec& shake);
+
+/// The schedule as the bin plays it: round_durations, then cap_amplitudes, then elide_quiet
+/// (below), with what the cap and the elision removed.
+struct Elision;
+ShakingSchedule played_schedule(const ShakingSchedule& schedule, const ShakeSpec& shake, long& capped,
+                                Elision& elided);
 
 /// Throws InputError("schedule") when the bin would refuse the schedule: after the amplitude cap
 /// and quiet elision, an event's amplitude plus the background's moves the wall beyond

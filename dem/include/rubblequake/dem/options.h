@@ -135,6 +135,18 @@ struct ShakeSpec {
   double landed_fraction = 0.0;
   long budget_taps = 0;                 ///< stop after this many played events (0: none)
   bool follow_envelope = false;         ///< use each event's envelope A(t) ~ sqrt(eps(t)) if it has one
+  /// How an event of duration D is played (docs/dem.md § 4, "Duration"; the wall always ends at
+  /// rest, its amplitude ramped to 0 over the last quarter period, at most a quarter of the
+  /// shaking): "half periods" (the default): for D rounded to whole half periods, at least one,
+  /// at the event's amplitude, so an event shorter than half a period is played longer than it
+  /// lasts and with more energy than it carries; "exact": for D itself, the paper as written;
+  /// "energy": for whole half periods (at least one) at the amplitude A sqrt(D / D') that
+  /// delivers the event's energy (its Gamma scaled alike).
+  std::string duration_rounding = "half periods";
+  /// The LAMMPS neighbour skin while shaking, in fine diameters d_S (lists rebuilt when a grain
+  /// has moved half of it; the preparation keeps 0.1).  Only the cost changes, and the results
+  /// at the level of rounding (the order of the force sums); docs/dem.md § 9 measures it.
+  double neighbor_skin = 0.1;
   bool background = true;               ///< superimpose background events (SEE) on the others
   double budget_time = 0.0;             ///< stop after this much simulated shaking, s (0: none)
   double budget_wall = 0.0;             ///< stop after this much wall-clock time, s (0: none)
