@@ -6,9 +6,9 @@
 find_package(nlohmann_json REQUIRED)
 get_property(RQ_PRM_LIBS GLOBAL PROPERTY RQ_PRM_LIBS)
 rq_add_library(pipeline
-  SOURCES src/run_parameters.cpp src/ranks.cpp src/artifact_store.cpp src/artifacts.cpp src/run_state.cpp src/pipeline.cpp
-  PUBLIC_DEPS rq_core rq_diffusion rq_history rq_gravity rq_modal rq_output
-  PRIVATE_DEPS rq_core_prm rq_diffusion_prm ${RQ_PRM_LIBS} rq_modal_fem rq_diffusion_fem rq_meshes rq_dem rq_dem_prm
+  SOURCES src/run_parameters.cpp src/ranks.cpp src/artifact_store.cpp src/artifacts.cpp src/run_state.cpp src/ensemble.cpp src/pipeline.cpp
+  PUBLIC_DEPS rq_core rq_diffusion rq_history rq_gravity rq_modal rq_output rq_dem
+  PRIVATE_DEPS rq_core_prm rq_diffusion_prm ${RQ_PRM_LIBS} rq_modal_fem rq_diffusion_fem rq_meshes rq_dem_prm
                rq_hdf5io rq_dealii MPI::MPI_C nlohmann_json::nlohmann_json)
 
 # The built-in stages' parameter declarers are listed in the registry itself

@@ -14,6 +14,7 @@
 #include "rubblequake/core/errors.h"
 #include "rubblequake/history/ellipsoid.h"
 #include "rubblequake/history/history.h"
+#include "rubblequake/pipeline/ensemble.h"
 #include "rubblequake/pipeline/loading.h"
 #include "rubblequake/pipeline/pipeline.h"
 #include "rubblequake/pipeline/run_state.h"
@@ -69,6 +70,12 @@ TEST(PipelineLibrary, InProcessRunEqualsTheCommandLineAndResumesAfterAStopOption
   // result.json on disk is the text returned
   std::ifstream in(dir() / "whole" / "result.json");
   EXPECT_EQ(json::parse(in), w);
+  // The run's one member in memory: the numbers of result.json.
+  ASSERT_EQ(whole.members.size(), 1u);
+  EXPECT_EQ(whole.members[0].member, (rubblequake::pipeline::Member{0, 0, 0}));
+  EXPECT_EQ(whole.members[0].zcom_medium_final, w["zcom_medium_final"].get<double>());
+  EXPECT_EQ(whole.members[0].shake.steps, w["steps"].get<long>());
+  EXPECT_EQ(whole.members[0].shake.taps.size(), w["taps"].size());
 
   // The command line on the same file: the same outcome.
   const auto cli = rq_test::run_rubblequake("run --preset ci --no-figures --no-bed-cache --parameters " + small_prm() +
@@ -95,6 +102,70 @@ TEST(PipelineLibrary, InProcessRunEqualsTheCommandLineAndResumesAfterAStopOption
   expect_same_outcome(w, r);
   EXPECT_EQ(r["resumed"], json({"frequency", "loading", "history", "bed"}));
   EXPECT_FALSE(fs::exists(dir() / "stopped.partial"));
+}
+
+// An ensemble as a library type: every member is run by exactly one group of any number of
+// groups (round-robin, so the seeds never depend on the layout), and a two-bed ensemble run in
+// process hands back its members in memory, equal to the member files and to result.json.
+TEST(PipelineLibrary, EnsembleGivesEachMemberToOneGroupAndHandsItsResultsBack) {
+  using rubblequake::pipeline::Ensemble;
+  using rubblequake::pipeline::Member;
+  const Ensemble e(3, 2);
+  EXPECT_EQ(e.size(), 6);
+  EXPECT_EQ(e.member(5), (Member{5, 2, 1}));  // history 5 / 2, bed 5 % 2
+  EXPECT_THROW(e.member(6), std::out_of_range);
+  for (int groups = 1; groups <= 7; ++groups) {
+    std::vector<int> runs(6, 0);
+    for (int g = 0; g < groups; ++g)
+      for (const Member& m : e.members_of_group(g, groups)) {
+        ++runs[static_cast<std::size_t>(m.index)];
+        EXPECT_EQ(m.index % groups, g);
+      }
+    EXPECT_EQ(runs, std::vector<int>(6, 1)) << groups << " groups";
+  }
+  EXPECT_EQ(e.directory_name(3), "member-03");
+  EXPECT_EQ(Ensemble(1, 101).directory_name(7), "member-007");  // sorts in member order
+  EXPECT_THROW(Ensemble(0, 2), rubblequake::InputError);
+
+  RunOptions o = options("ensemble");
+  o.parameters_file = (dir() / "ensemble.prm").string();
+  {
+    std::ofstream f(o.parameters_file);
+    f << slurp(small_prm()) << "subsection Run\n set Beds = 2\nend\n";
+  }
+  const auto run = rubblequake::pipeline::run(o);
+  const json r = json::parse(run.result_json);
+  ASSERT_EQ(run.members.size(), 2u);
+  ASSERT_EQ(r["members"].size(), 2u);
+  const auto files = rubblequake::pipeline::read_members((dir() / "ensemble").string());
+  ASSERT_EQ(files.size(), 2u);
+  for (std::size_t k = 0; k < 2; ++k) {
+    const auto& m = run.members[k];
+    EXPECT_EQ(m.member, (Member{static_cast<int>(k), 0, static_cast<int>(k)}));
+    EXPECT_EQ(m.bed_seed, r["members"][k]["bed_seed"].get<long>());
+    EXPECT_EQ(m.zcom_medium_final, r["members"][k]["zcom_medium_final"].get<double>());
+    EXPECT_EQ(m.medium_upper, r["members"][k]["boulders_in_upper_layer"]["M"].get<long>());
+    EXPECT_EQ(m.shake.steps, r["members"][k]["steps"].get<long>());
+    EXPECT_EQ(m.shake.taps.size(), r["members"][k]["taps"].size());
+    EXPECT_FALSE(m.series.time.empty());
+    EXPECT_EQ(m.series.time.size(), m.series.zcom_medium.size());
+    EXPECT_EQ(m.series.zcom_medium.back(), m.zcom_medium_final);  // the series ends at the result
+    // read back from DIR/member-NN/member.json: the same member
+    EXPECT_EQ(files[k].member, m.member);
+    EXPECT_EQ(files[k].zcom_medium_final, m.zcom_medium_final);
+    EXPECT_EQ(files[k].series.time, m.series.time);
+    EXPECT_EQ(files[k].shake.energy_fraction, m.shake.energy_fraction);
+  }
+  EXPECT_EQ(run.members[1].bed_seed, run.members[0].bed_seed + 1);
+  // The spread: mean and sample standard deviation of the two, as result.json gives it.
+  const auto spread = rubblequake::pipeline::spread_of(run.members);
+  const double z0 = run.members[0].zcom_medium_final, z1 = run.members[1].zcom_medium_final;
+  EXPECT_NEAR(spread.zcom_m_end.mean, 0.5 * (z0 + z1), 1e-15);
+  EXPECT_NEAR(spread.zcom_m_end.std, std::abs(z0 - z1) / std::sqrt(2.0), 1e-15);
+  EXPECT_EQ(spread.zcom_m_end.mean, r["spread"]["zcom_m_end"]["mean"].get<double>());
+  EXPECT_EQ(spread.m_upper.std, r["spread"]["m_upper"]["std"].get<double>());
+  // A single run's directory has no member files.
+  EXPECT_THROW(rubblequake::pipeline::read_members((dir() / "whole").string()), rubblequake::RunError);
 }
 
 // Bad input through the library: the same InputError the command line reports, nothing written.

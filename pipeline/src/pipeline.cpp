@@ -21,6 +21,7 @@
 #include <sstream>
 
 #include "artifacts.h"
+#include "members.h"
 #include "ranks.h"
 #include "rubblequake/core/errors.h"
 #include "rubblequake/core/hdf5_file.h"
@@ -63,11 +64,7 @@ constexpr int kStageCount = 6;
 // Member m of an ensemble of H histories x B beds is (history m / B, bed m % B): its seeds are
 // functions of m alone (history seed ensemble_seed(History/Seed, m / B), bed seed
 // Regolith bin/Bed/Seed + m % B), never of the rank or group that runs it.
-std::string member_name(int m, int members) {
-  const int width = std::max(2, static_cast<int>(std::to_string(members - 1).size()));
-  std::string n = std::to_string(m);
-  return "member-" + std::string(static_cast<std::size_t>(std::max(0, width - static_cast<int>(n.size()))), '0') + n;
-}
+std::string member_name(int m, int members) { return Ensemble(members, 1).directory_name(m); }
 
 // A number of a member.json: NaN where it holds null (nlohmann writes NaN, e.g. the z-COM of L
 // in a bed without L, as null).
@@ -84,20 +81,6 @@ std::string parameters_text(const RunParameters& p, const dem::DemParameters& bi
   return out.str();
 }
 
-double mean_of(const std::vector<double>& v) {
-  double s = 0.0;
-  for (double x : v) s += x;
-  return v.empty() ? 0.0 : s / static_cast<double>(v.size());
-}
-// Sample standard deviation (n - 1): the spread of the members as an estimate of that of the
-// population of histories or beds; 0 for a single member.
-double std_of(const std::vector<double>& v) {
-  if (v.size() < 2) return 0.0;
-  const double m = mean_of(v);
-  double s = 0.0;
-  for (double x : v) s += (x - m) * (x - m);
-  return std::sqrt(s / static_cast<double>(v.size() - 1));
-}
 // A double for result.json: null where it is not finite (as the run always wrote it).
 ojson number(double v) { return std::isfinite(v) ? ojson(v) : ojson(nullptr); }
 
@@ -123,23 +106,23 @@ struct MemberRow {
   double zcom_m_start = 0, zcom_m_end = 0, zcom_l_end = 0;
   double energy_fraction = 0, shaken_time_s = 0, steps = 0, wall_s = 0;
 
-  static MemberRow from_json(const nlohmann::json& m) {
+  static MemberRow from(const MemberResult& m) {
     MemberRow r;
-    r.member = num_of(m["member"]);
-    r.history = num_of(m["history"]);
-    r.bed = num_of(m["bed"]);
-    r.bed_seed = num_of(m["bed_seed"]);
-    r.m_upper = num_of(m["boulders_in_upper_layer"]["M"]);
-    r.m_total = num_of(m["boulders_total"]["M"]);
-    r.l_upper = num_of(m["boulders_in_upper_layer"]["L"]);
-    r.l_total = num_of(m["boulders_total"]["L"]);
-    r.zcom_m_start = num_of(m["zcom_medium_initial"]);
-    r.zcom_m_end = num_of(m["zcom_medium_final"]);
-    r.zcom_l_end = num_of(m["zcom_large_final"]);
-    r.energy_fraction = num_of(m["energy_fraction_delivered"]);
-    r.shaken_time_s = num_of(m["shaken_time_s"]);
-    r.steps = num_of(m["steps"]);
-    r.wall_s = num_of(m["wall_s"]);
+    r.member = m.member.index;
+    r.history = m.member.history;
+    r.bed = m.member.bed;
+    r.bed_seed = static_cast<double>(m.bed_seed);
+    r.m_upper = static_cast<double>(m.medium_upper);
+    r.m_total = static_cast<double>(m.shake.medium_total);
+    r.l_upper = static_cast<double>(m.large_upper);
+    r.l_total = static_cast<double>(m.shake.large_total);
+    r.zcom_m_start = m.zcom_medium_initial;
+    r.zcom_m_end = m.zcom_medium_final;
+    r.zcom_l_end = m.zcom_large_final;
+    r.energy_fraction = m.shake.energy_fraction;
+    r.shaken_time_s = m.shake.shaken_time;
+    r.steps = static_cast<double>(m.shake.steps);
+    r.wall_s = m.wall_s;
     return r;
   }
 };
@@ -401,7 +384,7 @@ RunOutcome Pipeline::run() {
     if (!root) {
       ranks.barrier();  // until rank 0 has committed DIR
       dem::Lammps::forget_on_fatal_error(work);
-      return RunOutcome{s.out, "", ""};
+      return RunOutcome{s.out, "", "", {}};
     }
     return stage_outputs();
   } catch (const InputError&) {
@@ -753,8 +736,8 @@ void Pipeline::stage_shake() {
   }
   int members_resumed = 0;
   st.run = [&](bool continue_partial) {
-    for (int m = ranks.group; m < n_members; m += ranks.groups) {
-      const int h = m / n_beds, b = m % n_beds;
+    for (const Member& member : Ensemble(s.n_hist, n_beds).members_of_group(ranks.group, ranks.groups)) {
+      const int m = member.index, h = member.history, b = member.bed;
       const fs::path mdir = ensemble ? partial / member_name(m, n_members) : fs::path(s.work);
       if (ensemble && continue_partial && fs::exists(mdir / "member.json")) {
         if (ranks.group_rank == 0) ++members_resumed;  // counted once per member, whatever its ranks
@@ -857,11 +840,13 @@ RunOutcome Pipeline::stage_outputs() {
   std::vector<nlohmann::json>& members = s.members;
   auto& wall = s.wall;
   Clock::time_point t0 = Clock::now();
+  std::vector<MemberResult> results;  // the members in memory (RunOutcome::members)
   if (ensemble) {
     for (int m = 0; m < n_members; ++m) {
       const fs::path f = partial / member_name(m, n_members) / "member.json";
       if (!fs::exists(f)) throw RunError("member " + std::to_string(m) + " left no result in '" + f.string() + "'");
       members.push_back(nlohmann::json::parse(read_text(f)));
+      results.push_back(member_result_from_json(members.back(), f.string()));
     }
     // The first member stands for the run in the keys of a single run (bed, schedule, outcome).
     bed = dem::BedDescription{};
@@ -899,41 +884,40 @@ RunOutcome Pipeline::stage_outputs() {
   // The member table and the spread across members.
   std::vector<output::ZcomRun> member_series;  // for the z-COM comparison figure
   std::vector<MemberRow> rows;
-  for (const auto& m : members) {
-    rows.push_back(MemberRow::from_json(m));
+  for (const MemberResult& m : results) {
+    rows.push_back(MemberRow::from(m));
     output::ZcomRun zr;
-    zr.label = member_name(m["member"].get<int>(), n_members) + " history " + std::to_string(m["history"].get<int>()) +
-               " bed " + std::to_string(m["bed"].get<int>());
-    zr.time = m["series"]["time"].get<std::vector<double>>();
-    for (const auto& x : m["series"]["zcom_medium"]) zr.zcom_m.push_back(num_of(x));
-    zr.m_upper = m["boulders_in_upper_layer"]["M"].get<int>();
-    zr.l_upper = m["boulders_in_upper_layer"]["L"].get<int>();
-    zr.m_total = m["boulders_total"]["M"].get<int>();
-    zr.l_total = m["boulders_total"]["L"].get<int>();
+    zr.label = member_name(m.member.index, n_members) + " history " + std::to_string(m.member.history) + " bed " +
+               std::to_string(m.member.bed);
+    zr.time = m.series.time;
+    zr.zcom_m = m.series.zcom_medium;
+    zr.m_upper = static_cast<int>(m.medium_upper);
+    zr.l_upper = static_cast<int>(m.large_upper);
+    zr.m_total = static_cast<int>(m.shake.medium_total);
+    zr.l_total = static_cast<int>(m.shake.large_total);
     member_series.push_back(std::move(zr));
   }
-  std::vector<double> zcom_change;
-  for (const auto& r : rows) zcom_change.push_back(r.zcom_m_end - r.zcom_m_start);
-  struct Spread {
+  // The spread across the members (ensemble.h's spread_of), in result.json's order.
+  const EnsembleSpread es = spread_of(results);
+  struct SpreadRow {
     const char* key;
     const char* what;
-    std::vector<double> v;
+    Spread v;
   };
-  const std::vector<double> m_upper = column(rows, &MemberRow::m_upper), zcom_m_end = column(rows, &MemberRow::zcom_m_end);
-  const std::vector<Spread> spread = {{"m_upper", "M in the upper layer", m_upper},
-                                      {"l_upper", "L in the upper layer", column(rows, &MemberRow::l_upper)},
-                                      {"zcom_m_end", "z-COM(M)/depth at the end", zcom_m_end},
-                                      {"zcom_m_change", "z-COM(M)/depth change", zcom_change},
-                                      {"energy_fraction", "energy fraction delivered", column(rows, &MemberRow::energy_fraction)}};
+  const std::vector<SpreadRow> spread = {{"m_upper", "M in the upper layer", es.m_upper},
+                                         {"l_upper", "L in the upper layer", es.l_upper},
+                                         {"zcom_m_end", "z-COM(M)/depth at the end", es.zcom_m_end},
+                                         {"zcom_m_change", "z-COM(M)/depth change", es.zcom_m_change},
+                                         {"energy_fraction", "energy fraction delivered", es.energy_fraction}};
   ojson spread_json = ojson::object();
-  for (const auto& sp : spread) spread_json[sp.key] = ojson{{"mean", number(mean_of(sp.v))}, {"std", number(std_of(sp.v))}};
+  for (const auto& sp : spread) spread_json[sp.key] = ojson{{"mean", number(sp.v.mean)}, {"std", number(sp.v.std)}};
   if (ensemble) {
     std::vector<std::string> comments = {
         "rubblequake run: one row per ensemble member (history index, bed index; bed seed = Regolith bin/Bed/Seed + bed)",
         "m_upper, l_upper: boulders within the upper layer at the end; zcom: z-COM / bed depth; wall_s: the member's wall time"};
     for (const auto& sp : spread)
-      comments.push_back(std::string(sp.key) + ": mean " + format_number(mean_of(sp.v)) + ", std " +
-                         format_number(std_of(sp.v)) + " (sample, n - 1)");
+      comments.push_back(std::string(sp.key) + ": mean " + format_number(sp.v.mean) + ", std " +
+                         format_number(sp.v.std) + " (sample, n - 1)");
     std::vector<std::string> names;
     std::vector<std::vector<double>> columns;
     for (const auto& c : kMemberColumns) {
@@ -1166,7 +1150,7 @@ RunOutcome Pipeline::stage_outputs() {
     }
     md << "\n## Spread across the " << n_members << " members (mean, sample std)\n\n";
     for (const auto& sp : spread)
-      md << "- " << sp.what << ": " << format_number(mean_of(sp.v)) << " +- " << format_number(std_of(sp.v)) << "\n";
+      md << "- " << sp.what << ": " << format_number(sp.v.mean) << " +- " << format_number(sp.v.std) << "\n";
     md << "- upper layer " << format_number(dem_params.shake.upper_layer) << " m\n";
   }
   md << "- total wall time " << format_number(total_wall) << " s"
@@ -1192,17 +1176,39 @@ RunOutcome Pipeline::stage_outputs() {
   std::error_code ec;
   fs::remove_all(partial, ec);
 
-  RunOutcome outcome{s.out, json_text, ""};
+  RunOutcome outcome{s.out, json_text, "", {}};
   if (!ensemble) {
     outcome.line = "wrote " + s.out + ": upper layer M " + std::to_string(last.medium_upper) + "/" + std::to_string(sr.medium_total) +
                    ", L " + std::to_string(last.large_upper) + "/" + std::to_string(sr.large_total) + "; z-COM(M)/depth " +
                    format_number(first.zcom_medium) + " -> " + format_number(last.zcom_medium) + " (" + sr.stop_reason + ")";
   } else {
     outcome.line = "wrote " + s.out + ": " + std::to_string(n_members) + " members; M in the upper layer " +
-                   format_number(mean_of(m_upper)) + " +- " + format_number(std_of(m_upper)) +
-                   ", z-COM(M)/depth at the end " + format_number(mean_of(zcom_m_end)) + " +- " +
-                   format_number(std_of(zcom_m_end));
+                   format_number(es.m_upper.mean) + " +- " + format_number(es.m_upper.std) +
+                   ", z-COM(M)/depth at the end " + format_number(es.zcom_m_end.mean) + " +- " +
+                   format_number(es.zcom_m_end.std);
   }
+  if (!ensemble) {  // the run's one member, as an ensemble's member would hold it
+    MemberResult one;
+    one.bed_seed = dem_params.bed.seed;
+    one.grains = {bed.counts[0], bed.counts[1], bed.counts[2]};
+    one.bed_depth_m = bed.surface;
+    one.zcom_medium_initial = first.zcom_medium;
+    one.zcom_medium_final = last.zcom_medium;
+    one.zcom_large_final = last.zcom_large;
+    one.medium_upper = last.medium_upper;
+    one.large_upper = last.large_upper;
+    one.wall_s = wall[4];
+    one.shake = sr;
+    for (const dem::Metrics& x : sr.series) {
+      one.series.time.push_back(x.time);
+      one.series.zcom_medium.push_back(x.zcom_medium);
+      one.series.zcom_large.push_back(x.zcom_large);
+      one.series.medium_upper.push_back(x.medium_upper);
+      one.series.large_upper.push_back(x.large_upper);
+    }
+    results.push_back(std::move(one));
+  }
+  outcome.members = std::move(results);
   return outcome;
 }
 

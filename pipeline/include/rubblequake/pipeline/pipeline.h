@@ -19,6 +19,8 @@
 #include <string>
 #include <vector>
 
+#include "rubblequake/pipeline/ensemble.h"
+
 namespace rubblequake::pipeline {
 
 /// The bin preset of a run that names none (rubblequake run without --preset).
@@ -60,6 +62,9 @@ struct RunOutcome {
   std::string output;       ///< the run directory
   std::string result_json;  ///< the text of result.json ("" on ranks other than 0)
   std::string line;         ///< the one-line summary `rubblequake run` prints
+  /// The members' results in memory (rank 0; empty on the other ranks): an ensemble's H x B
+  /// members in member order, or a single run's one member (ensemble.h).
+  std::vector<MemberResult> members;
 };
 
 /// Runs the chain.  InputError for bad input (nothing left behind: no DIR, no DIR.partial unless

@@ -1,0 +1,130 @@
+// The ensemble as a library type (ensemble.h): members, their rank groups, their results read
+// back from member.json, and the spread across them.
+#include "rubblequake/pipeline/ensemble.h"
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <stdexcept>
+
+#include "members.h"
+#include "rubblequake/core/errors.h"
+#include "rubblequake/dem/result_json.h"
+
+namespace rubblequake::pipeline {
+
+namespace fs = std::filesystem;
+
+Ensemble::Ensemble(int histories, int beds) : histories_(histories), beds_(beds) {
+  if (histories < 1) throw InputError("History/Histories", std::to_string(histories), ">= 1");
+  if (beds < 1) throw InputError("Run/Beds", std::to_string(beds), ">= 1");
+}
+
+Member Ensemble::member(int m) const {
+  if (m < 0 || m >= size())
+    throw std::out_of_range("member " + std::to_string(m) + " of an ensemble of " + std::to_string(size()));
+  return Member{m, m / beds_, m % beds_};
+}
+
+std::vector<Member> Ensemble::members_of_group(int group, int groups) const {
+  if (groups < 1 || group < 0 || group >= groups)
+    throw std::invalid_argument("group " + std::to_string(group) + " of " + std::to_string(groups));
+  std::vector<Member> out;
+  for (int m = group; m < size(); m += groups) out.push_back(member(m));
+  return out;
+}
+
+std::string Ensemble::directory_name(int m) const {
+  const int width = std::max(2, static_cast<int>(std::to_string(size() - 1).size()));
+  const std::string n = std::to_string(m);
+  return "member-" + std::string(static_cast<std::size_t>(std::max(0, width - static_cast<int>(n.size()))), '0') + n;
+}
+
+namespace {
+double num_of(const nlohmann::json& j) { return j.is_null() ? std::nan("") : j.get<double>(); }
+
+Spread spread(const std::vector<double>& v) {
+  Spread s;
+  if (v.empty()) return s;
+  for (double x : v) s.mean += x;
+  s.mean /= static_cast<double>(v.size());
+  if (v.size() < 2) return s;
+  double q = 0.0;
+  for (double x : v) q += (x - s.mean) * (x - s.mean);
+  s.std = std::sqrt(q / static_cast<double>(v.size() - 1));
+  return s;
+}
+}  // namespace
+
+MemberResult member_result_from_json(const nlohmann::json& j, const std::string& where) {
+  try {
+    MemberResult r;
+    r.member = Member{j.at("member").get<int>(), j.at("history").get<int>(), j.at("bed").get<int>()};
+    r.history_seed = j.at("history_seed").is_null() ? -1 : j.at("history_seed").get<long>();
+    r.bed_seed = j.at("bed_seed").get<long>();
+    const auto& g = j.at("grains");
+    r.grains = {g.at("S").get<long>(), g.at("M").get<long>(), g.at("L").get<long>()};
+    r.bed_depth_m = num_of(j.at("bed_depth_m"));
+    r.zcom_medium_initial = num_of(j.at("zcom_medium_initial"));
+    r.zcom_medium_final = num_of(j.at("zcom_medium_final"));
+    r.zcom_large_final = num_of(j.at("zcom_large_final"));
+    r.medium_upper = j.at("boulders_in_upper_layer").at("M").get<long>();
+    r.large_upper = j.at("boulders_in_upper_layer").at("L").get<long>();
+    r.wall_s = num_of(j.at("wall_s"));
+    r.shake = dem::shake_result_from_json(j.dump());
+    dem::Metrics a, z;
+    a.zcom_medium = r.zcom_medium_initial;
+    z.zcom_medium = r.zcom_medium_final;
+    z.zcom_large = r.zcom_large_final;
+    z.medium_upper = r.medium_upper;
+    z.large_upper = r.large_upper;
+    r.shake.series = {a, z};
+    const auto& s = j.at("series");
+    r.series.time = s.at("time").get<std::vector<double>>();
+    for (const auto& x : s.at("zcom_medium")) r.series.zcom_medium.push_back(num_of(x));
+    for (const auto& x : s.at("zcom_large")) r.series.zcom_large.push_back(num_of(x));
+    r.series.medium_upper = s.at("medium_upper").get<std::vector<long>>();
+    r.series.large_upper = s.at("large_upper").get<std::vector<long>>();
+    return r;
+  } catch (const nlohmann::json::exception& e) {
+    throw RunError("'" + where + "' is not a member's result: " + e.what());
+  }
+}
+
+EnsembleSpread spread_of(const std::vector<MemberResult>& members) {
+  std::vector<double> m_upper, l_upper, z_end, z_change, energy;
+  for (const MemberResult& r : members) {
+    m_upper.push_back(static_cast<double>(r.medium_upper));
+    l_upper.push_back(static_cast<double>(r.large_upper));
+    z_end.push_back(r.zcom_medium_final);
+    z_change.push_back(r.zcom_medium_final - r.zcom_medium_initial);
+    energy.push_back(r.shake.energy_fraction);
+  }
+  return EnsembleSpread{spread(m_upper), spread(l_upper), spread(z_end), spread(z_change), spread(energy)};
+}
+
+std::vector<MemberResult> read_members(const std::string& run_dir) {
+  std::vector<fs::path> files;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(run_dir, ec))
+    if (e.is_directory() && e.path().filename().string().rfind("member-", 0) == 0) files.push_back(e.path() / "member.json");
+  if (ec) throw RunError("'" + run_dir + "': " + ec.message());
+  if (files.empty()) throw RunError("'" + run_dir + "' holds no member-NN/member.json (not an ensemble run's directory)");
+  std::sort(files.begin(), files.end());  // zero-padded names: member order
+  std::vector<MemberResult> out;
+  for (const fs::path& f : files) {
+    std::ifstream in(f);
+    if (!in) throw RunError("'" + f.string() + "' is missing");
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
+    if (j.is_discarded()) throw RunError("'" + f.string() + "' is not JSON");
+    out.push_back(member_result_from_json(j, f.string()));
+    if (out.back().member.index != static_cast<int>(out.size()) - 1)
+      throw RunError("'" + f.string() + "' holds member " + std::to_string(out.back().member.index) + ", not " +
+                     std::to_string(out.size() - 1));
+  }
+  return out;
+}
+
+}  // namespace rubblequake::pipeline
