@@ -416,6 +416,7 @@ int run_shake(const std::vector<std::string>& in_args) {
   j["wall_seconds"] = r.wall_seconds;
   if (rank == 0) {
     dem::write_series_csv(r, rd->path("metrics.csv"));
+    dem::write_taps_csv(r, rd->path("taps.csv"));
     dem::write_series_hdf5(r, bed, rd->path("metrics.h5"));
     write_file_atomically(rd->path("result.json"), j.dump() + "\n");
     const std::string figure_note = write_figures(*rd, r, p.shake.upper_layer, bed.box_x);

@@ -128,6 +128,49 @@ TEST(SeriesColumns, NamesAreTheCsvHeaderInOrder) {
   EXPECT_EQ(series_column("zcom_large_normalized"), 8);
 }
 
+// taps.csv: one row per tap, numbered from 1, its columns from tap_columns() by name.
+TEST(SeriesColumns, TapsCsvHasOneRowPerTapInTheTableOrder) {
+  const fs::path f = fs::temp_directory_path() / ("rq_taps_columns_" + std::to_string(::getpid()) + ".csv");
+  ShakeResult r;
+  for (int k = 0; k < 2; ++k) {
+    Tap t;
+    t.event = 3 + 4 * k;
+    t.gamma = 6.9 + k;
+    t.time = 100.5 * (k + 1);
+    t.at_rest = k == 0;
+    t.metrics.zcom_medium = 0.5 + 0.1 * k;
+    t.metrics.medium_upper = k;
+    t.escaped[0] = 2 * k;
+    r.taps.push_back(t);
+  }
+  write_taps_csv(r, f.string());
+  std::ifstream in(f);
+  std::string comment, header, row;
+  std::getline(in, comment);
+  std::getline(in, header);
+  std::vector<std::vector<std::string>> rows;
+  while (std::getline(in, row)) rows.push_back(split(row));
+  fs::remove(f);
+  EXPECT_EQ(comment.rfind("# ", 0), 0u) << comment;
+  const std::vector<std::string> fields = split(header);
+  ASSERT_EQ(fields.size(), tap_columns().size());
+  for (std::size_t i = 0; i < fields.size(); ++i) EXPECT_EQ(tap_column(fields[i]), static_cast<int>(i) + 1);
+  ASSERT_EQ(rows.size(), 2u);
+  for (std::size_t k = 0; k < 2; ++k) {
+    ASSERT_EQ(rows[k].size(), fields.size());
+    EXPECT_EQ(rows[k][0], std::to_string(k + 1));  // the tap's number
+    auto at = [&](const char* name) { return rows[k][static_cast<std::size_t>(tap_column(name) - 1)]; };
+    EXPECT_EQ(at("event"), std::to_string(r.taps[k].event));
+    EXPECT_NEAR(std::stod(at("gamma")), r.taps[k].gamma, 1e-9);
+    EXPECT_NEAR(std::stod(at("time_s")), r.taps[k].time, 1e-9);
+    EXPECT_EQ(at("at_rest"), k == 0 ? "1" : "0");
+    EXPECT_NEAR(std::stod(at("zcom_medium_normalized")), r.taps[k].metrics.zcom_medium, 1e-12);
+    EXPECT_EQ(at("medium_upper"), std::to_string(k));
+    EXPECT_EQ(at("escaped_S"), std::to_string(2 * k));
+  }
+  EXPECT_THROW(tap_column("zcom"), std::invalid_argument);
+}
+
 TEST(SeriesColumns, AnUnknownNameThrows) {
   EXPECT_THROW(series_column("zcom_medium"), std::invalid_argument);
   EXPECT_THROW(series_column(""), std::invalid_argument);

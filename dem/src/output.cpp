@@ -39,9 +39,69 @@ const std::vector<SeriesColumn> kSeriesColumns = {
     {"energy_fraction", "energy_fraction", "1", "fraction of the schedule energy delivered",
      [](const Metrics& m) { return m.energy_fraction; }, false},
 };
+
+// taps.csv (docs/dem.md § 5).
+const std::vector<TapColumn> kTapColumns = {
+    {"tap", "1", [](const Tap&) { return 0.0; }, true},
+    {"event", "1", [](const Tap& t) { return static_cast<double>(t.event); }, true},
+    {"gamma", "1", [](const Tap& t) { return t.gamma; }, false},
+    {"time_s", "s", [](const Tap& t) { return t.time; }, false},
+    {"run_time_s", "s", [](const Tap& t) { return t.metrics.run_time; }, false},
+    {"at_rest", "1", [](const Tap& t) { return t.at_rest ? 1.0 : 0.0; }, true},
+    {"settle_limit_s", "s", [](const Tap& t) { return t.settle_limit; }, false},
+    {"up_speed_m_per_s", "m/s", [](const Tap& t) { return t.up_speed; }, false},
+    {"zcom_medium_normalized", "1", [](const Tap& t) { return t.metrics.zcom_medium; }, false},
+    {"depth_m", "m", [](const Tap& t) { return t.metrics.depth; }, false},
+    {"medium_upper", "1", [](const Tap& t) { return static_cast<double>(t.metrics.medium_upper); }, true},
+    {"large_upper", "1", [](const Tap& t) { return static_cast<double>(t.metrics.large_upper); }, true},
+    {"escaped_S", "1", [](const Tap& t) { return static_cast<double>(t.escaped[0]); }, true},
+    {"escaped_M", "1", [](const Tap& t) { return static_cast<double>(t.escaped[1]); }, true},
+    {"escaped_L", "1", [](const Tap& t) { return static_cast<double>(t.escaped[2]); }, true},
+    {"aloft", "1", [](const Tap& t) { return static_cast<double>(t.aloft); }, true},
+};
 }  // namespace
 
 const std::vector<SeriesColumn>& series_columns() { return kSeriesColumns; }
+
+const std::vector<TapColumn>& tap_columns() { return kTapColumns; }
+
+int tap_column(const std::string& name) {
+  for (std::size_t i = 0; i < kTapColumns.size(); ++i)
+    if (name == kTapColumns[i].name) return static_cast<int>(i) + 1;
+  throw std::invalid_argument("taps.csv has no column '" + name + "'");
+}
+
+void write_taps_csv(const ShakeResult& r, const std::string& path) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp);
+    out << "# rubblequake: the bed measured after each played event (tap), at rest unless at_rest = 0 (docs/dem.md)\n";
+    const char* sep = "";
+    for (const auto& c : kTapColumns) {
+      out << sep << c.name;
+      sep = ",";
+    }
+    out << "\n";
+    long k = 0;
+    for (const Tap& t : r.taps) {
+      ++k;
+      sep = "";
+      for (const auto& c : kTapColumns) {
+        out << sep;
+        if (std::string(c.name) == "tap")
+          out << k;
+        else if (c.count)
+          out << static_cast<long>(c.value(t));
+        else
+          out << g17(c.value(t));
+        sep = ",";
+      }
+      out << "\n";
+    }
+    if (!out) throw RunError("cannot write '" + tmp + "'");
+  }
+  std::filesystem::rename(tmp, path);
+}
 
 int series_column(const std::string& name) {
   for (std::size_t i = 0; i < kSeriesColumns.size(); ++i)

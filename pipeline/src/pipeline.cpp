@@ -772,6 +772,7 @@ void Pipeline::stage_shake() {
       } else if (ranks.group_rank == 0) {
         // The member's own files, then member.json last (its presence marks the member done).
         dem::write_series_csv(msr, (mdir / "metrics.csv").string());
+        dem::write_taps_csv(msr, (mdir / "taps.csv").string());
         dem::write_series_hdf5(msr, mbed, (mdir / "metrics.h5").string());
         write_schedule_hdf5(sch, (mdir / "schedule.h5").string());
         write_schedule_csv(sch, (mdir / "schedule.csv").string());
@@ -874,6 +875,7 @@ RunOutcome Pipeline::stage_outputs() {
   const dem::Metrics& last = sr.series.back();
   if (!ensemble) {
     dem::write_series_csv(sr, rd.path("metrics.csv"));
+    dem::write_taps_csv(sr, rd.path("taps.csv"));
     dem::write_series_hdf5(sr, bed, rd.path("metrics.h5"));
     write_schedule_hdf5(schedule, rd.path("schedule.h5"));
     write_schedule_csv(schedule, rd.path("schedule.csv"));
@@ -941,6 +943,18 @@ RunOutcome Pipeline::stage_outputs() {
         << "set output 'fig_upper_layer.png'\nset ylabel 'boulders in the upper layer'\n"
         << "plot 'metrics.csv' every ::2" << using_("medium_upper") << " with linespoints lw 2 title 'M', '' every ::2"
         << using_("large_upper") << " with linespoints title 'L'\n";
+      if (!sr.taps.empty()) {
+        // fig_taps.png: the outcome at rest after each played event, with the event's Gamma
+        // (taps.csv's columns by name, dem/series_columns.h).
+        const auto tap = [](const char* y) { return std::to_string(dem::tap_column(y)); };
+        g << "set output 'fig_taps.png'\nset datafile columnheaders\nset xlabel 'tap (played event, in order)'\n"
+          << "set ylabel 'z-COM(M) / bed depth, at rest after the tap'\nset y2label 'Gamma of the event at the wall'\n"
+          << "set logscale y2\nset y2tics\nset ytics nomirror\nset key top left\n"
+          << "plot 'taps.csv' using " << tap("tap") << ":" << tap("gamma")
+          << " axes x1y2 with impulses lc rgb '#bbbbbb' title 'Gamma (right axis)', '' using " << tap("tap") << ":"
+          << tap("zcom_medium_normalized") << " with linespoints lw 2 pt 7 title 'z-COM(M) / depth'\n"
+          << "unset logscale y2\nunset y2tics\nunset y2label\nset ytics mirror\nset datafile nocolumnheaders\n";
+      }
     } else {
       // the members' z-COM: fig_zcom_compare.png (write_zcom_comparison below)
       g << "set output 'fig_upper_layer.png'\nset xlabel 'shaking time (s)'\nset ylabel 'M in the upper layer'\n"
@@ -1157,13 +1171,13 @@ RunOutcome Pipeline::stage_outputs() {
      << (s.resumed.empty() ? std::string() : " (this invocation; resumed: " + resumed_text + ")") << "\n\n";
   if (!ensemble) {
     md << "Files: result.json, run.h5, schedule.h5, schedule.csv, metrics.csv, metrics.h5, initial.dump, final.dump (OVITO), "
-          "in.lammps, log.lammps, run.log, bed/, parameters.prm"
-       << (png ? ", fig_zcom.png, fig_upper_layer.png" : "");
+          "in.lammps, log.lammps, run.log, bed/, parameters.prm, taps.csv"
+       << (png ? ", fig_zcom.png, fig_upper_layer.png" : "") << (png && !sr.taps.empty() ? ", fig_taps.png" : "");
   } else {
     md << "Files: result.json, run.h5, members.csv, run.log, parameters.prm" << (png ? ", fig_upper_layer.png" : "")
        << (p.figures ? ", zcom_runs.csv, zcom_spread.csv" : "")
        << (zcom_note.rfind("fig_zcom_compare.png", 0) == 0 ? ", fig_zcom_compare.png" : "")
-       << "; per member in member-NN/: schedule.h5, schedule.csv, metrics.csv, metrics.h5, initial.dump, final.dump "
+       << "; per member in member-NN/: schedule.h5, schedule.csv, metrics.csv, taps.csv, metrics.h5, initial.dump, final.dump "
           "(OVITO), in.lammps, log.lammps, run.log, bed/, member.json";
   }
   md << "\n";

@@ -29,4 +29,24 @@ int series_column(const std::string& name);
 /// metrics.csv's header line (the column names joined by ',', no newline).
 std::string series_header();
 
+/// One column of taps.csv: one row per tap (played event, the bed measured after it at rest).
+struct TapColumn {
+  const char* name;               ///< the field of taps.csv's header line
+  const char* unit;
+  double (*value)(const Tap&);
+  bool count;                     ///< a whole number (written as an integer)
+};
+
+/// The columns of taps.csv, in order: tap (1-based), event, gamma, time_s, run_time_s (the
+/// run's simulated time at the measurement), at_rest (1/0), settle_limit_s, up_speed_m_per_s,
+/// zcom_medium_normalized, depth_m, medium_upper, large_upper, escaped_S, escaped_M, escaped_L,
+/// aloft.  The tap's number is its row's; the value function of "tap" returns 0.
+const std::vector<TapColumn>& tap_columns();
+/// The 1-based number of the column `name` in taps.csv; std::invalid_argument when none.
+int tap_column(const std::string& name);
+
+/// taps.csv: the at-rest outcome after each played event (ShakeResult::taps), written
+/// atomically; a header and no rows when no event was played.
+void write_taps_csv(const ShakeResult& r, const std::string& path);
+
 }  // namespace rubblequake::dem
