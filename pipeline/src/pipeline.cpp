@@ -66,9 +66,6 @@ constexpr int kStageCount = 6;
 // Regolith bin/Bed/Seed + m % B), never of the rank or group that runs it.
 std::string member_name(int m, int members) { return Ensemble(members, 1).directory_name(m); }
 
-// A number of a member.json: NaN where it holds null (nlohmann writes NaN, e.g. the z-COM of L
-// in a bed without L, as null).
-double num_of(const nlohmann::json& j) { return j.is_null() ? std::nan("") : j.get<double>(); }
 
 // The run's parameters as text: the registered stages' values and "Regolith bin" re-declared with
 // its preset's defaults, set to the bin's values (the given file for a resume, parameters.prm).
@@ -850,26 +847,17 @@ RunOutcome Pipeline::stage_outputs() {
       results.push_back(member_result_from_json(members.back(), f.string()));
     }
     // The first member stands for the run in the keys of a single run (bed, schedule, outcome).
+    const MemberResult& m0 = results.front();
     bed = dem::BedDescription{};
-    const auto& m0 = members.front();
-    bed.counts[0] = m0["grains"]["S"].get<long>();
-    bed.counts[1] = m0["grains"]["M"].get<long>();
-    bed.counts[2] = m0["grains"]["L"].get<long>();
-    bed.surface = num_of(m0["bed_depth_m"]);
+    for (int k = 0; k < 3; ++k) bed.counts[k] = m0.grains[static_cast<std::size_t>(k)];
+    bed.surface = m0.bed_depth_m;
     nlohmann::json bj = nlohmann::json::parse(read_text(s.bed_dir(0) / "bed.json"));
     bed.box_x = bj.at("box_m").at(0).get<double>();
     bed.box_y = bj.at("box_m").at(1).get<double>();
     bed.packing_core = bj.value("packing_core", 0.0);
-    // the shake result's keys (dem::shake_result_json for a member); the schedule's energy is member 0's schedule's
-    sr = dem::shake_result_from_json(m0.dump());
+    // its shake result (first and last samples only); the schedule's energy is member 0's schedule's
+    sr = m0.shake;
     sr.energy_total = schedule.total_energy();
-    dem::Metrics a, z;
-    a.zcom_medium = num_of(m0["zcom_medium_initial"]);
-    z.zcom_medium = num_of(m0["zcom_medium_final"]);
-    z.zcom_large = num_of(m0["zcom_large_final"]);
-    z.medium_upper = m0["boulders_in_upper_layer"]["M"].get<long>();
-    z.large_upper = m0["boulders_in_upper_layer"]["L"].get<long>();
-    sr.series = {a, z};
   }
   const dem::Metrics& first = sr.series.front();
   const dem::Metrics& last = sr.series.back();
@@ -984,18 +972,17 @@ RunOutcome Pipeline::stage_outputs() {
 
   // Shaking/Amplitude cap: what the bin played of the schedule (history 0's, for an ensemble).
   long events_capped = 0;
-  const double energy_kept = schedule.total_energy() > 0
-                                 ? dem::cap_amplitudes(dem::round_durations(schedule, dem_params.shake), dem_params.shake, events_capped).total_energy() / schedule.total_energy()
-                                 : 1.0;
+  const ShakingSchedule capped =
+      dem::cap_amplitudes(dem::round_durations(schedule, dem_params.shake), dem_params.shake, events_capped);
+  const double energy_kept = schedule.total_energy() > 0 ? capped.total_energy() / schedule.total_energy() : 1.0;
   const std::string cap_note =
       dem_params.shake.amplitude_cap > 0
           ? "; amplitude cap " + format_number(dem_params.shake.amplitude_cap) + " m: " + std::to_string(events_capped) +
                 " events capped, energy played " + format_number(energy_kept) + " of the schedule's"
           : "";
-  long capped_again = 0;
-  dem::Elision elided_again;
-  const double program_ratio = dem::program_energy_ratio(
-      dem::played_schedule(schedule, dem_params.shake, capped_again, elided_again), dem_params.shake);
+  dem::Elision elided_again;  // the bin's own count is sr's; this is only the schedule it played
+  const double program_ratio =
+      dem::program_energy_ratio(dem::elide_quiet(capped, dem_params.shake, elided_again), dem_params.shake);
   const double energy_elided_fraction = schedule.total_energy() > 0 ? sr.energy_elided / schedule.total_energy() : 0.0;
 
   ojson stage_wall = ojson::object();
