@@ -259,3 +259,50 @@ TEST(Ballistics, GrainsUnboundInTheSimulatedFieldAreRemoved) {
   s.escape_speed = 0.0;
   EXPECT_DOUBLE_EQ(s.removal_speed(144.5), 0.0);      // removal off stays off
 }
+
+// The bin judges escape by the speed a grain left the bed with, not the speed it has slowed to
+// when the bin looks: along a free flight integrated directly (RK4, as above), launch_speed stays
+// the launch speed to 1e-9, under uniform g and under g (R / (R + z))^2, so a grain launched at
+// 1.02 v_esc is taken at every look of its way up, long after its own speed has fallen below
+// v_esc (the criterion on v_z alone missed it after the first 2 % of its rise), and one launched
+// at 0.98 v_esc is never taken.  Under the field with the surface at 0, launch speed above
+// sqrt(2 g R) is exactly "unbound": a grain that would coast out forever.
+TEST(Ballistics, EscapeIsJudgedByTheLaunchSpeedNotTheSpeedWhenTheBinLooks) {
+  const double g = 8.5e-5, surface = 1.2;
+  for (double R : {0.0, 160.0}) {
+    const double vesc = std::sqrt(2 * g * 160.0);
+    auto acc = [&](double z) { return R > 0 ? -g * std::pow(R / (R + z), 2) : -g; };
+    for (double frac : {1.02, 0.98}) {
+      const double v0 = frac * vesc;
+      double z = surface, u = v0;
+      const double h = 0.05;  // s; 2e-5 of a uniform flight of 2 v_esc / g
+      long looks = 0, taken = 0, slow = 0;
+      double worst = 0.0;
+      for (long n = 0; n < 200000 && u > 0; ++n) {
+        const double k1z = u, k1u = acc(z), k2z = u + 0.5 * h * k1u, k2u = acc(z + 0.5 * h * k1z);
+        const double k3z = u + 0.5 * h * k2u, k3u = acc(z + 0.5 * h * k2z), k4z = u + h * k3u, k4u = acc(z + h * k3z);
+        z += h / 6 * (k1z + 2 * k2z + 2 * k3z + k4z);
+        u += h / 6 * (k1u + 2 * k2u + 2 * k3u + k4u);
+        if (n % 100 != 99 || !(u > 0)) continue;  // the bin looks every 5 s
+        ++looks;
+        const double l = launch_speed(u, z, surface, g, R);
+        worst = std::max(worst, std::abs(l / v0 - 1.0));
+        if (l > vesc) ++taken;
+        if (u < vesc) ++slow;
+      }
+      EXPECT_LT(worst, 1e-9) << R << " " << frac;
+      EXPECT_GT(looks, 100) << R << " " << frac;
+      EXPECT_EQ(taken, frac > 1 ? looks : 0) << R << " " << frac;
+      if (frac > 1) EXPECT_GT(slow, 0.95 * looks) << R;  // v_z alone would have let it go at nearly every look
+    }
+  }
+  // Under the field, from the wall's rest position: launch speed above sqrt(2 g R) = unbound.
+  const double R = 144.5, vf = std::sqrt(2 * g * R);
+  for (double zh : {0.0, 50.0, 500.0, 5000.0}) {
+    const double unbound = std::sqrt(2 * g * R * R / (R + zh));  // the escape speed at height zh
+    EXPECT_NEAR(launch_speed(unbound, zh, 0.0, g, R) / vf, 1.0, 1e-12) << zh;
+    EXPECT_GT(launch_speed(unbound * 1.001, zh, 0.0, g, R), vf) << zh;
+    EXPECT_LT(launch_speed(unbound * 0.999, zh, 0.0, g, R), vf) << zh;
+  }
+  EXPECT_DOUBLE_EQ(launch_speed(0.01, surface, surface, g, 0.0), 0.01);  // at the surface: its own speed
+}

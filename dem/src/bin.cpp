@@ -242,10 +242,14 @@ struct Bin::Impl {
     return e;
   }
 
-  // Escape: grains above the bed's measured surface moving up faster than v_esc leave the body
-  // (ballistic above the bed, nothing left to stop them).  They are deleted (IDs compressed, so
-  // that the gathers stay in ID order) and counted by class; `energy` gets the kinetic (with
-  // rotation) and potential energy at gravity g they carry away, `mass` their mass.
+  // Escape: grains above the bed's measured surface moving up with a launch speed above v_esc
+  // leave the body (ballistic above the bed, nothing left to stop them).  The launch speed is the
+  // speed the grain's free flight has at the surface (dem::launch_speed: its vertical speed with
+  // the potential it has gained since, in the bin's field), so a grain is taken at the first look
+  // after it leaves, however much it has slowed since, and a fine kicked near a cloud's apex is
+  // taken when its energy is that of an escape.  They are deleted (IDs compressed, so that the
+  // gathers stay in ID order) and counted by class; `energy` gets the kinetic (with rotation) and
+  // potential energy at gravity g they carry away, `mass` their mass.
   struct Escape {
     long counts[3] = {0, 0, 0};
     double energy = 0.0, mass = 0.0;
@@ -254,22 +258,27 @@ struct Bin::Impl {
   Escape remove_escaped(double v_esc, double g) {
     Escape e;
     if (!(v_esc > 0)) return e;
-    const auto v = lmp->gather("v", 3);
+    const auto v = lmp->gather("v", 3), x = lmp->gather("x", 3), r = lmp->gather("radius", 1);
+    // A cheap first pass against the lowest grain bottom, which is below the measured surface:
+    // the potential gained from there bounds the one gained from the surface.
+    double bottom = INFINITY;
+    for (size_t i = 0; i < r.size(); ++i) bottom = std::min(bottom, x[3 * i + 2] - r[i]);
     bool any = false;
-    for (size_t i = 2; i < v.size() && !any; i += 3) any = v[i] > v_esc;
+    for (size_t i = 0; i < r.size() && !any; ++i)
+      any = v[3 * i + 2] > 0 && launch_speed(v[3 * i + 2], x[3 * i + 2], bottom, g, gravity_radius) > v_esc;
     if (!any) return e;
     const double surface = measure().surface;
-    const auto x = lmp->gather("x", 3), r = lmp->gather("radius", 1), m = lmp->gather("rmass", 1),
-               w = lmp->gather("omega", 3);
+    const auto m = lmp->gather("rmass", 1), w = lmp->gather("omega", 3);
     const auto type = lmp->gather_type();
     std::string ids;
     for (size_t i = 0; i < r.size(); ++i) {
-      if (!(v[3 * i + 2] > v_esc && x[3 * i + 2] - r[i] > surface)) continue;
+      const double vz = v[3 * i + 2], z = x[3 * i + 2];
+      if (!(vz > 0 && z - r[i] > surface && launch_speed(vz, z, surface, g, gravity_radius) > v_esc)) continue;
       ids += " " + std::to_string(i + 1);
       if (type[i] >= 1 && type[i] <= 3) ++e.counts[type[i] - 1];
-      const double v2 = v[3 * i] * v[3 * i] + v[3 * i + 1] * v[3 * i + 1] + v[3 * i + 2] * v[3 * i + 2];
+      const double v2 = v[3 * i] * v[3 * i] + v[3 * i + 1] * v[3 * i + 1] + vz * vz;
       const double w2 = w[3 * i] * w[3 * i] + w[3 * i + 1] * w[3 * i + 1] + w[3 * i + 2] * w[3 * i + 2];
-      e.energy += 0.5 * m[i] * v2 + 0.2 * m[i] * r[i] * r[i] * w2 + potential_of(m[i], x[3 * i + 2], g);  // I = (2/5) m r^2
+      e.energy += 0.5 * m[i] * v2 + 0.2 * m[i] * r[i] * r[i] * w2 + potential_of(m[i], z, g);  // I = (2/5) m r^2
       e.mass += m[i];
     }
     if (ids.empty()) return e;
@@ -1039,7 +1048,7 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
       mg = mass * p.shake.gravity;
       if (hooks.log)
         hooks.log("escape: " + std::to_string(e.counts[0]) + " S, " + std::to_string(e.counts[1]) + " M, " +
-                  std::to_string(e.counts[2]) + " L left the body (upward faster than " + format_number(v_esc) +
+                  std::to_string(e.counts[2]) + " L left the body (launched upward faster than " + format_number(v_esc) +
                   " m/s above the bed) at t = " + format_number(st.run_time) + " s");
     }
   };

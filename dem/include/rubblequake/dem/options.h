@@ -211,6 +211,16 @@ std::string preparation_inputs(const DemParameters& p);
 double ballistic_apex(double v, double g, double radius);
 double ballistic_flight_time(double v, double g, double radius);
 
+/// The speed a grain at height z (above the wall's rest position) moving vertically at vz had,
+/// or will have, at height `surface` on the same free flight: sqrt(vz^2 + 2 (Phi(z) - Phi(surface)))
+/// with Phi(z) = g z (radius 0: uniform g) or g R z / (R + z) (g (R / (R + z))^2), both conserved
+/// along a flight.  The bin removes a grain as escaped when it moves up above the bed and this
+/// launch speed exceeds the escape speed: the speed it left the bed with, not the speed it has
+/// slowed to by the time the bin looks (a fine kicked near a cloud's apex carries the energy of a
+/// launch it never had off the bed).  Under g (R / (R + z))^2 with surface 0 it is exact: the
+/// launch speed exceeds sqrt(2 g R) exactly when the grain is unbound.
+double launch_speed(double vz, double z, double surface, double g, double radius);
+
 /// Hertz contact time of two spheres (reduced mass m, radius R_eff) at impact speed v without
 /// damping: t_c = 2.868 (m^2 / (R E*^2 v))^(1/5), E* = 3 K / 4.
 double hertz_contact_time(double m_eff, double r_eff, double hertz_k, double v);
