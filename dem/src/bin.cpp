@@ -114,17 +114,30 @@ struct Bin::Impl {
   std::string contact_args(double kscale) const { return p.contact.lammps_arguments(kscale); }
 
   // skin_over_d: the neighbour skin in fine diameters (0.1 while preparing; Shaking/Neighbor skin
-  // while shaking, docs/dem.md section 9).
-  void interactions(double g, double kscale_now, double timestep, double skin_over_d = 0.1) {
+  // while shaking, docs/dem.md section 9).  `shaking`: the neighbour bins of the fines' collection
+  // are one S-S neighbour cutoff (the largest fine's diameter plus the skin; LAMMPS's default is
+  // half of it) and ghosts are communicated per collection (comm_modify mode multi): 23 % faster
+  // on a thrown ci bed, 4 % on a packed one, results equal to rounding (docs/dem.md section 9).
+  // Preparation keeps LAMMPS's defaults, so prepared beds stay bit for bit what they were.
+  void neighbors(double skin_over_d, bool shaking) {
+    const double skin = skin_over_d * p.bed.classes[0].diameter;
+    lmp->command("neighbor " + num(skin) + " multi");
+    if (shaking) {
+      const double cutoff = p.bed.classes[0].diameter * (1.0 + p.bed.size_spread) + skin;
+      lmp->command("neigh_modify delay 0 every 1 check yes binsize " + num(cutoff));
+      lmp->command("comm_modify mode multi");
+    } else {
+      lmp->command("neigh_modify delay 0 every 1 check yes");
+    }
+  }
+  void interactions(double g, double kscale_now, double timestep, double skin_over_d = 0.1, bool shaking = false) {
     const double kscale = kscale_now;
     this->kscale = kscale_now;
     gravity = g;
     dt = timestep;
-    const double skin = skin_over_d * p.bed.classes[0].diameter;
     lmp->command("pair_style granular");
     lmp->command("pair_coeff * * " + contact_args(kscale));
-    lmp->command("neighbor " + num(skin) + " multi");
-    lmp->command("neigh_modify delay 0 every 1 check yes");
+    neighbors(skin_over_d, shaking);
     lmp->command("variable rqzw equal 0.0");
     lmp->command("variable rqvw equal 0.0");
     lmp->command("region rqwall plane 0 0 0 0 0 1 side in move NULL NULL v_rqzw units box");
@@ -860,7 +873,7 @@ BedDescription Bin::load_bed(const std::string& path) {
                                   " grains, bed.json " + std::to_string(s.expected_atoms),
                      "a restart and description written together");
   const double dt_work = s.p.shake.timestep > 0 ? s.p.shake.timestep : s.auto_timestep(1.0, s.p.contact.reference_velocity);
-  s.interactions(s.p.shake.gravity, 1.0, dt_work, s.p.shake.neighbor_skin);
+  s.interactions(s.p.shake.gravity, 1.0, dt_work, s.p.shake.neighbor_skin, true);
   return s.bed;
 }
 
@@ -922,6 +935,7 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
   const double dt = p.shake.timestep > 0 ? p.shake.timestep : s.auto_timestep(1.0, vmax);
   s.dt = dt;
   s.lmp->command("timestep " + num(dt));
+  s.neighbors(p.shake.neighbor_skin, true);  // also after an in-process preparation, which keeps LAMMPS's defaults
   if (std::abs(s.gravity - p.shake.gravity) > 0 || gravity_radius != s.gravity_radius) {
     s.gravity_radius = gravity_radius;
     s.change_gravity(p.shake.gravity);
@@ -962,7 +976,7 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
     const std::string rst = (fs::path(dir) / "bin.restart").string();
     if (!is_lammps_restart(rst)) throw InputError("--resume", "'" + rst + "' is not a LAMMPS restart", "a checkpoint of rubblequake");
     s.lmp->command("read_restart " + rst);
-    s.interactions(p.shake.gravity, 1.0, dt, p.shake.neighbor_skin);
+    s.interactions(p.shake.gravity, 1.0, dt, p.shake.neighbor_skin, true);
     s.run_time = st.run_time;
     s.expected_atoms -= st.escaped[0] + st.escaped[1] + st.escaped[2];  // they left before the checkpoint
     if (hooks.log) hooks.log("resume: event " + std::to_string(st.event) + " of " + std::to_string(fg.size()) +
@@ -1078,7 +1092,7 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
     s.lmp->command("clear");
     s.base_settings();
     s.lmp->command("read_restart " + (fs::path(checkpoint_dir) / "current" / "bin.restart").string());
-    s.interactions(p.shake.gravity, 1.0, dt, p.shake.neighbor_skin);
+    s.interactions(p.shake.gravity, 1.0, dt, p.shake.neighbor_skin, true);
   };
 
   // Dump interval: a LAMMPS dump (OVITO reads it) every so many seconds of simulated time, into
