@@ -33,7 +33,7 @@ else
     # Processes that start MPI (the rubblequake executable, LAMMPS in the bin, test_fem_mpi):
     # OpenMPI's MPI_Init allocates in components it loads and unloads again, so their leak
     # reports cannot be told from ours (no usable stack); those run without leak checking.
-    mpi='^(AllClasses/DemRestitution\.|Dem(Bed|Cli|Contact|Energy|Shake|Validation)\.|RunEnsemble\.|RunManifest\.|CliMpi\.|CommandLine\.|Pipeline\.|PipelineLibrary\.|Reliability\.|Install\.|test_fem_mpi|ZcomCompare\.)|Cli\.'
+    mpi='^(AllClasses/DemRestitution\.|Dem(Bed|Cli|Contact|Energy|Shake|Validation)\.|RunEnsemble\.|RunManifest\.|CliMpi\.|CommandLine\.|Pipeline\.|PipelineLibrary\.|PipelineStages\.|Reliability\.|Install\.|test_fem_mpi|ZcomCompare\.)|Cli\.'
     # Not run here: FemConvergence.* (mesh-refinement studies, the two slowest tests under ASan;
     # the same assembly and time stepping run instrumented in every other Fem* test).
     skip='^FemConvergence\.'

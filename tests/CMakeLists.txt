@@ -23,6 +23,9 @@ if(TARGET test_pipeline_library)
   target_compile_definitions(test_pipeline_library PRIVATE RQ_EXE="$<TARGET_FILE:rubblequake>")
   add_dependencies(test_pipeline_library rubblequake)
 endif()
+# The stage registry: stages added by a research code's own file (their registration is global,
+# so they have an executable of their own).
+rq_add_test(test_pipeline_stages SOURCES test_pipeline_stages.cpp LIBS rq_pipeline rq_hdf5io TIMEOUT 300)
 # rubblequake run on ensembles: every member shakes a bin; 1 rank and mpirun -np 2 (two groups of
 # one rank) give bit-identical members; a killed run's temporary is removed by --resume.
 rq_add_test(test_run_ensemble SOURCES test_run_ensemble.cpp LIBS rq_output TIMEOUT 300 PROCESSORS 2)

@@ -10,6 +10,7 @@
 #include <mpi.h>
 
 #include <algorithm>
+#include <any>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -40,6 +41,7 @@
 #include "rubblequake/output/zcom_compare.h"
 #include "rubblequake/pipeline/run_parameters.h"
 #include "rubblequake/pipeline/run_state.h"
+#include "rubblequake/pipeline/stages.h"
 #include "rubblequake/core/content_key.h"
 
 namespace fs = std::filesystem;
@@ -181,6 +183,9 @@ struct Pipeline::State {
   std::unique_ptr<Progress> stages;
   std::vector<double> wall = std::vector<double>(kStageCount, 0.0);
   std::vector<std::string> resumed;
+  long stages_done = 0;  ///< for the stages' progress bar
+  std::vector<std::pair<std::string, double>> added_wall;  ///< the added stages' wall times, in order
+  std::map<std::string, std::any> products;  ///< the added stages' products (stages.h)
   std::ofstream runlog;
   // products of the stages
   std::string frequency_from;
@@ -366,18 +371,24 @@ RunOutcome Pipeline::run() {
   // Bad input found only by a stage (a mesh the FEM solver rejects, ...) leaves nothing behind
   // either; a run failure (RunError) keeps DIR.partial for the resume.
   try {
-    s.stages = std::make_unique<Progress>("stages", kStageCount);
+    const std::vector<StageDefinition> stages = registered_stages();
+    s.stages = std::make_unique<Progress>("stages", static_cast<long>(stages.size()));
     if (root) s.runlog.open((fs::path(work) / "run.log").string());
     s.stages->update(0);
     if (s.ensemble || ranks.world_size > 1)
       s.log("ensemble: " + std::to_string(s.n_hist) + " histories x " + std::to_string(s.n_beds) + " beds = " +
             std::to_string(s.n_members) + " members; " + std::to_string(ranks.world_size) + " ranks in " +
             std::to_string(ranks.groups) + " groups of " + std::to_string(ranks.per_member));
-    stage_frequency();
-    stage_loading();
-    stage_history();
-    stage_beds();
-    stage_shake();
+    // The registered stages in order (stages.h): the built-in ones are this class's, an added
+    // one runs through the run state like them; outputs is the last.
+    for (const StageDefinition& d : stages) {
+      if (d.name == "frequency") stage_frequency();
+      else if (d.name == "loading") stage_loading();
+      else if (d.name == "history") stage_history();
+      else if (d.name == "bed") stage_beds();
+      else if (d.name == "shake") stage_shake();
+      else if (d.name != "outputs") stage_added(d);
+    }
     if (!root) {
       ranks.barrier();  // until rank 0 has committed DIR
       dem::Lammps::forget_on_fatal_error(work);
@@ -423,6 +434,36 @@ void remove_entries(const fs::path& dir, const std::vector<std::string>& names, 
 
 }  // namespace
 
+// ---- An added stage (stages.h): made on the run's context, run or reused through the run state
+// like the built-in ones, its wall time and reuse reported under its name ----
+void Pipeline::stage_added(const StageDefinition& d) {
+  State& s = *state_;
+  Clock::time_point t0 = Clock::now();
+  StageContext ctx{options_,
+                   s.partial,
+                   fs::path(s.work),
+                   s.root,
+                   s.entries,
+                   s.keys,
+                   [&s](const std::string& line) { s.log(line); },
+                   s.p,
+                   s.dem_params,
+                   s.schedules,
+                   s.sr,
+                   s.products};
+  Stage st = d.make(ctx);
+  st.name = d.name;
+  if (!st.inputs) throw std::invalid_argument("stage '" + d.name + "': no inputs function (its key hashes them)");
+  if (!st.run) throw std::invalid_argument("stage '" + d.name + "': no run function");
+  const RunState::Outcome r = s.run_state.run(st);
+  s.keys[d.name] = r.key;
+  if (r.reused) s.resumed.push_back(d.name);
+  s.added_wall.emplace_back(d.name, seconds_since(t0));
+  s.log("stage " + d.name + (r.reused ? " reused from " + s.partial.string() : " done"));
+  s.stages->update(++s.stages_done);
+  after(options_, d.name);
+}
+
 // ---- 1. frequency (every rank: the modal stage may be collective; rank 0 saves it) ----
 void Pipeline::stage_frequency() {
   State& s = *state_;
@@ -460,7 +501,7 @@ void Pipeline::stage_frequency() {
   if (r.reused) s.resumed.push_back("frequency");
   s.wall[0] = seconds_since(t0);
   s.log("frequency f = " + format_number(p.seismic.frequency) + " Hz (" + s.frequency_from + ")");
-  s.stages->update(1);
+  s.stages->update(++s.stages_done);
   after(options_, "frequency");
 }
 
@@ -528,7 +569,7 @@ void Pipeline::stage_loading() {
   s.wall[1] = seconds_since(t0);
   s.log("loading model " + s.loading_name + " at " + c.patch + ", volume " + format_number(s.loading_volume) + " m^3" +
         (s.cache_note.empty() ? "" : "; " + s.cache_note));
-  s.stages->update(2);
+  s.stages->update(++s.stages_done);
   after(options_, "loading");
 }
 
@@ -610,7 +651,7 @@ void Pipeline::stage_history() {
         format_number(hist["gamma_eq"].get<double>()) + "; schedule " + schedule.kind + ", " +
         std::to_string(schedule.events.size()) + " events, " + format_number(schedule.total_duration()) + " s" +
         (n_hist > 1 ? " (history 0 of " + std::to_string(n_hist) + ")" : ""));
-  s.stages->update(3);
+  s.stages->update(++s.stages_done);
   s.ranks.barrier();
   after(options_, "history");
 
@@ -700,7 +741,7 @@ void Pipeline::stage_beds() {
   if (r.reused) s.resumed.push_back(n_beds == 1 ? "bed" : "beds");
   if (!s.bed_note.empty()) s.log("bed: " + s.bed_note);
   s.wall[3] = seconds_since(t0);
-  s.stages->update(4);
+  s.stages->update(++s.stages_done);
   after(options_, "bed");
 }
 
@@ -815,7 +856,7 @@ void Pipeline::stage_shake() {
     if (n > 0) s.resumed.push_back(std::to_string(n) + " finished member" + (n > 1 ? "s" : ""));
   }
   s.wall[4] = seconds_since(t0);
-  s.stages->update(5);
+  s.stages->update(++s.stages_done);
   after(options_, "shake");
 }
 
@@ -987,6 +1028,7 @@ RunOutcome Pipeline::stage_outputs() {
 
   ojson stage_wall = ojson::object();
   for (int i = 0; i < kStageCount; ++i) stage_wall[stage_names()[static_cast<std::size_t>(i)]] = number(wall[i]);
+  for (const auto& [name, w] : s.added_wall) stage_wall[name] = number(w);
   const ojson resumed_json = s.resumed;
   ojson j;
   j["output"] = s.out;
@@ -1077,6 +1119,8 @@ RunOutcome Pipeline::stage_outputs() {
   std::string resumed_text = "[";
   for (std::size_t i = 0; i < s.resumed.size(); ++i) resumed_text += (i ? ", " : "") + ojson(s.resumed[i]).dump();
   resumed_text += "]";
+  std::string added_rows;  // the added stages (stages.h), between shake and outputs
+  for (const auto& [name, w] : s.added_wall) added_rows += "| " + name + " | added stage | " + format_number(w) + " |\n";
   std::ostringstream md;
   md << "# rubblequake run\n\n"
      << (ensemble ? "" : dem::outcome_sentence(sr, schedule, dem_params.shake) + "\n\n") << "## Inputs\n\n"
@@ -1120,7 +1164,7 @@ RunOutcome Pipeline::stage_outputs() {
              : "")
      << (ensemble ? " (member 0)" : "") << " | "
      << format_number(wall[4]) << " |\n"
-     << "| outputs | | " << format_number(wall[5]) << " |\n";
+     << added_rows << "| outputs | | " << format_number(wall[5]) << " |\n";
   if (!ensemble) {
     md << "\n## Outcome\n\n"
        << "- boulders in the upper layer (" << format_number(dem_params.shake.upper_layer) << " m): M " << last.medium_upper << "/"

@@ -26,7 +26,8 @@ namespace rubblequake::pipeline {
 /// The bin preset of a run that names none (rubblequake run without --preset).
 inline constexpr const char* kDefaultPreset = "laptop";
 
-/// The stages, in order, as the run names them (result.json's stage_wall_s, the resume list).
+/// The built-in stages, in order, as the run names them (result.json's stage_wall_s, the resume
+/// list).  A research code adds stages of its own between them (stages.h, registered_stages()).
 inline const std::vector<std::string>& stage_names() {
   static const std::vector<std::string> names = {"frequency", "loading", "history", "bed", "shake", "outputs"};
   return names;
@@ -53,10 +54,12 @@ struct RunOptions {
   /// Draw the PNG figures (gnuplot), unless Output/Figures says no.
   bool figures = true;
   /// Called on every rank right after a stage's result is saved, with the stage's name
-  /// (stage_names(), and "member" after each ensemble member).  A hook may throw to stop the run
+  /// (stage_names(), an added stage's (stages.h), and "member" after each ensemble member).  A hook may throw to stop the run
   /// there, leaving DIR.partial for a resume; `rubblequake run` uses it for its test hook.
   std::function<void(const std::string& stage)> after_stage;
 };
+
+struct StageDefinition;
 
 struct RunOutcome {
   std::string output;       ///< the run directory
@@ -89,6 +92,7 @@ class Pipeline {
   void stage_history();
   void stage_beds();
   void stage_shake();
+  void stage_added(const StageDefinition& definition);  ///< a registered stage of stages.h
   RunOutcome stage_outputs();  ///< rank 0: the reports, then DIR committed
   RunOptions options_;
   std::unique_ptr<State> state_;
