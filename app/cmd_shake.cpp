@@ -57,19 +57,30 @@ class ShakeBar {
   void update(const dem::ShakeProgress& p) {
     const int pct = static_cast<int>(100.0 * std::min(1.0, p.fraction));
     const double eta = p.fraction > 1e-6 ? std::max(0.0, p.wall_seconds * (1.0 - p.fraction) / p.fraction) : 0.0;
-    char tail[160];
-    std::snprintf(tail, sizeof tail, " %3d%%  events %ld/%ld  t = %.4g s  left ~%.0f s", pct, p.events_done,
-                  p.events_total, p.schedule_time, eta);
+    char tail[200];
+    // While a tap settles the schedule time stands still: say how long the bed has been followed
+    // and the most it may take, not a time left that would read ~0 s for the whole flight.
+    if (p.settling)
+      std::snprintf(tail, sizeof tail, " %3d%%  events %ld/%ld  settling after event %ld: %.4g s of at most %.4g s", pct,
+                    p.events_done, p.events_total, p.events_done + 1, p.settle_time, p.settle_limit);
+    else
+      std::snprintf(tail, sizeof tail, " %3d%%  events %ld/%ld  t = %.4g s  left ~%.0f s", pct, p.events_done,
+                    p.events_total, p.schedule_time, eta);
+    // Without a terminal: a line every 10 % of the run, every 10 % of a settling limit, and at
+    // least one a minute while a tap settles.
+    const int settle_decile = p.settling && p.settle_limit > 0 ? static_cast<int>(10.0 * p.settle_time / p.settle_limit) : -1;
     if (tty_) {
       const int width = 30, filled = pct * width / 100;
       std::fprintf(stderr, "\rshake [%s%s]%s   ", std::string(filled, '#').c_str(),
                    std::string(width - filled, ' ').c_str(), tail);
       std::fflush(stderr);
       shown_ = true;
-    } else if (pct / 10 != last_ / 10) {
+    } else if (pct / 10 != last_ / 10 || settle_decile != last_settle_ || (p.settling && p.wall_seconds >= last_wall_ + 60.0)) {
       std::fprintf(stderr, "shake:%s\n", tail);
+      last_wall_ = p.wall_seconds;
     }
     last_ = pct;
+    last_settle_ = settle_decile;
   }
   void line(const std::string& s) {
     if (tty_ && shown_) std::fprintf(stderr, "\n");
@@ -83,7 +94,8 @@ class ShakeBar {
  private:
   bool tty_;
   bool shown_ = false;
-  int last_ = -1;
+  int last_ = -1, last_settle_ = -1;
+  double last_wall_ = 0.0;
 };
 
 // {"M": m, "L": l}

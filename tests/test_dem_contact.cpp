@@ -293,7 +293,9 @@ TEST(Ballistics, EscapeIsJudgedByTheLaunchSpeedNotTheSpeedWhenTheBinLooks) {
       EXPECT_LT(worst, 1e-9) << R << " " << frac;
       EXPECT_GT(looks, 100) << R << " " << frac;
       EXPECT_EQ(taken, frac > 1 ? looks : 0) << R << " " << frac;
-      if (frac > 1) EXPECT_GT(slow, 0.95 * looks) << R;  // v_z alone would have let it go at nearly every look
+      if (frac > 1) {
+        EXPECT_GT(slow, 0.95 * looks) << R;  // v_z alone would have let it go at nearly every look
+      }
     }
   }
   // Under the field, from the wall's rest position: launch speed above sqrt(2 g R) = unbound.

@@ -700,6 +700,9 @@ TEST(DemShake, GrainsFasterThanTheEscapeSpeedAboveTheBedLeaveAndAreCounted) {
 // The wall-clock budget is a safety limit that holds while a tap settles as well: a 2 s budget
 // ends the run during the 246 s settling after the first event (about 120,000 steps; the event
 // itself is 2,500), with the reason "budget wall" and no tap recorded for the unfinished flight.
+// Meanwhile the progress says the bed is settling after event 1, how long so far (growing, by
+// the chunks the bin runs) and the most it may take (the event's flight + margin), so that a
+// progress bar shows more than a schedule time standing still.
 TEST(DemShake, WallBudgetHoldsWhileATapSettles) {
   DemParameters p = small_bed();
   p.shake.between_events = "settle";
@@ -708,11 +711,30 @@ TEST(DemShake, WallBudgetHoldsWhileATapSettles) {
   const ShakingSchedule given = read_schedule_file(write_schedule(rq_test::fresh_dir("sched-wall")));
   Bin bin(p, rq_test::fresh_dir("wall").string());
   bin.load_bed(prepared().string());
-  const ShakeResult r = bin.shake(given);
+  std::vector<ShakeProgress> seen;
+  Hooks h;
+  h.progress = [&](const ShakeProgress& pr) { seen.push_back(pr); };
+  const ShakeResult r = bin.shake(given, h);
   EXPECT_EQ(r.stop_reason, "budget wall");
   EXPECT_TRUE(r.taps.empty());
   EXPECT_LT(r.run_time, 246.0);
   EXPECT_GE(r.wall_seconds, 2.0);
+  std::vector<ShakeProgress> settling;
+  for (const auto& pr : seen)
+    if (pr.settling) settling.push_back(pr);
+  ASSERT_GE(settling.size(), 2u);
+  EXPECT_FALSE(seen.front().settling);  // the event itself
+  for (std::size_t i = 0; i < settling.size(); ++i) {
+    EXPECT_EQ(settling[i].events_done, 0);
+    EXPECT_GT(settling[i].settle_limit, p.shake.settle_margin);
+    EXPECT_LE(settling[i].settle_time, settling[i].settle_limit);
+    if (i > 0) {
+      EXPECT_GT(settling[i].settle_time, settling[i - 1].settle_time);
+    }
+    EXPECT_EQ(settling[i].schedule_time, settling[0].schedule_time);  // the schedule time stands still
+  }
+  // Settling time is run time after the event: at most what the run spent after it.
+  EXPECT_LE(settling.back().settle_time, r.run_time - settling[0].schedule_time + 1e-6);
 }
 
 // With a Landed fraction, a tap ends when the bed has landed (the grains near its surface at rest,

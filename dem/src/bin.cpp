@@ -1113,8 +1113,12 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
     if (!hooks.progress) return;
     const double end = p.shake.budget_time > 0 ? std::min(p.shake.budget_time, schedule.total_duration())
                                                : schedule.total_duration();
-    hooks.progress({static_cast<long>(st.event), static_cast<long>(fg.size()), st.shaken, end,
-                    end > 0 ? std::min(1.0, st.shaken / end) : 0.0, wall_elapsed()});
+    ShakeProgress pr{static_cast<long>(st.event), static_cast<long>(fg.size()), st.shaken, end,
+                     end > 0 ? std::min(1.0, st.shaken / end) : 0.0, wall_elapsed()};
+    pr.settling = st.settling;
+    pr.settle_time = st.settling ? st.settle_time : 0.0;
+    pr.settle_limit = st.settling ? st.settle_limit : 0.0;
+    hooks.progress(pr);
   };
   auto stop_for_budget = [&]() -> bool {
     st.stop_reason = stop_reason(p.shake, st.taps, st.series, st.shaken, wall_elapsed());

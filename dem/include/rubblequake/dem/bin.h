@@ -126,6 +126,10 @@ struct ShakeProgress {
   double schedule_time = 0, schedule_end = 0;  ///< s
   double fraction = 0;                          ///< of the run (time or budget)
   double wall_seconds = 0;
+  /// Between events = settle: the bed is being followed to rest after event `events_done`
+  /// (1-based); settle_time of at most settle_limit s so far (the schedule time stands still).
+  bool settling = false;
+  double settle_time = 0, settle_limit = 0;  ///< s
 };
 
 struct Hooks {
