@@ -169,9 +169,7 @@ struct Bin::Impl {
     define_gravity(g);
   }
   // The potential energy of mass m at height z in that field (0 at the wall's rest position).
-  double potential_of(double m, double z, double g) const {
-    return gravity_radius > 0 ? m * g * gravity_radius * z / (gravity_radius + z) : m * g * z;
-  }
+  double potential_of(double m, double z, double g) const { return m * specific_potential(z, g, gravity_radius); }
 
   void change_contacts(double kscale_now) {
     const double kscale = kscale_now;

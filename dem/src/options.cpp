@@ -254,9 +254,12 @@ double ballistic_flight_time(double v, double g, double radius) {
   return 2.0 * std::sqrt(a * a * a / gm) * (kPiOptions - eta0 + std::sin(eta0));
 }
 
+double specific_potential(double z, double g, double radius) {
+  return radius > 0 ? g * radius * z / (radius + z) : g * z;
+}
+
 double launch_speed(double vz, double z, double surface, double g, double radius) {
-  auto phi = [&](double h) { return radius > 0 ? g * radius * h / (radius + h) : g * h; };
-  return std::sqrt(std::max(0.0, vz * vz + 2.0 * (phi(z) - phi(surface))));
+  return std::sqrt(std::max(0.0, vz * vz + 2.0 * (specific_potential(z, g, radius) - specific_potential(surface, g, radius))));
 }
 
 std::string preparation_inputs(const DemParameters& p) {

@@ -220,6 +220,9 @@ double ballistic_flight_time(double v, double g, double radius);
 /// launch it never had off the bed).  Under g (R / (R + z))^2 with surface 0 it is exact: the
 /// launch speed exceeds sqrt(2 g R) exactly when the grain is unbound.
 double launch_speed(double vz, double z, double surface, double g, double radius);
+/// Phi(z) above: the potential per unit mass at height z, 0 at the wall's rest position (the
+/// energy ledger's potential, Bin's, is m Phi).
+double specific_potential(double z, double g, double radius);
 
 /// Hertz contact time of two spheres (reduced mass m, radius R_eff) at impact speed v without
 /// damping: t_c = 2.868 (m^2 / (R E*^2 v))^(1/5), E* = 3 K / 4.
