@@ -452,9 +452,7 @@ int run_shake(const std::vector<std::string>& in_args) {
                : "")
        << "- taps (events played, the bed measured after each" << (p.shake.between_events == "settle" ? " at rest" : "")
        << "): " << r.taps.size()
-       << (r.taps_not_at_rest > 0 && p.shake.between_events == "settle"
-               ? ", " + std::to_string(r.taps_not_at_rest) + " of them STILL MOVING at their settling limit"
-               : "")
+       << dem::tap_endings_note(r, p.shake)
        << (r.taps.empty() ? "" : "; z-COM(M)/depth after the last: " + format_number(r.taps.back().metrics.zcom_medium))
        << "\n"
        << "- grains escaped (upward faster than " << format_number(r.escape_speed) << " m/s above the bed"

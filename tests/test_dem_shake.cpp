@@ -419,6 +419,57 @@ TEST(DemShake, QuietEventsAreElidedCountedAndTheRestPlayedAsIfAlone) {
   EXPECT_EQ(r.wall_work, h.wall_work);
 }
 
+// The landed hold: a tap is taken once the bed has been landed (back on the wall with at least half
+// its resting wall contacts, its depth within 10 % of its depth at rest) for Landed hold s, before
+// the KE threshold is met.  The two thrown events of the
+// taps test (Gamma 37 and 74 at 0.2 Hz), followed to rest and with a hold of 10 s.  The run is
+// deterministic, so both follow one trajectory until the held tap: the held tap is taken earlier,
+// at least the hold after the event, with no grain aloft and the bed no deeper than the
+// tolerance, and its outcome is the KE-only run's at the same time.  Not counted as a tap not at
+// rest.
+TEST(DemShake, ALandedHoldTakesTheTapBeforeTheBedIsQuiteAtRest) {
+  DemParameters p = small_bed();
+  p.shake.between_events = "settle";
+  p.shake.settle_margin = 300.0;
+  const ShakingSchedule given = read_schedule_file(write_schedule(rq_test::fresh_dir("sched-hold")));
+  auto run = [&](double hold, const std::string& name) {
+    p.shake.landed_hold = hold;
+    Bin bin(p, rq_test::fresh_dir(name).string());
+    bin.load_bed(prepared().string());
+    return bin.shake(given);
+  };
+  const ShakeResult rest = run(0.0, "hold-off");
+  const double hold = 10.0;
+  const ShakeResult held = run(hold, "hold-on");
+  ASSERT_EQ(rest.taps.size(), 2u);
+  ASSERT_EQ(held.taps.size(), 2u);
+  const Tap& a = rest.taps[0];
+  const Tap& b = held.taps[0];
+  std::printf("  tap 1 at rest after %.1f s (z-COM(M)/depth %.4f, depth %.3f m); held: %.1f s (%.4f, %.3f m, landed %d)\n",
+              a.time, a.metrics.zcom_medium, a.metrics.depth, b.time, b.metrics.zcom_medium, b.metrics.depth, b.landed);
+  EXPECT_TRUE(a.at_rest);
+  EXPECT_FALSE(a.landed);
+  ASSERT_TRUE(b.landed);
+  EXPECT_FALSE(b.at_rest);
+  EXPECT_LT(b.time, a.time);                                   // the hold ends the tap sooner
+  EXPECT_GE(b.time, given.events[0].duration + hold);           // landed for the hold, after the event
+  EXPECT_EQ(b.aloft, 0);                                        // Landed fraction 0: no grain aloft
+  const double rest_depth = rest.series.front().depth;
+  EXPECT_LE(b.metrics.depth, (1 + kLandedDepthTolerance) * rest_depth + 1e-12);
+  // One trajectory until the held tap: the KE-only run's sample at that time is the held tap.
+  bool found = false;
+  for (const Metrics& m : rest.series)
+    if (std::abs(m.run_time - b.time) < 1e-9) {
+      found = true;
+      EXPECT_EQ(m.zcom_medium, b.metrics.zcom_medium);
+    }
+  EXPECT_TRUE(found);
+  EXPECT_EQ(held.taps_not_at_rest, 0);
+  EXPECT_NE(taps_json(held.taps).find("\"landed\":true"), std::string::npos);
+  EXPECT_NE(outcome_sentence(held, given, p.shake).find("10 s after the bed landed"), std::string::npos)
+      << outcome_sentence(held, given, p.shake);
+}
+
 // Taps: in "settle" mode each event is followed until the bed is at rest, at most the event's
 // flight (2 v_up / g) / (1 - e) plus the margin; the bed is measured then, once per event.
 TEST(DemShake, EachEventIsFollowedToRestWithinItsFlightAndMeasuredAsATap) {

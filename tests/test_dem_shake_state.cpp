@@ -82,6 +82,9 @@ TEST(ShakeParts, CheckpointStateReadsBackBitForBit) {
   st.next_checkpoint = 600.0;
   st.next_dump = 0.0;
   st.dumps = 3;
+  st.rest_depth = 1.2345678901234567;
+  st.landed_at = 123.0 / 7.0;
+  st.rest_wall_contacts = 77;
   st.series = {some_metrics(1), some_metrics(2)};
   st.event_shaken = {50.7614, 0.0, 1.0 / 7.0};
   for (int k = 0; k < 2; ++k) {
@@ -95,6 +98,7 @@ TEST(ShakeParts, CheckpointStateReadsBackBitForBit) {
     t.escaped[0] = 3 * k;
     t.escaped[2] = k;
     t.aloft = 5 - k;
+    t.landed = k == 1;
     t.metrics = some_metrics(3 + k);
     st.taps.push_back(t);
   }
@@ -127,6 +131,11 @@ TEST(ShakeParts, CheckpointStateReadsBackBitForBit) {
   EXPECT_EQ(b.taps[1].aloft, 4);
   EXPECT_EQ(b.taps[1].escaped[2], 1);
   EXPECT_EQ(b.taps[0].at_rest, true);
+  EXPECT_EQ(b.taps[1].landed, true);
+  EXPECT_EQ(b.taps[0].landed, false);
+  EXPECT_EQ(b.rest_depth, st.rest_depth);
+  EXPECT_EQ(b.landed_at, st.landed_at);
+  EXPECT_EQ(b.rest_wall_contacts, 77);
   expect_same(b.taps[1].metrics, st.taps[1].metrics);
   EXPECT_EQ(b.escaped[1], 1);
   EXPECT_EQ(b.tap_escaped[0], 2);
@@ -235,6 +244,37 @@ TEST(ShakeParts, WallWorkOfAChunkIsTheTrapezoidalIntegralOfThePower) {
   EXPECT_GT(e1, 0.0);
   EXPECT_NEAR(e1 / e2, 4.0, 0.05);  // halving dt quarters the error
   EXPECT_LT(e2 / std::abs(exact), 1e-4);
+}
+
+// The landed hold, along a bed's settling.  Landed: on the wall with at least half its grains
+// touching it at rest (a compact bed in flight touches it with none), and its depth back within
+// 10 % of its depth at rest.  The hold counts from the first of an unbroken run of landed samples:
+// a bounce (off the wall again) restarts it.
+TEST(ShakeParts, LandedHoldCountsFromTheBedBackOnTheWallAndRestartsAtABounce) {
+  const double rest = 1.23;
+  const long touching = 40;
+  EXPECT_FALSE(bed_landed(0, touching, 47.0, rest));           // a cloud
+  EXPECT_FALSE(bed_landed(0, touching, 1.0 * rest, rest));     // a compact bed a few cm up
+  EXPECT_FALSE(bed_landed(19, touching, 1.0 * rest, rest));    // touching down with fewer than half
+  EXPECT_FALSE(bed_landed(40, touching, 1.12 * rest, rest));   // down, but still 12 % deep
+  EXPECT_TRUE(bed_landed(20, touching, 1.05 * rest, rest));
+  EXPECT_FALSE(bed_landed(40, -1, rest, rest));                 // nothing at rest to compare with
+  EXPECT_FALSE(bed_landed(40, touching, rest, -1.0));
+  const double hold = 900.0;
+  double at = -1.0;
+  EXPECT_FALSE(landed_hold_over(at, 100.0, false, hold));
+  EXPECT_EQ(at, -1.0);
+  EXPECT_FALSE(landed_hold_over(at, 400.0, true, hold));  // landed
+  EXPECT_EQ(at, 400.0);
+  EXPECT_FALSE(landed_hold_over(at, 1000.0, true, hold));
+  EXPECT_EQ(at, 400.0);                                    // later landed samples do not move it
+  EXPECT_FALSE(landed_hold_over(at, 1200.0, false, hold));  // a bounce: the hold starts again
+  EXPECT_EQ(at, -1.0);
+  EXPECT_FALSE(landed_hold_over(at, 1250.0, true, hold));
+  EXPECT_FALSE(landed_hold_over(at, 2149.0, true, hold));
+  EXPECT_TRUE(landed_hold_over(at, 2150.0, true, hold));   // 900 s of landed samples
+  double off = -1.0;
+  EXPECT_FALSE(landed_hold_over(off, 5000.0, true, 0.0));  // off
 }
 
 // The at-rest verdict after an event, case by case.

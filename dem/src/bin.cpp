@@ -990,6 +990,8 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
     m0.kinetic = st.ke0;
     st.series.push_back(m0);
     st.rest_surface = m0.surface;
+    st.rest_depth = m0.depth;
+    st.rest_wall_contacts = c0.wall_contacts;
     st.next_checkpoint = p.shake.checkpoint_interval;
   }
 
@@ -1065,8 +1067,11 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
     }
   };
 
+  long wall_contacts = 0;  // grains touching the wall at the last sample (the landed hold)
   auto record = [&] {
-    st.max_overlap = std::max(st.max_overlap, s.contact_energy().max_overlap);
+    const ContactEnergy c = s.contact_energy();
+    st.max_overlap = std::max(st.max_overlap, c.max_overlap);
+    wall_contacts = c.wall_contacts;
     Metrics m = s.measure();
     m.time = st.shaken;
     m.run_time = st.run_time;
@@ -1131,9 +1136,10 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
     return sum;
   };
   // The bed after an event: a tap, measured now.
-  auto record_tap = [&](const ShakingEvent& ev, bool at_rest, long aloft) {
+  auto record_tap = [&](const ShakingEvent& ev, bool at_rest, long aloft, bool landed) {
     Tap t;
     t.aloft = aloft;
+    t.landed = landed && !at_rest;
     t.event = static_cast<long>(fg[st.event]);
     t.gamma = gamma_at_wall(ev);
     t.time = st.run_time;
@@ -1151,7 +1157,9 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
     t.metrics.energy_fraction = total_energy > 0 ? delivered_now() / total_energy : 0.0;
     st.taps.push_back(t);
     st.rest_surface = t.metrics.surface;
-    if (!at_rest) ++st.taps_not_at_rest;
+    st.rest_depth = t.metrics.depth;
+    if (p.shake.landed_hold > 0) st.rest_wall_contacts = s.contact_energy().wall_contacts;
+    if (!at_rest && !t.landed) ++st.taps_not_at_rest;
   };
   // The largest upward grain speed now (0 if every grain falls or rests).
   auto largest_up_speed = [&] {
@@ -1182,27 +1190,43 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
       // The bed has landed (Landed fraction > 0): the grains below that height at rest, and at most
       // that fraction of all grains, fines only, still higher.
       const double top = st.rest_surface > 0 ? st.rest_surface + 2.0 * largest_diameter : INFINITY;
-      const SettleVerdict verdict =
-          settle_verdict(s.landing(p.shake.gravity, top), p.shake.settle_ke_threshold, p.shake.landed_fraction);
+      const LandingCounts landing = s.landing(p.shake.gravity, top);
+      const SettleVerdict verdict = settle_verdict(landing, p.shake.settle_ke_threshold, p.shake.landed_fraction);
       const bool settled = verdict.settled;
       const double ratio = verdict.ratio;
-      const long aloft = verdict.aloft;
-      if (settled || st.settle_time >= st.settle_limit) {
+      long aloft = verdict.aloft;
+      // The landed hold: the bed landed (bed_landed: on the wall again, its depth back within
+      // kLandedDepthTolerance of its depth at rest) at every sample of the last Landed hold s.  The
+      // chunk's sample is taken first (it does not depend on the tap): the hold reads its depth and
+      // wall contacts.
+      record();
+      // It relaxes the KE threshold only: the grains aloft are held to the at-rest rule (none, or
+      // Landed fraction of fines).
+      const bool held = !settled && p.shake.landed_hold > 0 &&
+                        landed_hold_over(st.landed_at, st.settle_time,
+                                         bed_landed(wall_contacts, st.rest_wall_contacts, st.series.back().depth, st.rest_depth),
+                                         p.shake.landed_hold) &&
+                        aloft_allowed(landing, p.shake.landed_fraction);
+      if (held) aloft = landing.aloft;
+      if (settled || held || st.settle_time >= st.settle_limit) {
         if (hooks.log)
           hooks.log("settle after event " + std::to_string(st.event + 1) + ": " +
                     (settled ? (aloft > 0 ? "the bed has landed (" + std::to_string(aloft) + " fines still aloft)"
                                           : std::string("at rest"))
-                             : "STILL MOVING at the settling limit (the event's flight + margin)") +
+                     : held ? "landed " + format_number(st.settle_time - st.landed_at) +
+                                  " s ago (on the wall, its depth back within " + format_number(100 * kLandedDepthTolerance) +
+                                  " % of its depth at rest), taken before the KE threshold"
+                            : "STILL MOVING at the settling limit (the event's flight + margin)") +
                     " after " + format_number(st.settle_time) + " s of " + format_number(st.settle_limit) +
                     " s allowed (KE ratio " + format_number(ratio) + ", largest upward speed at the event's end " +
                     format_number(st.up_speed) + " m/s)");
-        record_tap(ev, settled, aloft);
+        record_tap(ev, settled, aloft, held);
         st.settling = false;
         st.settle_time = 0.0;
+        st.landed_at = -1.0;
         ++st.event;
         st.tau = 0.0;
       }
-      record();
       trajectory_dump();
       checkpoint();
       report_progress();  // settling: the schedule time shaken stays where the event left it
@@ -1263,7 +1287,7 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
       } else {
         st.up_speed = 0.0;
         st.settle_limit = 0.0;
-        record_tap(ev, false, 0);  // "immediate": the next event starts at once, the bed as it is
+        record_tap(ev, false, 0, false);  // "immediate": the next event starts at once, the bed as it is
         ++st.event;
         st.tau = 0.0;
       }
@@ -1448,6 +1472,17 @@ void require_playable(const ShakingSchedule& given, const ShakeSpec& shake) {
                      "<= " + format_number(max_wall_amplitude) + " m");
 }
 
+std::string tap_endings_note(const ShakeResult& r, const ShakeSpec& shake) {
+  if (shake.between_events != "settle") return "";
+  std::string s;
+  if (r.taps_not_at_rest > 0) s += ", " + std::to_string(r.taps_not_at_rest) + " of them STILL MOVING at their settling limit";
+  const auto landed = std::count_if(r.taps.begin(), r.taps.end(), [](const Tap& t) { return t.landed; });
+  if (landed > 0)
+    s += ", " + std::to_string(landed) + " of them taken " + format_number(shake.landed_hold) +
+         " s after the bed landed (Landed hold), before the KE threshold";
+  return s;
+}
+
 std::string outcome_sentence(const ShakeResult& r, const ShakingSchedule& schedule, const ShakeSpec& shake) {
   std::ostringstream s;
   auto f = [](double v) { return format_number(v); };
@@ -1487,7 +1522,8 @@ std::string outcome_sentence(const ShakeResult& r, const ShakingSchedule& schedu
     s << "; the loudest event (Gamma = " << f(gmax) << " at the wall) threw the bed off it";
   if (r.series.empty()) return s.str() + ".";
   const Metrics& a = r.series.front();
-  const Metrics& z = r.taps.empty() || !r.taps.back().at_rest ? r.series.back() : r.taps.back().metrics;
+  const bool outcome_tap = !r.taps.empty() && (r.taps.back().at_rest || r.taps.back().landed);
+  const Metrics& z = outcome_tap ? r.taps.back().metrics : r.series.back();
   const double dz = z.zcom_medium - a.zcom_medium;
   s << ", and ";
   if (z.medium_upper > a.medium_upper || z.large_upper > a.large_upper)
@@ -1501,7 +1537,9 @@ std::string outcome_sentence(const ShakeResult& r, const ShakingSchedule& schedu
   else
     s << "the M boulders' height changed (z-COM(M)/depth " << f(a.zcom_medium) << " -> " << f(z.zcom_medium)
       << ") with the upper-layer counts unchanged";
-  s << (!r.taps.empty() && !r.taps.back().at_rest && shake.between_events == "settle" ? ", measured with the bed still moving" : "");
+  s << (!r.taps.empty() && !outcome_tap && shake.between_events == "settle" ? ", measured with the bed still moving"
+        : !r.taps.empty() && r.taps.back().landed ? ", measured " + f(shake.landed_hold) + " s after the bed landed"
+                                                  : "");
   const long escaped = r.escaped[0] + r.escaped[1] + r.escaped[2];
   if (escaped > 0)
     s << "; " << escaped << " grain" << (escaped == 1 ? "" : "s") << " (S " << r.escaped[0] << ", M " << r.escaped[1] << ", L "

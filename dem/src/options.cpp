@@ -145,6 +145,7 @@ void ShakeSpec::validate() const {
   require_in_range("amplitude cap", amplitude_cap, 0.0, max_wall_amplitude, "m");
   require_in_range("quiet gamma", quiet_gamma, 0.0, 1e3, "");
   require_in_range("landed fraction", landed_fraction, 0.0, 0.1, "");
+  require_in_range("landed hold", landed_hold, 0.0, 1e7, "s");
   if (between_events != "settle" && between_events != "immediate")
     throw InputError("between events", "'" + between_events + "'", "settle | immediate");
   if (duration_rounding != "half periods" && duration_rounding != "exact" && duration_rounding != "energy")

@@ -58,6 +58,7 @@ const std::vector<TapColumn> kTapColumns = {
     {"escaped_M", "1", [](const Tap& t) { return static_cast<double>(t.escaped[1]); }, true},
     {"escaped_L", "1", [](const Tap& t) { return static_cast<double>(t.escaped[2]); }, true},
     {"aloft", "1", [](const Tap& t) { return static_cast<double>(t.aloft); }, true},
+    {"landed", "1", [](const Tap& t) { return t.landed ? 1.0 : 0.0; }, true},
 };
 }  // namespace
 
@@ -75,7 +76,7 @@ void write_taps_csv(const ShakeResult& r, const std::string& path) {
   const std::string tmp = path + ".tmp";
   {
     std::ofstream out(tmp);
-    out << "# rubblequake: the bed measured after each played event (tap), at rest unless at_rest = 0 (docs/dem.md)\n";
+    out << "# rubblequake: the bed measured after each played event (tap), at rest unless at_rest = 0 (landed = 1: Landed hold s after landing; docs/dem.md)\n";
     const char* sep = "";
     for (const auto& c : kTapColumns) {
       out << sep << c.name;

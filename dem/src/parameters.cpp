@@ -100,6 +100,10 @@ void visit(D& d, F& f) {
         "A tap ends when the bed has landed: the grains within two largest-grain diameters above its surface before "
         "the event at rest, and at most this fraction of all grains (fines only) still in flight above; "
         "they land during the next event (taps[].aloft counts them).  0: every grain at rest.");
+    f("Landed hold", d.shake.landed_hold, P::Double(0, 1e7),
+        "A tap may also be taken this long after the bed has landed (on the wall with half its resting wall "
+        "contacts, its depth back within 10 % of its depth at rest), before Settle KE threshold is met; taps[].landed marks it.  "
+        "0: off, s.");
     f("Plateau taps", d.shake.plateau_taps, P::Integer(0),
         "Stop when z-COM(M)/depth measured at rest after each of the last N taps spans less than "
         "Plateau tolerance (0: off; N >= 2).  The plateau of the outcome: Plateau window looks at the "

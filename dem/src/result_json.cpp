@@ -38,6 +38,7 @@ ojson tap_json(const Tap& t) {
                {"gamma", num(t.gamma)},
                {"time_s", num(t.time)},
                {"at_rest", t.at_rest},
+               {"landed", t.landed},
                {"settle_limit_s", num(t.settle_limit)},
                {"up_speed_m_per_s", num(t.up_speed)},
                {"zcom_medium", num(t.metrics.zcom_medium)},
@@ -59,6 +60,7 @@ Tap tap_of(const ojson& t) {
   a.gamma = num_of(t.at("gamma"));
   a.time = num_of(t.at("time_s"));
   a.at_rest = t.at("at_rest").get<bool>();
+  a.landed = t.value("landed", false);
   a.settle_limit = num_of(t.at("settle_limit_s"));
   a.up_speed = num_of(t.at("up_speed_m_per_s"));
   a.metrics.zcom_medium = num_of(t.at("zcom_medium"));

@@ -75,6 +75,9 @@ ShakeState from_json(const json& j) {
   st.settle_limit = number_from_json(j.at("settle_limit"));
   st.up_speed = number_from_json(j.at("up_speed"));
   if (j.contains("rest_surface")) st.rest_surface = number_from_json(j.at("rest_surface"));
+  if (j.contains("rest_depth")) st.rest_depth = number_from_json(j.at("rest_depth"));
+  if (j.contains("landed_at")) st.landed_at = number_from_json(j.at("landed_at"));
+  if (j.contains("rest_wall_contacts")) st.rest_wall_contacts = j.at("rest_wall_contacts");
   st.taps_not_at_rest = j.at("taps_not_at_rest");
   for (const auto& t : j.at("taps")) {
     Tap tap;
@@ -88,6 +91,7 @@ ShakeState from_json(const json& j) {
     if (t.size() > 7)
       for (int k = 0; k < 3; ++k) tap.escaped[k] = t.at(7).at(k);
     if (t.size() > 8) tap.aloft = t.at(8);
+    if (t.size() > 9) tap.landed = t.at(9);
     st.taps.push_back(tap);
   }
   if (j.contains("escaped"))  // absent in checkpoints written before escape was counted
@@ -131,11 +135,14 @@ std::string shake_state_text(const ShakeState& st) {
   j["settle_limit"] = num(st.settle_limit);
   j["up_speed"] = num(st.up_speed);
   j["rest_surface"] = num(st.rest_surface);
+  j["rest_depth"] = num(st.rest_depth);
+  j["landed_at"] = num(st.landed_at);
+  j["rest_wall_contacts"] = st.rest_wall_contacts;
   j["taps_not_at_rest"] = st.taps_not_at_rest;
   json taps = json::array();
   for (const Tap& t : st.taps)
     taps.push_back({t.event, num(t.gamma), num(t.time), num(t.settle_limit), num(t.up_speed), t.at_rest,
-                    metrics_json(t.metrics), {t.escaped[0], t.escaped[1], t.escaped[2]}, t.aloft});
+                    metrics_json(t.metrics), {t.escaped[0], t.escaped[1], t.escaped[2]}, t.aloft, t.landed});
   j["taps"] = taps;
   j["escaped"] = {st.escaped[0], st.escaped[1], st.escaped[2]};
   j["tap_escaped"] = {st.tap_escaped[0], st.tap_escaped[1], st.tap_escaped[2]};
@@ -205,6 +212,11 @@ double chunk_work(double weighted_mean_power, long n, double dt) {
 
 double trapezoid_weight(long k, long n) { return 1.0 - 0.5 * (k == 0) - 0.5 * (k == n); }
 
+bool aloft_allowed(const LandingCounts& l, double landed_fraction) {
+  return l.aloft == 0 ||
+         (l.aloft_boulders == 0 && static_cast<double>(l.aloft) <= landed_fraction * static_cast<double>(l.natoms));
+}
+
 SettleVerdict settle_verdict(const LandingCounts& l, double threshold, double landed_fraction) {
   SettleVerdict v;
   v.ratio = l.ratio_all;
@@ -212,13 +224,26 @@ SettleVerdict settle_verdict(const LandingCounts& l, double threshold, double la
     v.settled = true;
     return v;
   }
-  if (l.aloft > 0 && l.ratio < threshold && l.aloft_boulders == 0 &&
-      static_cast<double>(l.aloft) <= landed_fraction * static_cast<double>(l.natoms)) {
+  if (l.aloft > 0 && l.ratio < threshold && aloft_allowed(l, landed_fraction)) {
     v.settled = true;
     v.ratio = l.ratio;
     v.aloft = l.aloft;
   }
   return v;
+}
+
+bool bed_landed(long wall_contacts, long rest_wall_contacts, double depth, double rest_depth) {
+  if (rest_depth <= 0 || rest_wall_contacts <= 0) return false;
+  return 2 * wall_contacts >= rest_wall_contacts && depth > 0 && depth <= (1.0 + kLandedDepthTolerance) * rest_depth;
+}
+
+bool landed_hold_over(double& landed_at, double settle_time, bool landed, double hold) {
+  if (!landed || hold <= 0) {
+    landed_at = -1.0;
+    return false;
+  }
+  if (landed_at < 0) landed_at = settle_time;
+  return settle_time - landed_at >= hold;
 }
 
 double settle_limit(double up_speed, double g, double radius, double restitution, double margin) {

@@ -74,6 +74,10 @@ struct Tap {
   double settle_limit = 0;    ///< the settling limit the event's flight gave, s (0 in "immediate")
   double up_speed = 0;        ///< the largest upward grain speed at the event's end, m/s
   bool at_rest = false;       ///< the KE threshold was met before the limit
+  /// Taken ShakeSpec::landed_hold after the bed had landed (bed_landed: on the wall again, its
+  /// depth back within kLandedDepthTolerance of its depth at rest), before the KE threshold was met:
+  /// the outcome of a landed bed, not of one at rest (not counted in taps_not_at_rest).
+  bool landed = false;
   long escaped[3] = {0, 0, 0};  ///< S, M, L grains that left the body during this tap (ShakeSpec::escape_speed)
   long aloft = 0;             ///< fines still in flight when the tap was taken (ShakeSpec::landed_fraction; 0: every grain at rest)
   Metrics metrics;            ///< z-COM(M)/depth, M and L in the upper layer, depth, ...
@@ -215,7 +219,7 @@ std::string stop_reason(const ShakeSpec& spec, const std::vector<Tap>& taps, con
 ShakingSchedule cap_amplitudes(const ShakingSchedule& schedule, const ShakeSpec& shake, long& capped);
 
 /// The taps as a JSON array (text): one object per played event with, in this order, "event",
-/// "gamma", "time_s", "at_rest", "settle_limit_s", "up_speed_m_per_s", "zcom_medium", "depth_m",
+/// "gamma", "time_s", "at_rest", "landed", "settle_limit_s", "up_speed_m_per_s", "zcom_medium", "depth_m",
 /// "upper_layer" ({"M": n, "L": n}), "escaped" ({"S", "M", "L"}) and "aloft" (not finite: null):
 /// the keys of shake --json, run's result.json and member.json (docs/dem.md § 5), written by the
 /// one tap writer of result_json.cpp.
@@ -244,6 +248,9 @@ void require_playable(const ShakingSchedule& schedule, const ShakeSpec& shake);
 /// (whether the schedule was complete or where it stopped, whether the wall ever out-accelerated
 /// gravity, and what the boulders did).  `schedule` is the one given to Bin::shake.
 std::string outcome_sentence(const ShakeResult& r, const ShakingSchedule& schedule, const ShakeSpec& shake);
+/// How the taps ended, for a report's taps line: ", N of them STILL MOVING at their settling limit"
+/// and ", N of them taken H s after the bed landed (Landed hold)" where there are such; "" else.
+std::string tap_endings_note(const ShakeResult& r, const ShakeSpec& shake);
 
 /// What elide_quiet removed.
 struct Elision {

@@ -92,6 +92,11 @@ struct PreparationSpec {
 /// between the wall's rest position and the box bottom.
 inline constexpr double max_wall_amplitude = 4.0;
 
+/// The bed has landed after an event when its depth is back within this fraction of its depth at
+/// rest before the event (ShakeSpec::landed_hold).  In flight at Gamma_3 the cloud is tens of
+/// metres deep against ~1-3 m at rest; a tap dilates a bed at rest by a few per cent.
+inline constexpr double kLandedDepthTolerance = 0.10;
+
 struct ShakeSpec {
   double gravity = 8.5e-5;              ///< g_A at the patch, m/s^2
   /// Largest amplitude an event is played with, m (0: none: a schedule whose events plus
@@ -133,6 +138,13 @@ struct ShakeSpec {
   /// fines fly on into the next event and land there; Tap::aloft counts them.  0: every grain at
   /// rest (a fine near the escape speed can then hold a tap open for 1e5 s under height gravity).
   double landed_fraction = 0.0;
+  /// A tap may also be taken this long after the bed has landed, before the KE threshold is met:
+  /// landed (bed_landed, shake_state.h) is the bed on the wall again with at least half its resting
+  /// wall contacts and its depth back within kLandedDepthTolerance of its depth at rest, at every
+  /// sample of the hold.  After a Gamma_3 flight of the `laptop` bed the outcome is
+  /// within 0.006 of its at-rest value 900 s after landing, while the KE threshold takes another
+  /// ~2,000 s of packed steps (docs/dem.md section 9).  Tap::landed marks such a tap.  0: off, s.
+  double landed_hold = 0.0;
   long budget_taps = 0;                 ///< stop after this many played events (0: none)
   bool follow_envelope = false;         ///< use each event's envelope A(t) ~ sqrt(eps(t)) if it has one
   /// How an event of duration D is played (docs/dem.md § 4, "Duration"; the wall always ends at

@@ -22,6 +22,9 @@ struct ShakeState {
   double settle_limit = 0.0;  ///< the current settling phase's limit (the event's flight + margin), s
   double up_speed = 0.0;      ///< the largest upward grain speed at the event's end, m/s
   double rest_surface = -1.0; ///< the bed's surface at rest before the current event, m (-1: not measured)
+  double rest_depth = -1.0;   ///< the bed's depth at rest before the current event, m (-1: not measured)
+  double landed_at = -1.0;    ///< settle_time since which the bed has been landed (ShakeSpec::landed_hold; -1: not)
+  long rest_wall_contacts = -1;  ///< grains touching the wall at rest before the current event (-1: not measured)
   std::vector<Tap> taps;
   long taps_not_at_rest = 0;
   double shaken = 0.0;        ///< schedule time covered, s
@@ -94,11 +97,24 @@ struct SettleVerdict {
   double ratio = 0.0;    ///< the KE ratio the verdict rests on
   long aloft = 0;        ///< fines still in flight left to the next event (landed, not at rest)
 };
+/// Whether the grains aloft (above top) allow a tap: none, or (landed_fraction > 0) at most that
+/// fraction of all grains, fines only.
+bool aloft_allowed(const LandingCounts& l, double landed_fraction);
 /// The at-rest policy.  At rest: the KE ratio of all grains below `threshold` and no grain aloft
 /// (the KE test alone passes a lone grain at its apex, where its speed goes through zero).  Landed
 /// (landed_fraction > 0): the grains below top at rest, no boulder aloft, and at most that
 /// fraction of all grains, fines only, still higher.
 SettleVerdict settle_verdict(const LandingCounts& l, double threshold, double landed_fraction);
+/// Whether the bed has landed after an event (ShakeSpec::landed_hold): it rests on the wall again,
+/// touching it with at least half as many grains as at rest before the event (a bed in flight,
+/// however compact, touches it with none), and its depth is back within kLandedDepthTolerance of
+/// its depth at rest (the cloud of a Gamma_3 flight is tens of metres deep).  False without a
+/// state at rest to compare with (rest_depth <= 0 or rest_wall_contacts <= 0).
+bool bed_landed(long wall_contacts, long rest_wall_contacts, double depth, double rest_depth);
+/// The landed hold, one sample at a time: `landed_at` keeps the settle time since which the bed
+/// has been landed at every sample (-1: not landed at the last one); a sample not landed resets it,
+/// so a bounce restarts the hold.  True once `hold` (> 0) s have passed since.
+bool landed_hold_over(double& landed_at, double settle_time, bool landed, double hold);
 /// The settling limit after an event: the flight of a grain leaving at up_speed (gravity falling
 /// off with height above radius R when R > 0), its bounces of restitution e (at most 0.9) adding
 /// up to 1 / (1 - e) times that, plus the margin, s.
