@@ -116,7 +116,16 @@ TEST(PipelineStages, RegistryOrdersTheAddedStagesAmongTheBuiltInOnesAndRefusesCl
   EXPECT_THROW(register_stage({30, "other", make_loudest}), std::invalid_argument);    // history's order
   EXPECT_THROW(register_stage({60, "late", make_loudest}), std::invalid_argument);     // outputs comes last
   EXPECT_THROW(register_stage({37, "empty", {}}), std::invalid_argument);
+  EXPECT_THROW(register_stage({38, "posing", make_loudest, true}), std::invalid_argument);  // builtin: the six only
   EXPECT_EQ(registered_stages().size(), 8u);  // nothing half-registered
+  // The built-in stages are in the registry as stages made on the context, like an added one;
+  // outputs, which writes DIR, alone has no make.
+  for (const auto& d : registered_stages()) {
+    const bool six = d.name == "frequency" || d.name == "loading" || d.name == "history" || d.name == "bed" ||
+                     d.name == "shake" || d.name == "outputs";
+    EXPECT_EQ(d.builtin, six) << d.name;
+    EXPECT_EQ(static_cast<bool>(d.make), d.name != "outputs") << d.name;
+  }
 }
 
 TEST(PipelineStages, AddedStagesRunInOrderAreReportedAndResumeLikeTheBuiltInOnes) {

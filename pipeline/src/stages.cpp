@@ -4,16 +4,23 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include "run_context.h"
 #include "rubblequake/core/errors.h"
 
 namespace rubblequake::pipeline {
 namespace {
 
 std::vector<StageDefinition>& registry() {
-  // The built-in stages, Pipeline's own (docs/pipeline.md); added stages join them.
+  // The built-in stages (docs/pipeline.md; pipeline/src/stage_NAME.cpp), listed here rather than
+  // registered from their own files: a static library drops unreferenced self-registering
+  // objects.  Added stages join them.
   static std::vector<StageDefinition> r = {
-      {10, "frequency", {}}, {20, "loading", {}}, {30, "history", {}},
-      {40, "bed", {}},       {50, "shake", {}},   {60, "outputs", {}},
+      {10, "frequency", [](StageContext& c) { return frequency_stage(*c.run); }, true},
+      {20, "loading", [](StageContext& c) { return loading_stage(*c.run); }, true},
+      {30, "history", [](StageContext& c) { return history_stage(*c.run); }, true},
+      {40, "bed", [](StageContext& c) { return bed_stage(*c.run); }, true},
+      {50, "shake", [](StageContext& c) { return shake_stage(*c.run); }, true},
+      {60, "outputs", {}, true},
   };
   return r;
 }
@@ -28,6 +35,7 @@ bool register_stage(StageDefinition d) {
   auto& r = registry();
   if (!d.make) throw std::invalid_argument("register_stage '" + d.name + "': no make function");
   if (d.name.empty()) throw std::invalid_argument("register_stage: an empty name");
+  if (d.builtin) throw std::invalid_argument("register_stage '" + d.name + "': builtin is for the six stages of docs/pipeline.md");
   if (d.order >= 60)
     throw std::invalid_argument("register_stage '" + d.name + "': order " + std::to_string(d.order) +
                                 " is not below 60 (outputs, the last stage)");

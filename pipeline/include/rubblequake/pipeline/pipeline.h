@@ -60,6 +60,7 @@ struct RunOptions {
 };
 
 struct StageDefinition;
+struct RunContext;
 
 struct RunOutcome {
   std::string output;       ///< the run directory
@@ -84,18 +85,13 @@ class Pipeline {
   RunOutcome run();
 
  private:
-  struct State;
   void check_inputs();       ///< every check before anything is written (every rank alike)
   void open_run_directory();  ///< DIR's temporary and DIR.partial (rank 0), resume checks
-  void stage_frequency();
-  void stage_loading();
-  void stage_history();
-  void stage_beds();
-  void stage_shake();
-  void stage_added(const StageDefinition& definition);  ///< a registered stage of stages.h
-  RunOutcome stage_outputs();  ///< rank 0: the reports, then DIR committed
+  /// A registered stage (stages.h), built-in or added: made on the run's context, run or reused
+  /// through the run state, then finished.  The last stage, outputs, writes DIR on rank 0.
+  void run_stage(const StageDefinition& definition);
   RunOptions options_;
-  std::unique_ptr<State> state_;
+  std::unique_ptr<RunContext> state_;  ///< the run's state and the stages' products (pipeline/src/run_context.h)
 };
 
 }  // namespace rubblequake::pipeline

@@ -7,7 +7,8 @@
 //
 // The logic is written once, here, for every stage: a stage is its name, its inputs, how to load
 // its saved product, how to run (and save) it and how to remove a stale product (Stage).  The
-// pipeline (pipeline.cpp) declares its six stages as Stage values and hands them to RunState.
+// pipeline's stages (stages.h: the built-in ones in pipeline/src/stage_*.cpp, and any a research
+// code adds) are Stage values that Pipeline::run hands to RunState.
 //
 // No deal.II, LAMMPS or MPI in this header: several ranks agree through the callbacks of
 // RunState (the pipeline passes its MPI reductions and barrier).
@@ -73,6 +74,10 @@ struct Stage {
   std::function<void(bool continue_partial)> run;
   /// Removes the stage's saved products of another key (called on the writing rank only).
   std::function<void()> discard;
+  /// After the stage has run or been reused (`reused`: taken from DIR.partial), on every rank:
+  /// its line of the run's log and what it derives from its product.  Empty: nothing.  The
+  /// pipeline calls it (RunState does not).
+  std::function<void(bool reused)> finished;
 };
 
 /// The run's stages through the manifest.  `partial`: DIR.partial; `resume`: whether the run

@@ -1,6 +1,8 @@
 #pragma once
 // The registry of the run's stages, built like the subcommand registry: the six built-in stages
-// of docs/pipeline.md (frequency, loading, history, bed, shake, outputs) are in it from the start,
+// of docs/pipeline.md (frequency, loading, history, bed, shake, outputs; one source file each in
+// pipeline/src, stage_NAME.cpp, each making its Stage on the context as an added stage does) are
+// in it from the start,
 // and a research code adds a stage of its own with RQ_REGISTER_STAGE in one source file of its
 // program (linked as an object file, as an executable's sources are; a registration in a static
 // library would be dropped by the linker).  Pipeline::run() runs every registered stage in order.
@@ -31,6 +33,7 @@
 namespace rubblequake::pipeline {
 
 struct RunOptions;
+struct RunContext;
 
 /// What a stage sees: the run's facts and the typed products of the stages before it.
 struct StageContext {
@@ -53,6 +56,9 @@ struct StageContext {
 
   /// The products of added stages, by name.
   std::map<std::string, std::any>& products;
+  /// The run's own state, which the built-in stages read and fill (pipeline/src/run_context.h;
+  /// opaque here: an added stage uses the typed products above).
+  RunContext* run = nullptr;
   /// The product `name` as a T; RunError naming it when it is absent or of another type.
   template <class T>
   T& product(const std::string& name) {
@@ -72,10 +78,12 @@ struct StageDefinition {
   /// shake 50, outputs 60; an added stage takes a free order below 60 (outputs comes last).
   int order = 0;
   std::string name;
-  /// Makes the stage on the run's context (called when the stage is reached).  Empty for the
-  /// built-in stages, which Pipeline runs itself.
+  /// Makes the stage on the run's context (called when the stage is reached).  Empty only for
+  /// outputs, the last stage, which writes DIR from the products (not a stage of the run state).
   std::function<Stage(StageContext&)> make;
-  bool builtin() const { return !make; }
+  /// One of the six of docs/pipeline.md (stage_names()): its wall time is result.json's
+  /// stage_wall_s entry of that name and its finished() says what a resume reused.
+  bool builtin = false;
 };
 
 /// Adds a stage; std::invalid_argument for an empty make, an order not below 60, or a name or
