@@ -1,8 +1,8 @@
 // rubblequake run — the whole pipeline in one process (docs/pipeline.md): option parsing and one
 // call of rubblequake::pipeline::run (rubblequake/pipeline/pipeline.h), which holds the stages,
 // the caches, the ensemble's rank groups, resume and the reports.
+#include <csignal>
 #include <cstdio>
-#include <cstdlib>
 #include <iostream>
 
 #include "cli.h"
@@ -11,16 +11,14 @@
 namespace rubblequake::app {
 namespace {
 
-// RQ_RUN_ABORT_AFTER=<stage> makes the process end at once (no cleanup, as a kill would) right
-// after that stage's result is saved (frequency, loading, history, bed, member, shake): the
-// command-line resume tests use it.  A research code stops a run with RunOptions::after_stage.
-void abort_after_hook(const std::string& stage) {
-  const char* a = std::getenv("RQ_RUN_ABORT_AFTER");
-  if (a && stage == a) {
-    std::fprintf(stderr, "rubblequake: RQ_RUN_ABORT_AFTER=%s: stopping here (test hook)\n", a);
-    std::fflush(stderr);
-    std::_Exit(75);
-  }
+// --kill-after STAGE: the library's stop option (RunOptions::after_stage) with a hook that kills
+// the process (SIGKILL: no cleanup, as a kill by the machine would) right after that stage's result
+// is saved.  The command-line tests of resume and of stale temporaries use it.
+void kill_after(const std::string& wanted, const std::string& stage) {
+  if (stage != wanted) return;
+  std::fprintf(stderr, "rubblequake: --kill-after %s: killing this process here (test hook)\n", wanted.c_str());
+  std::fflush(stderr);
+  std::raise(SIGKILL);
 }
 
 int run_pipeline(const std::vector<std::string>& args) {
@@ -49,7 +47,10 @@ int run_pipeline(const std::vector<std::string>& args) {
       .flag("resume", "continue the interrupted run of the same parameters from DIR.partial")
       .flag("no-bed-cache", "prepare the bed even if the cache holds one of the same inputs, and do not cache it")
       .flag("no-figures", "do not draw PNG figures")
-      .flag("json", "print one JSON object on stdout");
+      .flag("json", "print one JSON object on stdout")
+      .value("kill-after", "STAGE",
+             "test hook: the process kills itself (SIGKILL) right after that stage's result is saved (frequency, "
+             "loading, history, bed, member, shake or an added stage), leaving DIR.partial as a kill would");
   if (!o.parse(args, std::cout)) return 0;
 
   pipeline::RunOptions r;
@@ -61,7 +62,7 @@ int run_pipeline(const std::vector<std::string>& args) {
   r.resume = o.is_set("resume");
   r.bed_cache = !o.is_set("no-bed-cache");
   r.figures = !o.is_set("no-figures");
-  r.after_stage = abort_after_hook;
+  if (o.given("kill-after")) r.after_stage = [wanted = o.str("kill-after")](const std::string& s) { kill_after(wanted, s); };
   const pipeline::RunOutcome outcome = pipeline::run(r);
   if (outcome.result_json.empty()) return 0;  // not rank 0: rank 0 reports
   std::cout << (o.is_set("json") ? outcome.result_json : outcome.line) << "\n";

@@ -8,6 +8,8 @@
 // Paths carry the test program's name and the process id, so that tests that ctest runs in
 // parallel (each its own process) never share a file.
 #include <sys/wait.h>
+
+#include <csignal>
 #include <unistd.h>
 
 #include <cerrno>
@@ -68,7 +70,7 @@ inline Result run_rubblequake(const std::string& args) {
     std::ifstream in(f);
     return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   };
-  Result r{WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, slurp(o), slurp(e)};
+  Result r{WIFEXITED(raw) ? WEXITSTATUS(raw) : WIFSIGNALED(raw) ? 128 + WTERMSIG(raw) : -1, slurp(o), slurp(e)};
   fs::remove_all(tmp);
   return r;
 }

@@ -466,7 +466,7 @@ TEST(DemShake, ALandedHoldTakesTheTapBeforeTheBedIsQuiteAtRest) {
   EXPECT_TRUE(found);
   EXPECT_EQ(held.taps_not_at_rest, 0);
   EXPECT_NE(taps_json(held.taps).find("\"landed\":true"), std::string::npos);
-  EXPECT_NE(outcome_sentence(held, given, p.shake).find("10 s after the bed landed"), std::string::npos)
+  EXPECT_NE(outcome_sentence(held, given, p.shake).find("at least 10 s after the bed landed"), std::string::npos)
       << outcome_sentence(held, given, p.shake);
 }
 

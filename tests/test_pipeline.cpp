@@ -1,7 +1,7 @@
 // `rubblequake run`, the whole pipeline end to end on a small bin (the ci preset with a bed of
 // 150 fines and 2 M, seconds): the JSON and summary.md carry the documented keys, the same seed
 // gives identical counts, bad input is one line + exit 2 with no run directory, and a run killed
-// after a stage (the test hook RQ_RUN_ABORT_AFTER ends the process at once, as a kill would)
+// after a stage (the test hook --kill-after kills the process there, as the machine would)
 // continues with --resume to exactly the result of an uninterrupted run.
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -147,11 +147,9 @@ TEST(Pipeline, BadInputIsOneLineExitTwoAndNoDirectory) {
 TEST(Pipeline, ResumeAfterAStageEndsWithTheSameResult) {
   for (const std::string stage : {"history", "bed"}) {
     const fs::path out = dir() / ("resume_" + stage);
-    ::setenv("RQ_RUN_ABORT_AFTER", stage.c_str(), 1);
-    const auto killed =
-        run_rubblequake("run --preset ci --no-figures --no-bed-cache --parameters " + small_prm() + " --out " + out.string());
-    ::unsetenv("RQ_RUN_ABORT_AFTER");
-    EXPECT_EQ(killed.status, 75) << killed.err;
+    const auto killed = run_rubblequake("run --preset ci --no-figures --no-bed-cache --parameters " + small_prm() + " --out " +
+                                        out.string() + " --kill-after " + stage);
+    EXPECT_EQ(killed.status, 128 + SIGKILL) << killed.err;
     EXPECT_FALSE(fs::exists(out));
     EXPECT_TRUE(fs::exists(out.string() + ".partial/schedule.h5"));
     // a resume with other parameters is refused (exit 2) and keeps the partial run

@@ -8,6 +8,8 @@
 
 #include "support.h"
 #include <sys/wait.h>
+
+#include <csignal>
 #include <unistd.h>
 
 #include <cstdlib>
@@ -41,7 +43,7 @@ Result run(const std::string& prefix, const std::string& args, const std::string
     std::ifstream in(f);
     return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   };
-  return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, slurp(o), slurp(e)};
+  return {WIFEXITED(raw) ? WEXITSTATUS(raw) : WIFSIGNALED(raw) ? 128 + WTERMSIG(raw) : -1, slurp(o), slurp(e)};
 }
 std::string prm(const std::string& name, int histories, int beds) {
   const std::string f = (dir() / (name + ".prm")).string();
@@ -168,10 +170,10 @@ TEST(RunEnsemble, KilledAfterAMemberLeavesATemporaryThatResumeRemovesAndEndsAlik
   EXPECT_NE(whole["members"][0]["history_seed"], whole["members"][1]["history_seed"]);
   EXPECT_NE(whole["members"][0]["impacts_per_bin"], whole["members"][1]["impacts_per_bin"]);
 
-  // The test hook ends the process at once after member 0 (as a kill would): no DIR, its
-  // temporary left behind, member 0 kept in DIR.partial.
-  const Result killed = run("", args(f, out.string()), "RQ_RUN_ABORT_AFTER=member ");
-  EXPECT_EQ(killed.status, 75) << killed.err;
+  // The test hook kills the process after member 0: no DIR, its temporary left behind, member 0
+  // kept in DIR.partial.
+  const Result killed = run("", args(f, out.string()) + " --kill-after member");
+  EXPECT_EQ(killed.status, 128 + SIGKILL) << killed.err;
   EXPECT_FALSE(fs::exists(out));
   EXPECT_EQ(temporaries_of(out), 1);
   EXPECT_TRUE(fs::exists(dir() / "hist_killed.partial" / "member-00" / "member.json"));

@@ -1478,8 +1478,8 @@ std::string tap_endings_note(const ShakeResult& r, const ShakeSpec& shake) {
   if (r.taps_not_at_rest > 0) s += ", " + std::to_string(r.taps_not_at_rest) + " of them STILL MOVING at their settling limit";
   const auto landed = std::count_if(r.taps.begin(), r.taps.end(), [](const Tap& t) { return t.landed; });
   if (landed > 0)
-    s += ", " + std::to_string(landed) + " of them taken " + format_number(shake.landed_hold) +
-         " s after the bed landed (Landed hold), before the KE threshold";
+    s += ", " + std::to_string(landed) + " of them taken once the bed had been landed for at least " +
+         format_number(shake.landed_hold) + " s (Landed hold), before the KE threshold";
   return s;
 }
 
@@ -1538,7 +1538,7 @@ std::string outcome_sentence(const ShakeResult& r, const ShakingSchedule& schedu
     s << "the M boulders' height changed (z-COM(M)/depth " << f(a.zcom_medium) << " -> " << f(z.zcom_medium)
       << ") with the upper-layer counts unchanged";
   s << (!r.taps.empty() && !outcome_tap && shake.between_events == "settle" ? ", measured with the bed still moving"
-        : !r.taps.empty() && r.taps.back().landed ? ", measured " + f(shake.landed_hold) + " s after the bed landed"
+        : !r.taps.empty() && r.taps.back().landed ? ", measured at least " + f(shake.landed_hold) + " s after the bed landed"
                                                   : "");
   const long escaped = r.escaped[0] + r.escaped[1] + r.escaped[2];
   if (escaped > 0)

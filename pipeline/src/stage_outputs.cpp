@@ -345,9 +345,8 @@ RunOutcome write_outputs(RunContext& s) {
     h5.close();
   }
 
-  std::string resumed_text = "[";
-  for (std::size_t i = 0; i < s.resumed.size(); ++i) resumed_text += (i ? ", " : "") + ojson(s.resumed[i]).dump();
-  resumed_text += "]";
+  std::string resumed_text;  // summary.md's words for what a resume reused (result.json has the list)
+  for (std::size_t i = 0; i < s.resumed.size(); ++i) resumed_text += (i ? ", " : "") + s.resumed[i];
   std::string added_rows;  // the added stages (stages.h), between shake and outputs
   for (const auto& [name, w] : s.added_wall) added_rows += "| " + name + " | added stage | " + format_number(w) + " |\n";
   std::ostringstream md;

@@ -249,7 +249,8 @@ void require_playable(const ShakingSchedule& schedule, const ShakeSpec& shake);
 /// gravity, and what the boulders did).  `schedule` is the one given to Bin::shake.
 std::string outcome_sentence(const ShakeResult& r, const ShakingSchedule& schedule, const ShakeSpec& shake);
 /// How the taps ended, for a report's taps line: ", N of them STILL MOVING at their settling limit"
-/// and ", N of them taken H s after the bed landed (Landed hold)" where there are such; "" else.
+/// and ", N of them taken once the bed had been landed for at least H s (Landed hold), ..." where
+/// there are such; "" else.
 std::string tap_endings_note(const ShakeResult& r, const ShakeSpec& shake);
 
 /// What elide_quiet removed.
