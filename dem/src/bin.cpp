@@ -1158,7 +1158,7 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
     st.taps.push_back(t);
     st.rest_surface = t.metrics.surface;
     st.rest_depth = t.metrics.depth;
-    if (p.shake.landed_hold > 0) st.rest_wall_contacts = s.contact_energy().wall_contacts;
+    st.rest_wall_contacts = wall_contacts;  // a settling tap follows its chunk's record(): the contacts now
     if (!at_rest && !t.landed) ++st.taps_not_at_rest;
   };
   // The largest upward grain speed now (0 if every grain falls or rests).
