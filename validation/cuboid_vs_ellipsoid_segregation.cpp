@@ -23,7 +23,14 @@
 //   cuboid_vs_ellipsoid_segregation [--histories N] [--seed S] [--beds SEED,SEED] [--patch X2]
 //       [--source-width sigma] [--size h] [--refine-size h0] [--table-h FILE --table-h2 FILE]
 //       [--cache DIR] [--preset ci|laptop|paper] [--frequencies paper,lamb,fem] [--no-bin]
+//       [--schedule ee|see|li|all] [--parameters FILE.prm] [--bin-loadings bounding-box,equal-volume,table]
 //       [--out DIR]
+//
+// --schedule picks the schedule kind of every history (default see, the paper's); --parameters
+// reads a file's subsection 'Regolith bin' over the preset (Quiet gamma, Between events = settle,
+// Budget time = 0 and the contacts of a complete schedule, e.g. examples/run-all.prm);
+// --bin-loadings shakes the bin for those loadings only (the histories of all three are computed
+// and compared either way; the bounding-box cuboid, the reference, is always shaken).
 //
 // Tables given with --table-h/--table-h2 are used as they are (they must be of the patch, K and
 // the ellipsoid; any damping rate); otherwise they are computed (Gmsh + one FEM solve each) and
@@ -48,6 +55,7 @@
 #include "rubblequake/core/errors.h"
 #include "rubblequake/dem/bin.h"
 #include "rubblequake/dem/options.h"
+#include "rubblequake/dem/parameters.h"
 #include "rubblequake/diffusion/fem/fem_diffusion.h"
 #include "rubblequake/diffusion/table_damping.h"
 #include "rubblequake/diffusion/transfer_table.h"
@@ -101,6 +109,9 @@ struct Settings {
   std::string preset = "ci";
   std::vector<std::string> frequencies{"paper", "lamb", "fem"};
   bool bin = true;
+  history::ScheduleKind schedule = history::ScheduleKind::SEE;
+  std::string parameters;                 // a .prm whose 'Regolith bin' is read over the preset
+  std::vector<bool> shake_loading{true, true, true};  // bounding-box, equal-volume, table
   std::string out = "runs/cuboid_vs_ellipsoid_segregation";
 };
 
@@ -267,6 +278,8 @@ struct Outcome {
   long m_upper = 0, l_upper = 0, m_total = 0, l_total = 0;
   double zcom_m0 = 0, zcom_m = 0, zcom_l = 0, energy_fraction = 0, shaken = 0, wall = 0;
   std::string stop;
+  long played = 0, elided = 0, loud = 0, not_at_rest = 0, escaped = 0, steps = 0;
+  double gamma_played_max = 0, energy_elided_fraction = 0;
 };
 
 double mean(const std::vector<double>& v) {
@@ -288,7 +301,8 @@ int main(int argc, char** argv) {
     const std::string usage =
         "--histories N | --seed S | --beds SEED,SEED | --patch X1|X2|X3 | --source-width sigma | --size h | "
         "--refine-size h0 | --table-h FILE | --table-h2 FILE | --cache DIR | --preset ci|laptop|paper | "
-        "--frequencies paper,lamb,fem | --no-bin | --out DIR";
+        "--frequencies paper,lamb,fem | --no-bin | --schedule ee|see|li|all | --parameters FILE.prm | "
+        "--bin-loadings bounding-box,equal-volume,table | --out DIR";
     for (int a = 1; a < argc; ++a) {
       const std::string k = argv[a];
       if (k == "--help" || k == "-h") {
@@ -317,7 +331,17 @@ int main(int argc, char** argv) {
       else if (k == "--preset") s.preset = v;
       else if (k == "--frequencies") s.frequencies = split(v, ',');
       else if (k == "--out") s.out = v;
-      else throw InputError(k, "unknown option", usage);
+      else if (k == "--schedule") s.schedule = history::parse_schedule_kind(v);
+      else if (k == "--parameters") s.parameters = v;
+      else if (k == "--bin-loadings") {
+        s.shake_loading = {true, false, false};
+        for (const auto& l : split(v, ',')) {
+          if (l == "bounding-box") s.shake_loading[0] = true;
+          else if (l == "equal-volume") s.shake_loading[1] = true;
+          else if (l == "table") s.shake_loading[2] = true;
+          else throw InputError("--bin-loadings", "'" + l + "'", "bounding-box, equal-volume, table (comma-separated)");
+        }
+      } else throw InputError(k, "unknown option", usage);
     }
     if (s.histories < 1) throw InputError("--histories", "got " + std::to_string(s.histories), ">= 1");
     if (s.beds.empty()) throw InputError("--beds", "no seed", "one or more bed seeds, comma-separated");
@@ -331,7 +355,11 @@ int main(int argc, char** argv) {
       if (f != "paper" && f != "lamb" && f != "fem") throw InputError("--frequencies", "'" + f + "'", "paper, lamb, fem");
     if (std::find(s.frequencies.begin(), s.frequencies.end(), "paper") == s.frequencies.end())
       s.frequencies.insert(s.frequencies.begin(), "paper");  // the reference of the convergence check
-    const dem::DemParameters dem_base = dem::preset(s.preset);  // InputError for an unknown preset
+    if (!s.parameters.empty() && !fs::exists(s.parameters))
+      throw InputError("--parameters", "'" + s.parameters + "' does not exist", "a readable .prm file");
+    const dem::DemParameters dem_base = s.parameters.empty()
+                                            ? dem::preset(s.preset)  // InputError for an unknown preset
+                                            : dem::read_parameters_file(s.parameters, dem::preset(s.preset));
 
     const Body body;
     history::HistoryConfig base;  // the paper's Itokawa case
@@ -339,6 +367,7 @@ int main(int argc, char** argv) {
     base.source_width = s.sigma;
     base.patch = s.patch;
     base.histories = 1;
+    base.schedule = s.schedule;
     const Vec3 x = history::parse_surface_point("--patch", s.patch, history::Ellipsoid::from_full_axes(body.axes));
     output::RunDirectory dir(s.out);
 
@@ -544,6 +573,7 @@ int main(int argc, char** argv) {
           progress("bed " + std::to_string(seed) + " (" + s.preset + "): reusing " + bed_dir.string());
         }
         for (const Case& k : cases) {
+          if (!s.shake_loading[k.model]) continue;
           dem::Bin bin(dp_bed, work);
           bed_info = bin.load_bed(bed_dir.string());
           const Clock::time_point t0 = Clock::now();
@@ -563,23 +593,36 @@ int main(int argc, char** argv) {
           o.energy_fraction = r.energy_fraction;
           o.shaken = r.shaken_time;
           o.stop = r.stop_reason;
+          o.played = static_cast<long>(r.taps.size());
+          o.elided = r.events_elided;
+          for (const auto& t : r.taps) o.gamma_played_max = std::max(o.gamma_played_max, t.gamma);
+          for (const auto& t : r.taps) o.loud += t.gamma >= 1.0 ? 1 : 0;
+          o.not_at_rest = r.taps_not_at_rest;
+          o.escaped = r.escaped[0] + r.escaped[1] + r.escaped[2];
+          o.steps = r.steps;
+          o.energy_elided_fraction = r.energy_total > 0 ? r.energy_elided / r.energy_total : 0.0;
           o.wall = since(t0);
           outcomes.push_back(o);
           progress("bin, bed " + std::to_string(seed) + ", history " + std::to_string(k.history) + ", " + model_names[k.model] +
                    ", f " + s.frequencies[k.freq] + ": M " + std::to_string(o.m_upper) + "/" + std::to_string(o.m_total) +
                    ", L " + std::to_string(o.l_upper) + "/" + std::to_string(o.l_total) + ", z-COM(M) " +
-                   num(o.zcom_m0, "%.4f") + " -> " + num(o.zcom_m, "%.4f") + " (" + num(o.wall, "%.1f") + " s)");
+                   num(o.zcom_m0, "%.4f") + " -> " + num(o.zcom_m, "%.4f") + "; " + std::to_string(o.played) +
+                   " events played (" + std::to_string(o.loud) + " with Gamma >= 1, largest " + num(o.gamma_played_max) +
+                   "), " + std::to_string(o.elided) + " elided; " + o.stop + " (" + num(o.wall, "%.1f") + " s)");
         }
       }
       fs::remove_all(work);
     }
     std::ostringstream out_csv, out_md;
     out_csv << "history,bed_seed,loading,frequency_choice,m_upper,m_total,l_upper,l_total,zcom_m_initial,zcom_m_final,"
-               "zcom_l_final,energy_fraction_delivered,shaken_s,stop_reason\n";
+               "zcom_l_final,energy_fraction_delivered,shaken_s,stop_reason,events_played,events_elided,"
+               "energy_elided_fraction,played_gamma_ge_1,largest_gamma_played,taps_not_at_rest,grains_escaped,steps\n";
     for (const Outcome& o : outcomes)
       out_csv << o.history << "," << o.bed << "," << model_names[o.model] << "," << s.frequencies[o.freq] << "," << o.m_upper
               << "," << o.m_total << "," << o.l_upper << "," << o.l_total << "," << o.zcom_m0 << "," << o.zcom_m << ","
-              << o.zcom_l << "," << o.energy_fraction << "," << o.shaken << "," << o.stop << "\n";
+              << o.zcom_l << "," << o.energy_fraction << "," << o.shaken << "," << o.stop << "," << o.played << ","
+              << o.elided << "," << o.energy_elided_fraction << "," << o.loud << "," << o.gamma_played_max << ","
+              << o.not_at_rest << "," << o.escaped << "," << o.steps << "\n";
     if (s.bin) {
       auto get = [&](int hist, unsigned bed, int m, int f) -> const Outcome& {
         for (const Outcome& o : outcomes)
@@ -589,11 +632,15 @@ int main(int argc, char** argv) {
       // The yardsticks: the largest range over the histories at a fixed bed, and over the beds at
       // a fixed history, of the same loading and f.
       out_md << "| f | loading | M up (mean) | L up (mean) | z-COM(M) change (mean) | Δ z-COM(M) vs bounding-box (paired mean) | "
-                "spread between histories: M, z-COM change | spread between beds: M, z-COM change |\n"
-                "|---|---|---|---|---|---|---|---|\n";
+                "spread between histories: M, z-COM change | spread between beds: M, z-COM change | "
+                "events played / elided (mean) | played with Γ ≥ 1 (mean) | largest Γ played | taps not at rest, grains escaped (sum) |\n"
+                "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
       for (int f = 0; f < nf; ++f)
         for (int m = 0; m < 3; ++m) {
-          std::vector<double> mu, lu, dz, ddz;
+          if (!s.shake_loading[m]) continue;
+          std::vector<double> mu, lu, dz, ddz, pl, el, ld;
+          double gmax = 0;
+          long nrest = 0, nesc = 0;
           double sh_m = 0, sh_z = 0, sb_m = 0, sb_z = 0;
           for (int i = 0; i < s.histories; ++i)
             for (unsigned b : s.beds) {
@@ -602,6 +649,12 @@ int main(int argc, char** argv) {
               lu.push_back(o.l_upper);
               dz.push_back(o.zcom_m - o.zcom_m0);
               ddz.push_back((o.zcom_m - o.zcom_m0) - (r.zcom_m - r.zcom_m0));
+              pl.push_back(o.played);
+              el.push_back(o.elided);
+              ld.push_back(o.loud);
+              gmax = std::max(gmax, o.gamma_played_max);
+              nrest += o.not_at_rest;
+              nesc += o.escaped;
             }
           for (unsigned b : s.beds) {
             std::vector<double> vm, vz;
@@ -624,7 +677,8 @@ int main(int argc, char** argv) {
           out_md << "| " << s.frequencies[f] << " | " << model_names[m] << " | " << num(mean(mu), "%.2f") << " | "
                  << num(mean(lu), "%.2f") << " | " << num(mean(dz), "%+.2e") << " | " << num(mean(ddz), "%+.2e") << " | "
                  << num(sh_m, "%.0f") << ", " << num(sh_z, "%.2e") << " | " << num(sb_m, "%.0f") << ", " << num(sb_z, "%.2e")
-                 << " |\n";
+                 << " | " << num(mean(pl), "%.1f") << " / " << num(mean(el), "%.0f") << " | " << num(mean(ld), "%.1f") << " | "
+                 << num(gmax, "%.3g") << " | " << nrest << ", " << nesc << " |\n";
         }
     }
 
@@ -703,12 +757,15 @@ int main(int argc, char** argv) {
       for (unsigned b : s.beds) md << " " << b;
       md << "; " << bed_info.counts[0] << " S, " << bed_info.counts[1] << " M, " << bed_info.counts[2]
          << " L, depth " << num(bed_info.surface, "%.3f") << " m, upper layer " << dem_base.shake.upper_layer
-         << " m, budget " << dem_base.shake.budget_time << " s of shaking)\n\n"
+         << " m, budget " << dem_base.shake.budget_time << " s of shaking"
+         << (dem_base.shake.budget_time > 0 ? "" : " (none: every schedule to its stop)") << ", Quiet gamma "
+         << dem_base.shake.quiet_gamma << ", stiffness scale " << dem_base.contact.stiffness_scale
+         << (s.parameters.empty() ? "" : ", parameters " + s.parameters) << ")\n\n"
          << out_md.str()
          << "\nM up, L up: boulders with their centre in the upper layer at the end; z-COM(M) change: final - initial "
             "(normalised by the depth). A difference between loadings matters only where it exceeds the spread between "
             "histories and between beds.\n";
-      if (s.preset == "ci")
+      if (s.preset == "ci" && dem_base.shake.budget_time > 0)
         md << "\nThe `ci` bin is a smoke-scale yardstick: a 3 x 3 m bed shallower than the upper layer, shaken for the "
               "budget only (a fraction of the schedule); the real comparison is `--preset laptop`.\n";
     } else {
