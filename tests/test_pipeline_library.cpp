@@ -486,3 +486,59 @@ class Cleanup : public ::testing::Environment {
 };
 const auto* const kCleanup [[maybe_unused]] = ::testing::AddGlobalTestEnvironment(new Cleanup);
 }  // namespace
+
+// The first line of an ensemble's summary.md (pipeline::ensemble_sentence): from members built by
+// hand, no bin run.  The mean and sample std are those of the members' own numbers, the loudest
+// event is the largest tap Gamma of any member, and members that stopped early are named by stop.
+namespace {
+rubblequake::pipeline::MemberResult member_of(double z0, double z1, long m0, long m1, long l0, long l1, double gamma,
+                                              const std::string& stop) {
+  rubblequake::pipeline::MemberResult m;
+  m.zcom_medium_initial = z0;
+  m.zcom_medium_final = z1;
+  m.medium_upper = m1;
+  m.large_upper = l1;
+  rubblequake::dem::Metrics a, b;
+  a.zcom_medium = z0;
+  a.medium_upper = m0;
+  a.large_upper = l0;
+  b.zcom_medium = z1;
+  b.medium_upper = m1;
+  b.large_upper = l1;
+  m.shake.series = {a, b};
+  rubblequake::dem::Tap t;
+  t.gamma = gamma;
+  t.at_rest = true;
+  t.metrics = b;
+  m.shake.taps = {t};
+  m.shake.stop_reason = stop;
+  m.shake.events_done = 352;
+  m.shake.events_elided = 61217;
+  return m;
+}
+}  // namespace
+
+TEST(EnsembleSentence, SaysWhoFinishedTheLoudestEventAndTheChangeAcrossMembers) {
+  using rubblequake::pipeline::ensemble_sentence;
+  // Three beds of one history, every schedule complete, the loudest tap Gamma = 9.52: the rise is
+  // +0.16, +0.19, +0.10 (mean 0.15, sample std 0.0458), the end 0.63, 0.66, 0.71 (mean 0.667).
+  const std::vector<rubblequake::pipeline::MemberResult> done = {
+      member_of(0.47, 0.63, 0, 1, 0, 1, 6.9, "schedule complete"),
+      member_of(0.47, 0.66, 0, 1, 0, 1, 9.52, "schedule complete"),
+      member_of(0.61, 0.71, 0, 1, 0, 1, 8.8, "schedule complete")};
+  const std::string s = ensemble_sentence(done, "all", 1, 3);
+  EXPECT_EQ(s.rfind("All 3 members (1 history x 3 beds) played the whole all schedule (352 events played, the quiet ones elided)", 0), 0u) << s;
+  EXPECT_NE(s.find("the loudest event (Gamma = 9.52 at the wall) threw the bed off it"), std::string::npos) << s;
+  EXPECT_NE(s.find("rose by +0.150 +- 0.046 (mean +- std across members) to 0.667 +- 0.040"), std::string::npos) << s;
+  EXPECT_NE(s.find("M 0.0 +- 0.0 -> 1.0 +- 0.0 and L 0.0 +- 0.0 -> 1.0 +- 0.0"), std::string::npos) << s;
+  // One member stopped at its budget, every event below Gamma = 1, no change beyond 0.01.
+  const std::vector<rubblequake::pipeline::MemberResult> quiet = {
+      member_of(0.5, 0.503, 3, 3, 0, 0, 0.4, "schedule complete"),
+      member_of(0.5, 0.499, 3, 3, 0, 0, 0.6, "budget time")};
+  const std::string q = ensemble_sentence(quiet, "see", 2, 1);
+  EXPECT_EQ(q.rfind("1 of 2 members (2 histories x 1 bed) played the whole see schedule", 0), 0u) << q;
+  EXPECT_NE(q.find("; 1 stopped at the budget time"), std::string::npos) << q;
+  EXPECT_NE(q.find("at Gamma <= 0.6 the wall never accelerates faster than gravity, so the beds stayed on it"),
+            std::string::npos) << q;
+  EXPECT_NE(q.find("showed no measurable change, +0.001 +- 0.003"), std::string::npos) << q;
+}

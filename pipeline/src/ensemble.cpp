@@ -3,9 +3,13 @@
 #include "rubblequake/pipeline/ensemble.h"
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <map>
+#include <sstream>
 #include <stdexcept>
 
 #include "members.h"
@@ -102,6 +106,59 @@ EnsembleSpread spread_of(const std::vector<MemberResult>& members) {
     energy.push_back(r.shake.energy_fraction);
   }
   return EnsembleSpread{spread(m_upper), spread(l_upper), spread(z_end), spread(z_change), spread(energy)};
+}
+
+std::string ensemble_sentence(const std::vector<MemberResult>& members, const std::string& schedule_kind, int histories,
+                              int beds) {
+  const auto n = static_cast<long>(members.size());
+  if (n == 0) return "The ensemble has no members.";
+  auto f = [](double v) { return format_number(v); };
+  auto pm = [&](const Spread& v, const char* fmt) {
+    char b[96];
+    std::snprintf(b, sizeof b, fmt, v.mean, v.std);
+    return std::string(b);
+  };
+  long complete = 0, escaped = 0, not_at_rest = 0;
+  double gmax = 0.0;
+  std::vector<long> events;
+  std::map<std::string, long> stops;
+  std::vector<double> m0, l0;
+  for (const MemberResult& m : members) {
+    const dem::ShakeResult& r = m.shake;
+    if (r.stop_reason == "schedule complete") ++complete;
+    else ++stops[r.stop_reason];
+    for (const dem::Tap& t : r.taps) gmax = std::max(gmax, t.gamma);
+    escaped += r.escaped[0] + r.escaped[1] + r.escaped[2];
+    not_at_rest += r.taps_not_at_rest;
+    events.push_back(r.events_done);
+    m0.push_back(r.series.empty() ? NAN : static_cast<double>(r.series.front().medium_upper));
+    l0.push_back(r.series.empty() ? NAN : static_cast<double>(r.series.front().large_upper));
+  }
+  const EnsembleSpread es = spread_of(members);
+  std::ostringstream s;
+  s << (complete == n ? (n == 1 ? "The member" : n == 2 ? "Both members" : "All " + std::to_string(n) + " members")
+                      : std::to_string(complete) + " of " + std::to_string(n) + " members")
+    << " (" << histories << " histor" << (histories == 1 ? "y" : "ies") << " x " << beds << " bed" << (beds == 1 ? "" : "s")
+    << ") played the whole " << schedule_kind << " schedule";
+  const auto [lo, hi] = std::minmax_element(events.begin(), events.end());
+  s << " (" << (*lo == *hi ? std::to_string(*lo) : std::to_string(*lo) + "-" + std::to_string(*hi)) << " events played"
+    << (members.front().shake.events_elided > 0 ? ", the quiet ones elided" : "") << ")";
+  for (const auto& [why, k] : stops) s << "; " << k << " stopped at the " << why;
+  if (gmax <= 0.0)
+    s << "; no event was played to a tap";
+  else if (gmax < 1.0)
+    s << "; at Gamma <= " << f(gmax) << " the wall never accelerates faster than gravity, so the beds stayed on it";
+  else
+    s << "; the loudest event (Gamma = " << f(gmax) << " at the wall) threw the bed off it";
+  const double dz = es.zcom_m_change.mean;
+  s << ", and z-COM(M)/depth " << (dz > 0.01 ? "rose by " : dz < -0.01 ? "sank by " : "showed no measurable change, ")
+    << pm(es.zcom_m_change, "%+.3f +- %.3f") << " (mean +- std across members) to " << pm(es.zcom_m_end, "%.3f +- %.3f")
+    << ", with M " << pm(spread(m0), "%.1f +- %.1f") << " -> " << pm(es.m_upper, "%.1f +- %.1f") << " and L "
+    << pm(spread(l0), "%.1f +- %.1f") << " -> " << pm(es.l_upper, "%.1f +- %.1f") << " in the upper layer";
+  if (not_at_rest > 0) s << "; " << not_at_rest << " taps were still moving at their settling limit";
+  if (escaped > 0) s << "; " << escaped << " grain" << (escaped == 1 ? "" : "s") << " left the body";
+  s << ".";
+  return s.str();
 }
 
 std::vector<MemberResult> read_members(const std::string& run_dir) {
