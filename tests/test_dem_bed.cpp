@@ -88,6 +88,43 @@ TEST(DemBed, BedIsAtRestAtGaOrThePreparationFails) {
   }
 }
 
+// Softened contacts (Stiffness scale 0.01, the settling contacts kept at the unscaled 100 K by
+// Stiffness factor 10^4): taking the working contacts at the preparation's Earth gravity, their
+// step (from the contact time at v_ref, 6.3 times K's) cannot follow the load of the bed, and
+// grains go through the wall; with Switch gravity = g x 0.01 the gravity is lowered on the settling
+// contacts first and the working contacts take over where their overlap under the bed's weight is
+// that of K at g.  Every grain is kept, the bed is at rest, and no grain sinks into the wall by
+// more than the 1 % of a fine's radius the K bed above keeps.
+TEST(DemBed, SoftContactsTakeOverAtTheSwitchGravityOrLoseGrainsAtEarthGravity) {
+  DemParameters p = small_bed();
+  p.contact.stiffness_scale = 0.01;
+  p.prep.stiffness_factor = 1e4;
+  {
+    Bin bin(p, rq_test::fresh_dir("soft1").string());
+    try {
+      bin.prepare();
+      FAIL() << "K/100 working contacts at Earth gravity kept every grain";
+    } catch (const RunError& e) {
+      EXPECT_NE(std::string(e.what()).find("lost"), std::string::npos) << e.what();
+    }
+  }
+  p.prep.switch_gravity = 0.01 * p.prep.gravity;
+  Bin bin(p, rq_test::fresh_dir("soft2").string());
+  const BedDescription b = bin.prepare();
+  EXPECT_EQ(b.counts[0], 240);
+  EXPECT_EQ(b.counts[1], 2);
+  EXPECT_LT(b.prep_ke_ratio, p.shake.settle_ke_threshold);
+  const auto x = bin.lammps().gather("x", 3), r = bin.lammps().gather("radius", 1);
+  ASSERT_EQ(r.size(), 242u);
+  for (size_t i = 0; i < r.size(); ++i) EXPECT_GT(x[3 * i + 2] - r[i], -0.00125);
+  // Outside [final gravity, preparation gravity] (0 aside) it is refused before any work.
+  for (double bad : {2 * p.prep.gravity, 0.5 * p.prep.final_gravity}) {
+    DemParameters q = p;
+    q.prep.switch_gravity = bad;
+    EXPECT_THROW(q.validate(), InputError) << bad;
+  }
+}
+
 TEST(DemBed, DifferentSeedsGiveDifferentBeds) {
   DemParameters p = small_bed();
   p.bed.seed = 7;

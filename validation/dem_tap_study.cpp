@@ -19,12 +19,21 @@
 // row per variant, bed and tap).
 //   dem_tap_study [--preset ci|quarter-laptop|laptop] [--beds B] [--first-seed S] [--taps T] [--gamma G]
 //                 [--frequency F] [--stiffness s1,s2,...] [--dt-factor f1,f2,...]
-//                 [--box-height H] [--gravity-radius R] [--landed-fraction F] [--work DIR]
+//                 [--box-height H] [--gravity-radius R] [--landed-fraction F] [--prep-contacts scaled|reference]
+//                 [--work DIR]
 // Defaults: ci, 3 beds, 3 taps, Gamma 101.35 (the paper's Gamma_3), f = 0.0197 Hz, stiffness 1,
 // dt factor 1, the preset's box height, Gravity radius 0 (uniform g_A: a height-dependent field
 // throws fines hundreds of metres up, beyond the presets' boxes; docs/dem.md § 4), Landed fraction
-// 0 (each tap waits for every grain; > 0 ends it when the bed has landed).  Exit status 2
-// on bad options, before any work.
+// 0 (each tap waits for every grain; > 0 ends it when the bed has landed), preparation contacts
+// `scaled`.  Exit status 2 on bad options, before any work.
+//
+// --prep-contacts: the Earth-gravity settling of the preparation runs on the working contacts
+// times Preparation/Stiffness factor (100).  `scaled` (the default, as `rubblequake`) softens them
+// with the variant.  `reference` divides the factor by s, so that every variant settles on the
+// same contacts (100 K) and step as the reference, and for s < 1 sets Preparation/Switch gravity
+// to g s: the working contacts take over where their overlap under the bed's weight is that of K
+// at g (at s = 0.01 the working contacts at Earth gravity lose grains through the wall either
+// way, docs/dem.md § 9).  A variant's bed then differs from the reference's from the switch on.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -86,9 +95,13 @@ bool load(BedRun& r, const fs::path& f, std::size_t samples) {
 }
 
 DemParameters variant_parameters(const std::string& box_name, unsigned seed, const Variant& v, double box_height,
-                                 double gravity_radius, double landed_fraction) {
+                                 double gravity_radius, double landed_fraction, bool prep_reference) {
   DemParameters p = study::box(box_name, seed);
   p.contact.stiffness_scale *= v.stiffness;
+  if (prep_reference) {
+    p.prep.stiffness_factor /= v.stiffness;
+    if (v.stiffness < 1) p.prep.switch_gravity = p.prep.gravity * v.stiffness;
+  }
   if (p.shake.timestep > 0)
     p.shake.timestep *= v.dt_factor;
   else
@@ -134,6 +147,7 @@ int main(int argc, char** argv) {
     int beds = 3, ntaps = 3;
     unsigned first_seed = 12345u;  // beds first_seed, first_seed + 1, ... (a second process can take the later beds)
     double gamma = 101.35, frequency = 0.0197, box_height = 0, gravity_radius = 0, landed_fraction = 0;
+    bool prep_reference = false;
     std::vector<double> stiffness = {1.0}, dt_factors = {1.0};
     for (int i = 1; i < argc; ++i) {
       const std::string a = argv[i];
@@ -153,30 +167,36 @@ int main(int argc, char** argv) {
       else if (a == "--gravity-radius") gravity_radius = parse_double(a, value(), -1, 1e7, "-1 (auto), 0 (uniform) or R > 0 m");
       else if (a == "--landed-fraction") landed_fraction = parse_double(a, value(), 0, 0.1, "0 ... 0.1");
       else if (a == "--work") work = value();
+      else if (a == "--prep-contacts") {
+        const std::string m = value();
+        if (m != "scaled" && m != "reference") throw InputError(a, "'" + m + "'", "scaled, reference");
+        prep_reference = m == "reference";
+      }
       else
         throw InputError(a, "unknown option",
                          "--preset --beds --first-seed --taps --gamma --frequency --stiffness --dt-factor --box-height --gravity-radius "
-                         "--landed-fraction --work");
+                         "--landed-fraction --prep-contacts --work");
     }
     std::vector<Variant> variants;
     for (double s : stiffness)
       for (double f : dt_factors) variants.push_back({s, f});
     // Every variant's parameters checked before any work (a stiffness or step out of range).
-    for (const auto& v : variants) variant_parameters(box_name, first_seed, v, box_height, gravity_radius, landed_fraction);
+    for (const auto& v : variants) variant_parameters(box_name, first_seed, v, box_height, gravity_radius, landed_fraction, prep_reference);
     fs::create_directories(work);
     {  // one study per --work: its kept results hold for these settings only
       std::ostringstream settings;
       settings.precision(17);
       settings << "preset " << box_name << " taps " << ntaps << " gamma " << gamma << " frequency " << frequency
                << " box_height " << box_height << " gravity_radius " << gravity_radius
-               << (landed_fraction > 0 ? " landed_fraction " + std::to_string(landed_fraction) : std::string()) << "\n";
+               << (landed_fraction > 0 ? " landed_fraction " + std::to_string(landed_fraction) : std::string())
+               << (prep_reference ? " prep_contacts reference" : "") << "\n";
       const fs::path f = fs::path(work) / "study.txt";
       std::string kept;
       if (std::ifstream in(f); in) std::getline(in, kept);
       if (!kept.empty() && kept + "\n" != settings.str())
         throw InputError("--work", "'" + work + "' holds a study of other settings (" + kept + ")",
                          "a new directory, or the same --preset --taps --gamma --frequency --box-height --gravity-radius "
-                         "--landed-fraction");
+                         "--landed-fraction --prep-contacts");
       std::ofstream(f) << settings.str();
     }
 
@@ -187,7 +207,7 @@ int main(int argc, char** argv) {
       const Variant& v = variants[k];
       for (int b = 0; b < beds && failed[k].empty(); ++b) try {
         const unsigned seed = first_seed + static_cast<unsigned>(b);
-        const DemParameters p = variant_parameters(box_name, seed, v, box_height, gravity_radius, landed_fraction);
+        const DemParameters p = variant_parameters(box_name, seed, v, box_height, gravity_radius, landed_fraction, prep_reference);
         const std::string tag = v.label() + "-" + std::to_string(seed);
         const fs::path bed_dir = fs::path(work) / ("bed-" + tag);
         const fs::path result = fs::path(work) / ("result-" + tag + ".txt");
@@ -245,7 +265,7 @@ int main(int argc, char** argv) {
     std::ofstream csv(fs::path(work) / "tap_study.csv");
     csv << "# dem_tap_study --preset " << box_name << " --beds " << beds << " --taps " << ntaps << " --gamma " << gamma
         << " --frequency " << frequency << " --gravity-radius " << gravity_radius << " --landed-fraction "
-        << landed_fraction << "\n"
+        << landed_fraction << " --prep-contacts " << (prep_reference ? "reference" : "scaled") << "\n"
         << "stiffness_scale,dt_factor,bed_seed,tap,zcom_medium,medium_upper,large_upper,timestep_s,steps,wall_s,"
            "max_overlap_over_d_s,escaped,taps_not_at_rest\n";
     // zcom over beds after tap t (0 = before the first)

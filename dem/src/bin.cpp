@@ -721,17 +721,29 @@ BedDescription Bin::prepare(const Hooks& hooks) {
   // energy is small against m g d of the new g (it scales as g^(5/3)), and the bed is quenched:
   // run one contact time, zero all velocities, repeat until the kinetic energy gained in a
   // contact time is below the threshold (KE ratio at that step's g).
+  // With Preparation/Switch gravity > 0 the first steps down (g above it) stay on the settling
+  // contacts and their step; the working contacts take over at the first step at or below it.
   const double dt_work = p.shake.timestep > 0 ? p.shake.timestep : s.auto_timestep(1.0, p.contact.reference_velocity);
-  s.change_contacts(1.0);
-  s.lmp->command("timestep " + num(dt_work));
-  s.dt = dt_work;
+  auto to_working_contacts = [&]() {
+    s.change_contacts(1.0);
+    s.lmp->command("timestep " + num(dt_work));
+    s.dt = dt_work;
+  };
+  bool working = !(p.prep.switch_gravity > 0 && p.prep.switch_gravity < p.prep.gravity);
+  if (working) to_working_contacts();
   {
     const long chunk = std::max<long>(1, std::lround(p.shake.steps_per_contact));
     double t = 0.0, ratio = 0.0;
-    int quenches = 0, stages = 0;
+    int quenches = 0, stages = 0, settling_stages = 0;
     bool capped = false;
-    double g = p.prep.gravity;
+    double g = p.prep.gravity, g_switched = g;
     while (true) {
+      if (!working && g <= p.prep.switch_gravity * (1 + 1e-12)) {
+        to_working_contacts();
+        working = true;
+        g_switched = g;
+      }
+      if (!working) ++settling_stages;
       s.change_gravity(g);
       ++stages;
       // A few quenches drain the elastic energy released by the lower g; then the bed settles
@@ -740,13 +752,13 @@ BedDescription Bin::prepare(const Hooks& hooks) {
         s.lmp->command("velocity all set 0 0 0 units box");
         s.lmp->command("set group all omega 0 0 0");
         s.run_steps(chunk);
-        t += chunk * dt_work;
+        t += chunk * s.dt;
         ++quenches;
       }
       ratio = s.ke_ratio(g);
       while (ratio > p.shake.settle_ke_threshold && t < p.prep.final_relax_time) {
         s.run_steps(chunk);
-        t += chunk * dt_work;
+        t += chunk * s.dt;
         ratio = s.ke_ratio(g);
       }
       capped = capped || ratio > p.shake.settle_ke_threshold;
@@ -755,7 +767,13 @@ BedDescription Bin::prepare(const Hooks& hooks) {
       g = std::max(p.prep.final_gravity, 0.1 * g);
     }
     if (hooks.log)
-      hooks.log("prepare: working contacts, gravity lowered to " + format_number(p.prep.final_gravity) + " m/s^2 in " +
+      hooks.log("prepare: " +
+                (settling_stages > 0 ? "the first " + std::to_string(settling_stages) +
+                                           " gravity steps on the settling contacts, the working contacts from g = " +
+                                           format_number(g_switched) + " m/s^2 (Switch gravity " +
+                                           format_number(p.prep.switch_gravity) + "); "
+                                     : std::string("working contacts, ")) +
+                "gravity lowered to " + format_number(p.prep.final_gravity) + " m/s^2 in " +
                 std::to_string(stages) + " steps with " + std::to_string(quenches) + " quenches over " +
                 format_number(t) + " s, last KE ratio " + format_number(ratio) +
                 (capped ? " (time cap 'final relax time' reached in an earlier step)" : ""));

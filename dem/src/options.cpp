@@ -138,6 +138,11 @@ void PreparationSpec::validate() const {
   require_positive("settle max time", max_time, "s");
   require_positive("gravity", final_gravity, "m/s^2");
   require_non_negative("final relax time", final_relax_time, "s");
+  require_non_negative("switch gravity", switch_gravity, "m/s^2");
+  if (switch_gravity > 0 && (switch_gravity > gravity || switch_gravity < final_gravity))
+    throw InputError("switch gravity", format_number(switch_gravity) + " m/s^2",
+                     "0 (at the preparation gravity), or from the final gravity " + format_number(final_gravity) +
+                         " to the preparation gravity " + format_number(gravity) + " m/s^2");
 }
 
 void ShakeSpec::validate() const {
@@ -279,6 +284,7 @@ std::string preparation_inputs(const DemParameters& p) {
   o << " | prep: g=" << q.gravity << " kfactor=" << q.stiffness_factor << " ke=" << q.ke_threshold
     << " max_time=" << q.max_time << " rotate=" << q.rotate << " g_final=" << q.final_gravity
     << " relax=" << q.final_relax_time;
+  if (q.switch_gravity > 0) o << " switch_g=" << q.switch_gravity;  // absent at 0: earlier beds keep their keys
   o << " | shake: dt=" << p.shake.timestep << " steps_per_contact=" << p.shake.steps_per_contact
     << " settle_ke=" << p.shake.settle_ke_threshold;
   return o.str();

@@ -18,6 +18,8 @@ namespace {
 namespace P = dealii::Patterns;
 using prm::ranged;
 const char* kClass[3] = {"Fines S", "Medium M", "Large L"};
+// Preparation/Switch gravity: 0 (the working contacts at once) or a bin gravity.
+constexpr physical::Range kSwitchGravity{0.0, 100.0, "m/s^2", "0 (at the preparation gravity) or up to 10 Earth g"};
 
 // Every entry of subsection "Regolith bin", once: its name, the field it is read into and
 // printed from, its pattern and documentation.  f.enter(S) / f.leave() open and close a
@@ -82,6 +84,10 @@ void visit(D& d, F& f) {
     f("Final relax time", d.prep.final_relax_time, ranged(physical::duration),
         "Cap of the stepwise descent to g_A with the working contacts, s. A bed whose KE ratio is still above "
         "Shaking/Settle KE threshold at the cap is refused: the preparation fails and says so.");
+    f("Switch gravity", d.prep.switch_gravity, ranged(kSwitchGravity),
+        "Gravity at which the working contacts take over, m/s^2 (0: at the preparation gravity). Above it the "
+        "gravity is lowered in steps of 10 on the settling contacts; softened contacts (Contacts/Stiffness scale "
+        "0.01) need it, e.g. the preparation gravity times the scale.");
     f.leave();
   }
   {

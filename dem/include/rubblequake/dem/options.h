@@ -85,6 +85,12 @@ struct PreparationSpec {
   /// is at rest (KE ratio below ShakeSpec::settle_ke_threshold), and a bed still moving at the cap
   /// is refused (Bin::prepare fails).  The ci bed needs 41 s.
   double final_relax_time = 600.0;
+  /// Gravity at which the working contacts take over, m/s^2 (0: the preparation gravity, at once).
+  /// Above it the gravity is lowered in steps of a factor 10 on the settling contacts.  With the
+  /// working contacts at Earth gravity a bed overlaps by (m g / K)^(2/3): at K/100 the time step of
+  /// the soft contacts cannot follow that load and grains are lost through the wall (docs/dem.md
+  /// § 9); switching at g x Stiffness scale keeps the overlap at the switch that of K at g.
+  double switch_gravity = 0.0;
   void validate() const;
 };
 
