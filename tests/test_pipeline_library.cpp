@@ -131,7 +131,10 @@ TEST(PipelineLibrary, EnsembleGivesEachMemberToOneGroupAndHandsItsResultsBack) {
   o.parameters_file = (dir() / "ensemble.prm").string();
   {
     std::ofstream f(o.parameters_file);
-    f << slurp(small_prm()) << "subsection Run\n set Beds = 2\nend\n";
+    // An upper layer deeper than the bed (1.05 m): both M boulders are in it from the start, so
+    // the first sample's counts below are not the zeros of an empty sample.
+    f << slurp(small_prm()) << "subsection Run\n set Beds = 2\nend\n"
+      << "subsection Regolith bin\n subsection Shaking\n  set Upper layer = 1.5\n end\nend\n";
   }
   const auto run = rubblequake::pipeline::run(o);
   const json r = json::parse(run.result_json);
@@ -155,6 +158,15 @@ TEST(PipelineLibrary, EnsembleGivesEachMemberToOneGroupAndHandsItsResultsBack) {
     EXPECT_EQ(files[k].zcom_medium_final, m.zcom_medium_final);
     EXPECT_EQ(files[k].series.time, m.series.time);
     EXPECT_EQ(files[k].shake.energy_fraction, m.shake.energy_fraction);
+    // The first sample holds the bed's counts before the shaking (ensemble_sentence's start), in
+    // memory and read back: the series' first values, not the zeros of an empty sample.
+    EXPECT_EQ(m.series.medium_upper.front(), 2) << k;
+    for (const auto* x : {&m, &files[k]}) {
+      ASSERT_FALSE(x->shake.series.empty());
+      EXPECT_EQ(x->shake.series.front().medium_upper, m.series.medium_upper.front()) << k;
+      EXPECT_EQ(x->shake.series.front().large_upper, m.series.large_upper.front()) << k;
+      EXPECT_EQ(x->shake.series.front().zcom_medium, m.zcom_medium_initial) << k;
+    }
   }
   EXPECT_EQ(run.members[1].bed_seed, run.members[0].bed_seed + 1);
   // The spread: mean and sample standard deviation of the two, as result.json gives it.

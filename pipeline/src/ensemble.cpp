@@ -90,6 +90,9 @@ MemberResult member_result_from_json(const nlohmann::json& j, const std::string&
     for (const auto& x : s.at("zcom_large")) r.series.zcom_large.push_back(num_of(x));
     r.series.medium_upper = s.at("medium_upper").get<std::vector<long>>();
     r.series.large_upper = s.at("large_upper").get<std::vector<long>>();
+    // The first sample's counts too (ensemble_sentence reads the start from shake.series).
+    if (!r.series.medium_upper.empty()) r.shake.series.front().medium_upper = r.series.medium_upper.front();
+    if (!r.series.large_upper.empty()) r.shake.series.front().large_upper = r.series.large_upper.front();
     return r;
   } catch (const nlohmann::json::exception& e) {
     throw RunError("'" + where + "' is not a member's result: " + e.what());
