@@ -28,7 +28,7 @@
 //
 // --schedule picks the schedule kind of every history (default see, the paper's); --parameters
 // reads a file's subsection 'Regolith bin' over the preset (Quiet gamma, Between events = settle,
-// Budget time = 0 and the contacts of a complete schedule, e.g. examples/run-all.prm);
+// Budget time = 0 and the contacts of a complete schedule, e.g. examples/bin-complete-schedule.prm);
 // --bin-loadings shakes the bin for those loadings only (the histories of all three are computed
 // and compared either way; the bounding-box cuboid, the reference, is always shaken).
 //
@@ -355,8 +355,6 @@ int main(int argc, char** argv) {
       if (f != "paper" && f != "lamb" && f != "fem") throw InputError("--frequencies", "'" + f + "'", "paper, lamb, fem");
     if (std::find(s.frequencies.begin(), s.frequencies.end(), "paper") == s.frequencies.end())
       s.frequencies.insert(s.frequencies.begin(), "paper");  // the reference of the convergence check
-    if (!s.parameters.empty() && !fs::exists(s.parameters))
-      throw InputError("--parameters", "'" + s.parameters + "' does not exist", "a readable .prm file");
     const dem::DemParameters dem_base = s.parameters.empty()
                                             ? dem::preset(s.preset)  // InputError for an unknown preset
                                             : dem::read_parameters_file(s.parameters, dem::preset(s.preset));
@@ -595,8 +593,10 @@ int main(int argc, char** argv) {
           o.stop = r.stop_reason;
           o.played = static_cast<long>(r.taps.size());
           o.elided = r.events_elided;
-          for (const auto& t : r.taps) o.gamma_played_max = std::max(o.gamma_played_max, t.gamma);
-          for (const auto& t : r.taps) o.loud += t.gamma >= 1.0 ? 1 : 0;
+          for (const auto& t : r.taps) {
+            o.gamma_played_max = std::max(o.gamma_played_max, t.gamma);
+            o.loud += t.gamma >= 1.0 ? 1 : 0;
+          }
           o.not_at_rest = r.taps_not_at_rest;
           o.escaped = r.escaped[0] + r.escaped[1] + r.escaped[2];
           o.steps = r.steps;

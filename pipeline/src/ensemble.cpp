@@ -77,22 +77,22 @@ MemberResult member_result_from_json(const nlohmann::json& j, const std::string&
     r.large_upper = j.at("boulders_in_upper_layer").at("L").get<long>();
     r.wall_s = num_of(j.at("wall_s"));
     r.shake = dem::shake_result_from_json(j.dump());
-    dem::Metrics a, z;
-    a.zcom_medium = r.zcom_medium_initial;
-    z.zcom_medium = r.zcom_medium_final;
-    z.zcom_large = r.zcom_large_final;
-    z.medium_upper = r.medium_upper;
-    z.large_upper = r.large_upper;
-    r.shake.series = {a, z};
     const auto& s = j.at("series");
     r.series.time = s.at("time").get<std::vector<double>>();
     for (const auto& x : s.at("zcom_medium")) r.series.zcom_medium.push_back(num_of(x));
     for (const auto& x : s.at("zcom_large")) r.series.zcom_large.push_back(num_of(x));
     r.series.medium_upper = s.at("medium_upper").get<std::vector<long>>();
     r.series.large_upper = s.at("large_upper").get<std::vector<long>>();
-    // The first sample's counts too (ensemble_sentence reads the start from shake.series).
-    if (!r.series.medium_upper.empty()) r.shake.series.front().medium_upper = r.series.medium_upper.front();
-    if (!r.series.large_upper.empty()) r.shake.series.front().large_upper = r.series.large_upper.front();
+    // The first and the last sample (ensemble_sentence reads the start's counts from the first).
+    dem::Metrics a, z;
+    a.zcom_medium = r.zcom_medium_initial;
+    if (!r.series.medium_upper.empty()) a.medium_upper = r.series.medium_upper.front();
+    if (!r.series.large_upper.empty()) a.large_upper = r.series.large_upper.front();
+    z.zcom_medium = r.zcom_medium_final;
+    z.zcom_large = r.zcom_large_final;
+    z.medium_upper = r.medium_upper;
+    z.large_upper = r.large_upper;
+    r.shake.series = {a, z};
     return r;
   } catch (const nlohmann::json::exception& e) {
     throw RunError("'" + where + "' is not a member's result: " + e.what());
