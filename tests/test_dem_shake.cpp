@@ -107,6 +107,39 @@ TEST(DemShake, BudgetStopsHalfwayAndRecordsTheFractionDelivered) {
   EXPECT_NEAR(r.series.back().energy_fraction, r.energy_fraction, 1e-12);
 }
 
+// Shaking/Timestep speed: the automatic step resolves a contact at the schedule's largest wall
+// speed, at least this speed (0: Reference velocity).  Hertz's contact time is
+// 2.868 (m^2 / (R E*^2 v))^(1/5), so the step scales as v^(-1/5) exactly: the two-event schedule's
+// wall peaks at 2 pi 0.2 Hz 0.004 m = 5.03e-3 m/s, so a speed of 1e-3 m/s gives the step at the
+// wall's speed, (0.07 / 5.03e-3)^(1/5) = 1.69 times the default, and 0.02 m/s gives (0.07 / 0.02)^(1/5).
+TEST(DemShake, TimestepSpeedResolvesContactsAtTheSchedulesOwnSpeed) {
+  const ShakingSchedule s = read_schedule_file(write_schedule(rq_test::fresh_dir("sched-dt")));
+  auto step = [&](double speed) {
+    DemParameters p = small_bed();
+    p.shake.timestep_speed = speed;
+    p.shake.budget_time = 0.5;  // a few hundred steps: only the step is asked for
+    Bin bin(p, rq_test::fresh_dir("dt-speed").string());
+    bin.load_bed(prepared().string());
+    return bin.shake(s).timestep;
+  };
+  const double v_ref = small_bed().contact.reference_velocity, v_wall = 2 * M_PI * 0.2 * 0.004;
+  const double dt0 = step(0.0);
+  EXPECT_NEAR(step(1e-3) / dt0, std::pow(v_ref / v_wall, 0.2), 1e-12);
+  EXPECT_NEAR(step(0.02) / dt0, std::pow(v_ref / 0.02, 0.2), 1e-12);
+  EXPECT_DOUBLE_EQ(step(v_ref), dt0);
+  // Shaking only: the prepared bed's cache key does not see it.
+  DemParameters q = small_bed();
+  q.shake.timestep_speed = 1e-3;
+  EXPECT_EQ(preparation_inputs(q), preparation_inputs(small_bed()));
+  q.shake.timestep_speed = -1;
+  try {
+    q.validate();
+    ADD_FAILURE() << "a negative Timestep speed was accepted";
+  } catch (const rubblequake::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("timestep speed"), std::string::npos) << e.what();
+  }
+}
+
 TEST(DemShake, InvalidAndEmptySchedulesAreInputErrors) {
   Bin bin(small_bed(), rq_test::fresh_dir("bad").string());
   bin.load_bed(prepared().string());

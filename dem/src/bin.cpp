@@ -924,7 +924,9 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
   for (size_t b : bg) fmax = std::max(fmax, schedule.events[b].frequency);
   if (!(fmax > 0))  // every event elided: the output interval of the schedule as given
     for (const ShakingEvent& e : given.events) fmax = std::max(fmax, e.frequency);
-  const double vmax = std::max(p.contact.reference_velocity, vwall);
+  // The speed the automatic step resolves: the wall's, at least Timestep speed (0: v_ref).
+  const double v_floor = p.shake.timestep_speed > 0 ? p.shake.timestep_speed : p.contact.reference_velocity;
+  const double vmax = std::max(v_floor, vwall);
   // A grain leaving the wall at v rises v^2 / (2 g); surface fines leave at up to ~2.4 times the
   // wall's peak speed (measured on the laptop bed at Gamma_3: 0.17 m/s against 0.070 m/s).  Say so
   // before the run rather than stopping it at "launched beyond the box top" hours later.
@@ -951,6 +953,12 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
   const double dt = p.shake.timestep > 0 ? p.shake.timestep : s.auto_timestep(1.0, vmax);
   s.dt = dt;
   s.lmp->command("timestep " + num(dt));
+  if (hooks.log && p.shake.timestep <= 0 && p.shake.timestep_speed > 0)
+    hooks.log("time step " + format_number(dt) + " s: contacts resolved at " + format_number(vmax) +
+              " m/s (the wall's largest speed " + format_number(vwall) + " m/s, at least Timestep speed " +
+              format_number(p.shake.timestep_speed) + " m/s; at Reference velocity " +
+              format_number(p.contact.reference_velocity) + " m/s it would be " +
+              format_number(s.auto_timestep(1.0, std::max(p.contact.reference_velocity, vwall))) + " s)");
   s.neighbors(p.shake.neighbor_skin, true);  // also after an in-process preparation, which keeps LAMMPS's defaults
   if (std::abs(s.gravity - p.shake.gravity) > 0 || gravity_radius != s.gravity_radius) {
     s.gravity_radius = gravity_radius;

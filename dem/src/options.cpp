@@ -178,6 +178,7 @@ void ShakeSpec::validate() const {
   require_non_negative("dump interval", dump_interval, "s");
   require_non_negative("timestep", timestep, "s");
   require_in_range("steps per contact", steps_per_contact, 5.0, 1e4, "");
+  require_in_range("timestep speed", timestep_speed, 0.0, 1e3, "m/s");
 }
 
 void DemParameters::validate() const {

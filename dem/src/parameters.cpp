@@ -172,6 +172,10 @@ void visit(D& d, F& f) {
     f("Timestep", d.shake.timestep, ranged(physical::duration),
         "s (0: contact time of two small fines / steps per contact).");
     f("Steps per contact", d.shake.steps_per_contact, P::Double(5, 1e4), "See Timestep.");
+    f("Timestep speed", d.shake.timestep_speed, P::Double(0, 1e3),
+        "m/s: with Timestep = 0, the shaking step resolves a contact of two small fines at the "
+        "schedule's largest wall speed, at least this speed (0: Contacts/Reference velocity, 0.07 m/s, "
+        "the Gamma_3 case); the contact time grows as v^(-1/5). Preparation does not read it.");
     f.leave();
   }
 }

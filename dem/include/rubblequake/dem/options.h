@@ -183,6 +183,14 @@ struct ShakeSpec {
   double dump_interval = 0.0;           ///< LAMMPS dumps (OVITO) into WORK/dumps/ every this many s of simulated time (0: none; the run writes initial and final dumps anyway)
   double timestep = 0.0;                ///< s (0: contact time of two small fines / steps_per_contact)
   double steps_per_contact = 25.0;
+  /// The speed at which the automatic shaking step (timestep = 0) resolves a contact, m/s: the
+  /// step is the contact time of two of the smallest fines at the schedule's largest wall speed,
+  /// at least this speed, over steps_per_contact.  0 (the default): ContactSpec::reference_velocity
+  /// (0.07 m/s, the Gamma_3 case), so that every schedule below it shakes at the Gamma_3 step.  A
+  /// schedule whose wall moves far slower (the `all` schedule at X2: 6.5e-3 m/s at its loudest
+  /// event) may ask for its own speed; the contact time grows as v^(-1/5).  Preparation does not
+  /// read it (its steps come from the landing speed and reference_velocity).
+  double timestep_speed = 0.0;
   /// The escape speed the bin uses, m/s: escape_speed, or the auto value (sqrt(2 g R), R the
   /// equal-volume radius of the default Body) when it is negative; 0 = no removal.
   double resolved_escape_speed() const;
