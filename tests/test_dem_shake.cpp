@@ -694,11 +694,38 @@ TEST(DemShake, OutcomeSentenceSaysWhatHappenedAndWhy) {
   t.metrics = z;
   t.metrics.medium_upper = 6;
   t.metrics.zcom_medium = 0.59;
+  t.metrics.depth = 1.23;
+  // Measured at the event's end on the ci bed (docs/dem.md section 2, tap_threw_bed): the Gamma =
+  // 9.5 impact played for half a period leaves a grain moving up at 1.26e-2 m/s, which rises
+  // 0.93 m at g_A, 76 % of the bed's depth: thrown.
+  t.settle_limit = 900;
+  t.up_speed = 1.26e-2;
   r.taps = {t};
   const std::string loud = outcome_sentence(r, s, spec);
   EXPECT_NE(loud.find("The whole see schedule was played (1 event)"), std::string::npos) << loud;
-  EXPECT_NE(loud.find("threw the bed"), std::string::npos) << loud;
+  EXPECT_NE(loud.find("the loudest event (Gamma = 9.5 at the wall) threw the bed off it"), std::string::npos) << loud;
   EXPECT_NE(loud.find("boulders rose into the upper layer (M 5 -> 6"), std::string::npos) << loud;
+  // The same impact played for its own 0.11 s (K_s = 0.5 km^2/s, Duration rounding = exact):
+  // 3.5e-5 m/s at its end, a rise of 7e-6 m, below 1 % of the depth: Gamma >= 1 did not throw it.
+  r.taps[0].up_speed = 3.5e-5;
+  const std::string brief = outcome_sentence(r, s, spec);
+  EXPECT_NE(brief.find("the loudest event reached Gamma = 9.5 at the wall but did not throw the bed (its fastest "
+                       "grain moved up at 3.5e-05 m/s at the event's end)"),
+            std::string::npos) << brief;
+  EXPECT_EQ(brief.find("threw"), std::string::npos) << brief;
+  // The 1 % bound, either side: v^2 / (2 g) against 0.01 depth.
+  const double v_edge = std::sqrt(2 * spec.gravity * kThrownRiseFraction * 1.23);
+  r.taps[0].up_speed = 1.01 * v_edge;
+  EXPECT_EQ(tap_threw_bed(r.taps[0], spec.gravity), 1);
+  r.taps[0].up_speed = 0.99 * v_edge;
+  EXPECT_EQ(tap_threw_bed(r.taps[0], spec.gravity), 0);
+  // "immediate" takes no settling and no up_speed: the sentence claims only the acceleration.
+  r.taps[0].settle_limit = 0;
+  r.taps[0].up_speed = 0;
+  EXPECT_EQ(tap_threw_bed(r.taps[0], spec.gravity), -1);
+  const std::string unmeasured = outcome_sentence(r, s, spec);
+  EXPECT_NE(unmeasured.find("the loudest event (Gamma = 9.5 at the wall) accelerated the wall faster than gravity"),
+            std::string::npos) << unmeasured;
 }
 
 // Escape (docs/dem.md § 4): a grain above the bed's surface moving up faster than the escape speed

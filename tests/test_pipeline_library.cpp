@@ -5,6 +5,7 @@
 // result, with no environment variable and no process exit.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -522,6 +523,12 @@ rubblequake::pipeline::MemberResult member_of(double z0, double z1, long m0, lon
   t.gamma = gamma;
   t.at_rest = true;
   t.metrics = b;
+  // At the event's end, as the bin measures it in "settle" mode: a loud event played for half a
+  // period leaves grains moving up at about the wall's peak speed Gamma g / (2 pi f) (1.26e-2
+  // m/s measured at Gamma = 9.5 on the ci bed, 1.23 m deep); a quiet one creeps at ~1e-4 m/s.
+  t.metrics.depth = 1.23;
+  t.settle_limit = 900;
+  t.up_speed = gamma >= 1 ? gamma * 8.5e-5 / (2 * M_PI * 0.0197) : 1e-4;
   m.shake.taps = {t};
   m.shake.stop_reason = stop;
   m.shake.events_done = 352;
@@ -538,9 +545,20 @@ TEST(EnsembleSentence, SaysWhoFinishedTheLoudestEventAndTheChangeAcrossMembers) 
       member_of(0.47, 0.63, 0, 1, 0, 1, 6.9, "schedule complete"),
       member_of(0.47, 0.66, 0, 1, 0, 1, 9.52, "schedule complete"),
       member_of(0.61, 0.71, 0, 1, 0, 1, 8.8, "schedule complete")};
-  const std::string s = ensemble_sentence(done, "all", 1, 3);
+  const std::string s = ensemble_sentence(done, "all", 1, 3, 8.5e-5);
   EXPECT_EQ(s.rfind("All 3 members (1 history x 3 beds) played the whole all schedule (352 events played, the quiet ones elided)", 0), 0u) << s;
   EXPECT_NE(s.find("the loudest event (Gamma = 9.52 at the wall) threw the bed off it"), std::string::npos) << s;
+  // The loudest tap decides: the same members with that tap's bed never launched (an event far
+  // shorter than a period: 3.5e-5 m/s at its end) did not throw the bed, whatever its Gamma.
+  std::vector<rubblequake::pipeline::MemberResult> brief = done;
+  brief[1].shake.taps[0].up_speed = 3.5e-5;
+  const std::string b = ensemble_sentence(brief, "all", 1, 3, 8.5e-5);
+  EXPECT_NE(b.find("the loudest event reached Gamma = 9.52 at the wall but did not throw the bed"), std::string::npos) << b;
+  EXPECT_EQ(b.find("threw"), std::string::npos) << b;
+  // Without the bin's gravity the sentence claims only the acceleration.
+  const std::string g0 = ensemble_sentence(done, "all", 1, 3);
+  EXPECT_NE(g0.find("the loudest event (Gamma = 9.52 at the wall) accelerated the wall faster than gravity"),
+            std::string::npos) << g0;
   EXPECT_NE(s.find("rose by +0.150 +- 0.046 (mean +- std across members) to 0.667 +- 0.040"), std::string::npos) << s;
   EXPECT_NE(s.find("M 0.0 +- 0.0 -> 1.0 +- 0.0 and L 0.0 +- 0.0 -> 1.0 +- 0.0"), std::string::npos) << s;
   // One member stopped at its budget, every event below Gamma = 1, no change beyond 0.01.

@@ -1509,6 +1509,11 @@ std::string tap_endings_note(const ShakeResult& r, const ShakeSpec& shake) {
   return s;
 }
 
+int tap_threw_bed(const Tap& t, double gravity) {
+  if (t.settle_limit <= 0 || !(gravity > 0) || !(t.metrics.depth > 0)) return -1;  // "immediate": not measured
+  return t.up_speed * t.up_speed / (2 * gravity) > kThrownRiseFraction * t.metrics.depth ? 1 : 0;
+}
+
 std::string outcome_sentence(const ShakeResult& r, const ShakingSchedule& schedule, const ShakeSpec& shake) {
   std::ostringstream s;
   auto f = [](double v) { return format_number(v); };
@@ -1542,10 +1547,19 @@ std::string outcome_sentence(const ShakeResult& r, const ShakingSchedule& schedu
     s << "The run stopped at its " << r.stop_reason << " after " << f(r.shaken_time) << " s of a "
       << f(schedule.total_duration()) << " s " << schedule.kind << " schedule (" << f(r.energy_fraction)
       << " of its energy, " << r.events_done << " of " << r.events_total << " events)";
+  const Tap* loudest = nullptr;
+  for (const Tap& t : r.taps)
+    if (!loudest || t.gamma > loudest->gamma) loudest = &t;
+  const int thrown = loudest && loudest->gamma >= gmax ? tap_threw_bed(*loudest, shake.gravity) : -1;
   if (gmax < 1.0)
     s << "; at Gamma <= " << f(gmax) << " the wall never accelerates faster than gravity, so the bed stayed on it";
-  else
+  else if (thrown == 1)
     s << "; the loudest event (Gamma = " << f(gmax) << " at the wall) threw the bed off it";
+  else if (thrown == 0)
+    s << "; the loudest event reached Gamma = " << f(gmax) << " at the wall but did not throw the bed (its fastest grain "
+      << "moved up at " << f(loudest->up_speed) << " m/s at the event's end)";
+  else
+    s << "; the loudest event (Gamma = " << f(gmax) << " at the wall) accelerated the wall faster than gravity";
   if (r.series.empty()) return s.str() + ".";
   const Metrics& a = r.series.front();
   const bool outcome_tap = !r.taps.empty() && (r.taps.back().at_rest || r.taps.back().landed);

@@ -112,7 +112,7 @@ EnsembleSpread spread_of(const std::vector<MemberResult>& members) {
 }
 
 std::string ensemble_sentence(const std::vector<MemberResult>& members, const std::string& schedule_kind, int histories,
-                              int beds) {
+                              int beds, double gravity) {
   const auto n = static_cast<long>(members.size());
   if (n == 0) return "The ensemble has no members.";
   auto f = [](double v) { return format_number(v); };
@@ -123,6 +123,7 @@ std::string ensemble_sentence(const std::vector<MemberResult>& members, const st
   };
   long complete = 0, escaped = 0, not_at_rest = 0;
   double gmax = 0.0;
+  int thrown = -1;  // of the loudest tap (dem::tap_threw_bed)
   std::vector<long> events;
   std::map<std::string, long> stops;
   std::vector<double> m0, l0;
@@ -130,7 +131,11 @@ std::string ensemble_sentence(const std::vector<MemberResult>& members, const st
     const dem::ShakeResult& r = m.shake;
     if (r.stop_reason == "schedule complete") ++complete;
     else ++stops[r.stop_reason];
-    for (const dem::Tap& t : r.taps) gmax = std::max(gmax, t.gamma);
+    for (const dem::Tap& t : r.taps)
+      if (t.gamma > gmax) {
+        gmax = t.gamma;
+        thrown = dem::tap_threw_bed(t, gravity);
+      }
     escaped += r.escaped[0] + r.escaped[1] + r.escaped[2];
     not_at_rest += r.taps_not_at_rest;
     events.push_back(r.events_done);
@@ -151,8 +156,12 @@ std::string ensemble_sentence(const std::vector<MemberResult>& members, const st
     s << "; no event was played to a tap";
   else if (gmax < 1.0)
     s << "; at Gamma <= " << f(gmax) << " the wall never accelerates faster than gravity, so the beds stayed on it";
-  else
+  else if (thrown == 1)
     s << "; the loudest event (Gamma = " << f(gmax) << " at the wall) threw the bed off it";
+  else if (thrown == 0)
+    s << "; the loudest event reached Gamma = " << f(gmax) << " at the wall but did not throw the bed";
+  else
+    s << "; the loudest event (Gamma = " << f(gmax) << " at the wall) accelerated the wall faster than gravity";
   const double dz = es.zcom_m_change.mean;
   s << ", and z-COM(M)/depth " << (dz > 0.01 ? "rose by " : dz < -0.01 ? "sank by " : "showed no measurable change, ")
     << pm(es.zcom_m_change, "%+.3f +- %.3f") << " (mean +- std across members) to " << pm(es.zcom_m_end, "%.3f +- %.3f")

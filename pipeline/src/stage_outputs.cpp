@@ -351,7 +351,7 @@ RunOutcome write_outputs(RunContext& s) {
   for (const auto& [name, w] : s.added_wall) added_rows += "| " + name + " | added stage | " + format_number(w) + " |\n";
   std::ostringstream md;
   md << "# rubblequake run\n\n"
-     << (ensemble ? ensemble_sentence(results, schedule.kind, n_hist, n_beds) : dem::outcome_sentence(sr, schedule, dem_params.shake))
+     << (ensemble ? ensemble_sentence(results, schedule.kind, n_hist, n_beds, dem_params.shake.gravity) : dem::outcome_sentence(sr, schedule, dem_params.shake))
      << "\n\n## Inputs\n\n"
      << "- body " << format_number(p.body.axes[0]) << " x " << format_number(p.body.axes[1]) << " x "
      << format_number(p.body.axes[2]) << " m (full axes), bulk density " << format_number(p.body.bulk_density)

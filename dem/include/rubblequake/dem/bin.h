@@ -244,6 +244,18 @@ ShakingSchedule played_schedule(const ShakingSchedule& schedule, const ShakeSpec
 /// same; `shake` and `run` call it before the bed is prepared, so that nothing is left behind.
 void require_playable(const ShakingSchedule& schedule, const ShakeSpec& shake);
 
+/// Whether a tap's event threw the bed off the wall, from what the bin measured at the event's
+/// end (Tap::up_speed, taken in "settle" mode): 1 if the bed's fastest grain was then still moving
+/// up fast enough to rise by more than kThrownRiseFraction of the bed's depth at the tap,
+/// up_speed^2 / (2 g) > 0.01 depth; 0 if not; -1 if not measured ("immediate": no settling, no
+/// up_speed).  Gamma >= 1 alone does not say it: an event far shorter than a period (`Duration
+/// rounding = exact` with a fast diffusion, K_s = 0.5 km^2/s: 0.1 s against 50.8 s) takes the
+/// wall beyond g for too short a time to launch anything (measured: 3.5e-5 m/s at Gamma = 9.5,
+/// against 1.3e-2 m/s when the same impact is played for half a period; a bed riding the wall
+/// creeps at 6e-5-1e-4 m/s, a rise of 2e-5-5e-5 of its depth at g_A).
+inline constexpr double kThrownRiseFraction = 0.01;
+int tap_threw_bed(const Tap& t, double gravity);
+
 /// One sentence for a newcomer, the first line of summary.md: what happened in the bin and why
 /// (whether the schedule was complete or where it stopped, whether the wall ever out-accelerated
 /// gravity, and what the boulders did).  `schedule` is the one given to Bin::shake.

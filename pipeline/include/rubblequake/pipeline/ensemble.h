@@ -88,11 +88,13 @@ EnsembleSpread spread_of(const std::vector<MemberResult>& members);
 
 /// The ensemble's outcome in one sentence, the first line of its summary.md (a single run opens
 /// with dem::outcome_sentence): how many members played their whole schedule (or which stop
-/// ended the others), the loudest event played and whether it threw the bed, and the change of
-/// z-COM(M)/depth and of the boulders in the upper layer as mean +- sample std across members
-/// ("rose" / "sank" beyond 0.01 of the depth in the mean, otherwise "no measurable change").
+/// ended the others), the loudest event played and whether it threw the bed (dem::tap_threw_bed
+/// of its tap at the bin's `gravity`, m/s^2; 0: not known, and the sentence says only that the wall
+/// out-accelerated gravity), and the change of z-COM(M)/depth and of the boulders in the upper
+/// layer as mean +- sample std across members ("rose" / "sank" beyond 0.01 of the depth in the
+/// mean, otherwise "no measurable change").
 std::string ensemble_sentence(const std::vector<MemberResult>& members, const std::string& schedule_kind, int histories,
-                              int beds);
+                              int beds, double gravity = 0.0);
 
 /// The members of the finished ensemble run in `run_dir`, in member order, from its
 /// member-NN/member.json (a single run's directory: RunError; it has no member files).
