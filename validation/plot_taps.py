@@ -7,7 +7,6 @@ result.json's taps): z-COM(M)/depth and the M boulders in the upper layer agains
 
 Needs numpy and matplotlib (Debian's python3-numpy, python3-matplotlib).
 """
-import json
 import os
 import sys
 
@@ -15,15 +14,11 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from run_result import read_result  # noqa: E402  (validation/, the script's own directory)
 
 
 def read(directory):
-    path = os.path.join(directory, "result.json")
-    try:
-        with open(path) as f:
-            result = json.load(f)
-    except (OSError, ValueError) as e:
-        raise SystemExit("plot_taps: error: '%s' is not a finished run (%s)" % (directory, e))
+    result = read_result(directory, "plot_taps")
     taps = result.get("taps")
     if not taps:
         raise SystemExit("plot_taps: error: '%s' records no taps" % directory)
