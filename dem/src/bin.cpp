@@ -1514,6 +1514,15 @@ int tap_threw_bed(const Tap& t, double gravity) {
   return t.up_speed * t.up_speed / (2 * gravity) > kThrownRiseFraction * t.metrics.depth ? 1 : 0;
 }
 
+std::string loudest_event_clause(double gmax, int thrown, double up_speed) {
+  const std::string g = format_number(gmax);
+  if (thrown == 1) return "the loudest event (Gamma = " + g + " at the wall) threw the bed off it";
+  if (thrown == 0)
+    return "the loudest event reached Gamma = " + g + " at the wall but did not throw the bed" +
+           (up_speed >= 0 ? " (its fastest grain moved up at " + format_number(up_speed) + " m/s at the event's end)" : "");
+  return "the loudest event (Gamma = " + g + " at the wall) accelerated the wall faster than gravity";
+}
+
 std::string outcome_sentence(const ShakeResult& r, const ShakingSchedule& schedule, const ShakeSpec& shake) {
   std::ostringstream s;
   auto f = [](double v) { return format_number(v); };
@@ -1553,13 +1562,8 @@ std::string outcome_sentence(const ShakeResult& r, const ShakingSchedule& schedu
   const int thrown = loudest && loudest->gamma >= gmax ? tap_threw_bed(*loudest, shake.gravity) : -1;
   if (gmax < 1.0)
     s << "; at Gamma <= " << f(gmax) << " the wall never accelerates faster than gravity, so the bed stayed on it";
-  else if (thrown == 1)
-    s << "; the loudest event (Gamma = " << f(gmax) << " at the wall) threw the bed off it";
-  else if (thrown == 0)
-    s << "; the loudest event reached Gamma = " << f(gmax) << " at the wall but did not throw the bed (its fastest grain "
-      << "moved up at " << f(loudest->up_speed) << " m/s at the event's end)";
   else
-    s << "; the loudest event (Gamma = " << f(gmax) << " at the wall) accelerated the wall faster than gravity";
+    s << "; " << loudest_event_clause(gmax, thrown, thrown == 0 ? loudest->up_speed : -1.0);
   if (r.series.empty()) return s.str() + ".";
   const Metrics& a = r.series.front();
   const bool outcome_tap = !r.taps.empty() && (r.taps.back().at_rest || r.taps.back().landed);

@@ -156,12 +156,8 @@ std::string ensemble_sentence(const std::vector<MemberResult>& members, const st
     s << "; no event was played to a tap";
   else if (gmax < 1.0)
     s << "; at Gamma <= " << f(gmax) << " the wall never accelerates faster than gravity, so the beds stayed on it";
-  else if (thrown == 1)
-    s << "; the loudest event (Gamma = " << f(gmax) << " at the wall) threw the bed off it";
-  else if (thrown == 0)
-    s << "; the loudest event reached Gamma = " << f(gmax) << " at the wall but did not throw the bed";
   else
-    s << "; the loudest event (Gamma = " << f(gmax) << " at the wall) accelerated the wall faster than gravity";
+    s << "; " << dem::loudest_event_clause(gmax, thrown);
   const double dz = es.zcom_m_change.mean;
   s << ", and z-COM(M)/depth " << (dz > 0.01 ? "rose by " : dz < -0.01 ? "sank by " : "showed no measurable change, ")
     << pm(es.zcom_m_change, "%+.3f +- %.3f") << " (mean +- std across members) to " << pm(es.zcom_m_end, "%.3f +- %.3f")

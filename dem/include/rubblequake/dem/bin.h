@@ -255,6 +255,12 @@ void require_playable(const ShakingSchedule& schedule, const ShakeSpec& shake);
 /// creeps at 6e-5-1e-4 m/s, a rise of 2e-5-5e-5 of its depth at g_A).
 inline constexpr double kThrownRiseFraction = 0.01;
 int tap_threw_bed(const Tap& t, double gravity);
+/// The summaries' clause on a loudest played event of gmax >= 1 (dem::outcome_sentence and
+/// pipeline::ensemble_sentence), from tap_threw_bed's `thrown`: "the loudest event (Gamma = G at
+/// the wall) threw the bed off it" (1), "... reached Gamma = G at the wall but did not throw the
+/// bed" (0; with " (its fastest grain moved up at V m/s at the event's end)" where up_speed >= 0),
+/// "... accelerated the wall faster than gravity" (-1: not measured).
+std::string loudest_event_clause(double gmax, int thrown, double up_speed = -1.0);
 
 /// One sentence for a newcomer, the first line of summary.md: what happened in the bin and why
 /// (whether the schedule was complete or where it stopped, whether the wall ever out-accelerated
