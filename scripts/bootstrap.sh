@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # One command from a fresh Debian 12 machine to a result:
 #   scripts/bootstrap.sh run    install what is missing, build, run the main job (the whole chain,
-#                               docs/pipeline.md) on the built-in default, the laptop bin, into
-#                               runs/default/ (8.6 min on 2 idle cores; ~4 min once the bed is cached)
+#                               docs/pipeline.md) on the built-in default: every impact of the
+#                               default history on the laptop bin, the schedule played to its end,
+#                               on RQ_RANKS (2) MPI ranks, into runs/default/ (15.1 min on 2 idle
+#                               cores; about 14 once the bed is cached in runs/cache)
 #   scripts/bootstrap.sh test   install what is missing, build, run the whole test suite (ctest),
 #                               then build build-asan/ (RQ_SANITIZE=ON: AddressSanitizer +
 #                               UndefinedBehaviorSanitizer) and run the suite again there
@@ -19,7 +21,14 @@ jobs=${RQ_JOBS:-2}
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release
 cmake --build build -j"$jobs"
 if [ "$mode" = run ]; then
-  build/bin/rubblequake run --out runs/default
+  # One bed shaken by LAMMPS on RQ_RANKS ranks (docs/pipeline.md, "--ranks-per-member").
+  ranks=${RQ_RANKS:-2}
+  case "$ranks" in ''|*[!0-9]*|0) echo "bootstrap.sh: RQ_RANKS '$ranks' (allowed: an integer >= 1)" >&2; exit 2 ;; esac
+  if [ "$ranks" = 1 ]; then
+    build/bin/rubblequake run --out runs/default
+  else
+    mpirun -np "$ranks" build/bin/rubblequake run --ranks-per-member "$ranks" --out runs/default
+  fi
 else
   ctest --test-dir build --output-on-failure -j"$jobs"
   if [ "${RQ_SANITIZERS:-1}" != 0 ]; then

@@ -87,7 +87,7 @@ TEST(DemParameters, PreparationInputsNameEveryInputOfThePreparationAndNoneOfTheS
   with("mapping", [](DemParameters& p) { p.contact.hertz_mapping = "literal"; });
   with("restitution", [](DemParameters& p) { p.contact.restitution = 0.6; });
   with("friction", [](DemParameters& p) { p.contact.friction_angle = 30; });
-  with("stiffness scale", [](DemParameters& p) { p.contact.stiffness_scale = 0.1; });
+  with("stiffness scale", [](DemParameters& p) { p.contact.stiffness_scale = 0.2; });  // laptop: 0.1
   with("prep gravity", [](DemParameters& p) { p.prep.gravity = 9.0; });
   with("prep ke", [](DemParameters& p) { p.prep.ke_threshold = 2e-6; });
   with("rotate", [](DemParameters& p) { p.prep.rotate = false; });

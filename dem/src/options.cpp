@@ -201,7 +201,17 @@ DemParameters preset(const std::string& name) {
     // 20 m x 20 m holds 5 times the grains: 400 / 5 = 80 m^2 ~ 9 x 9).
     p.bed.classes = {{"S", 0.25, 10000}, {"M", 0.75, 10}, {"L", 1.5, 1}};
     p.bed.box_x = p.bed.box_y = 9.0;  // box height: the BedSpec default (the Gamma_3 flight)
-    p.shake.budget_time = 200.0;  // about 4 cycles at 0.0197 Hz
+    // The main job's bin (docs/dem.md section 10): a schedule runs to its end (no budget), each
+    // played event followed to rest (Between events = settle, the default), the events below
+    // Gamma = 0.3 at the wall elided (the largest Gamma the quarter-area box of this bed cannot
+    // tell from an unshaken control by its largest displacement, contacts broken and z-COM(M),
+    // section 4), contacts softened tenfold (the softest scale that kept the Gamma_3 outcome,
+    // section 9) and the step resolving contacts at the schedule's own largest wall speed
+    // (section 4, "The step at the schedule's own speed").  Measured: the complete `all` schedule
+    // of the default history in 13.6 min of shaking on 2 ranks.
+    p.contact.stiffness_scale = 0.1;
+    p.shake.quiet_gamma = 0.3;
+    p.shake.timestep_speed = 0.001;
     p.shake.checkpoint_interval = 50.0;
     return p;
   }

@@ -73,7 +73,7 @@ def test_parameters_as_a_path_equal_the_text(both, work):
 def test_schedule_of_the_history_equals_the_written_one(both):
     h, _, h5 = both
     s = rubblequake.read_schedule(h5)  # the C++ reader on `history --out`
-    assert h.schedule.kind == s.kind == "see"
+    assert h.schedule.kind == s.kind == "all"  # the default: every impact its own event
     assert h.schedule.gravity == s.gravity
     assert len(h.schedule) == len(s) > 10
     for k in ("start", "duration", "frequency", "amplitude", "gamma", "energy", "bin", "impact_index", "background"):
@@ -81,7 +81,7 @@ def test_schedule_of_the_history_equals_the_written_one(both):
     assert h.schedule.envelopes.keys() == s.envelopes.keys()
     i = next(iter(s.envelopes))
     np.testing.assert_array_equal(h.schedule.envelopes[i], s.envelopes[i])
-    # the bin-2 events are the history's bin-2 impacts, Gamma at the schedule's gravity
+    # the events are the history's impacts (both bins), Gamma at the schedule's gravity
     ev = h.schedule.impact_index >= 0
     np.testing.assert_array_equal(h.bin[h.schedule.impact_index[ev]], h.schedule.bin[ev])
     assert h.schedule.attributes["seed"] == "7"

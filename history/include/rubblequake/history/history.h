@@ -62,7 +62,9 @@ struct HistoryConfig {
   GravityModel gravity;
 
   // Schedule.
-  ScheduleKind schedule = ScheduleKind::SEE;
+  /// The default is the complete schedule, every impact its own event (the paper's "ideal
+  /// simulation"), the main job's (docs/dem.md section 10); the paper's own runs are SEE and EE.
+  ScheduleKind schedule = ScheduleKind::ALL;
   GammaEq gamma_eq = GammaEq::Gamma3;
   EnergyReading reading = EnergyReading::Dissipated;
   int gamma_bins_per_decade = 10;  ///< histogram resolution of the modal Gamma (Gamma_3)
