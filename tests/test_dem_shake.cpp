@@ -726,6 +726,18 @@ TEST(DemShake, OutcomeSentenceSaysWhatHappenedAndWhy) {
   const std::string unmeasured = outcome_sentence(r, s, spec);
   EXPECT_NE(unmeasured.find("the loudest event (Gamma = 9.5 at the wall) accelerated the wall faster than gravity"),
             std::string::npos) << unmeasured;
+  // Every event elided (EE at Gamma_1 = 0.0069 under Quiet gamma 0.3): nothing shaken, and why.
+  ShakeResult none;
+  none.stop_reason = "schedule complete";
+  none.events_total = 1;
+  none.events_elided = 1;
+  none.gamma_elided_max = 0.0068927;
+  none.series = {a};
+  spec.quiet_gamma = 0.3;
+  const std::string elided = outcome_sentence(none, s, spec);
+  EXPECT_EQ(elided, "No event of the see schedule was played: its 1 event reaches Gamma = 0.0068927 at the wall, "
+                    "below Quiet gamma 0.3 (what cannot move a grain measurably, docs/dem.md section 4), so the bed "
+                    "was not shaken (z-COM(M)/depth 0.5167, M 5, L 0 in the upper layer).");
 }
 
 // Escape (docs/dem.md § 4): a grain above the bed's surface moving up faster than the escape speed

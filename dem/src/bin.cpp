@@ -1548,6 +1548,19 @@ std::string outcome_sentence(const ShakeResult& r, const ShakingSchedule& schedu
       gmax = std::max(gmax, g(*fg[static_cast<std::size_t>(r.events_done)]) + g_bg);
     }
   }
+  // Every event below Quiet gamma: nothing was shaken, and the sentence says why in those terms
+  // (EE at Gamma_1 or Gamma_3 of one history under the laptop preset's 0.3).
+  if (r.stop_reason == "schedule complete" && r.events_done == 0 && r.events_elided > 0 && r.taps.empty()) {
+    s << "No event of the " << schedule.kind << " schedule was played: its " << r.events_elided << " event"
+      << (r.events_elided == 1 ? " reaches" : "s reach at most") << " Gamma = " << f(r.gamma_elided_max)
+      << " at the wall, below Quiet gamma " << f(shake.quiet_gamma)
+      << " (what cannot move a grain measurably, docs/dem.md section 4), so the bed was not shaken";
+    if (!r.series.empty())
+      s << " (z-COM(M)/depth " << f(r.series.front().zcom_medium) << ", M " << r.series.front().medium_upper << ", L "
+        << r.series.front().large_upper << " in the upper layer)";
+    s << ".";
+    return s.str();
+  }
   if (r.stop_reason == "schedule complete")
     s << "The whole " << schedule.kind << " schedule was played (" << r.events_done << " event"
       << (r.events_done == 1 ? "" : "s") << (r.events_elided > 0 ? ", " + std::to_string(r.events_elided) + " quiet ones elided" : "")
