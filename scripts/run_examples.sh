@@ -4,6 +4,9 @@
 #
 #   scripts/run_examples.sh [--preset laptop] [--jobs 2] [--out runs/examples] [FILE.prm ...]
 #
+# At `laptop` (the default) each file runs its schedule to its end (the preset has no budget; docs/
+# dem.md § 6): the README's main job takes 13 min on 2 ranks, an SEE or LI file about as long, an
+# ensemble of 5 or 10 members that many times: hours in all.  `--preset ci` stops each at 10 s.
 # Runs every examples/run-*.prm (the Itokawa and Ryugu bodies of tab:noofimpacts included:
 # run-noofimpacts-*.prm, their history files with the bin's Amplitude cap) as they are, into OUT/PRESET/NAME/, at most JOBS at once (each one rank), with one cache of beds
 # and transfer tables (OUT/cache), so that every file with the same bed shares its preparation.
@@ -24,7 +27,7 @@ while [ $# -gt 0 ]; do
     --preset) preset=$2; shift 2 ;;
     --jobs) jobs=$2; shift 2 ;;
     --out) out=$2; shift 2 ;;
-    -h|--help) sed -n '2,16p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,18p' "$0"; exit 0 ;;
     -*) echo "run_examples.sh: unknown option '$1' (allowed: --preset ci|laptop|paper, --jobs N >= 1, --out DIR)" >&2; exit 2 ;;
     *) files+=("$1"); shift ;;
   esac
