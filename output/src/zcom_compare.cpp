@@ -118,8 +118,9 @@ std::string write_zcom_comparison(const fs::path& out_dir, const std::vector<Zco
     char stats[160];
     std::snprintf(stats, sizeof stats, "final z-COM of %zu runs: mean %.4g, sd %.2g", runs.size(), s.zcom_final_mean,
                   s.zcom_final_sd);
-    g << "set terminal pngcairo noenhanced size 800,500\nset output 'fig_zcom_compare.png'\nset datafile separator ','\n"
-      << "set title 'z-COM of M against shaking time (" << stats << ")'\n"
+    // Two title lines: with ten members' keys outside on the right, one line was cut on the left.
+    g << "set terminal pngcairo noenhanced size 900,540\nset output 'fig_zcom_compare.png'\nset datafile separator ','\n"
+      << "set title \"z-COM of M against shaking time\\n(" << stats << ")\"\n"
       << "set xlabel 'shaking time (s)'\nset ylabel 'z-COM of M / bed depth'\nset key outside right\nplot ";
     for (std::size_t k = 0; k < drawn.size(); ++k) {
       const std::size_t i = drawn[k];
