@@ -47,7 +47,10 @@ inline std::filesystem::path fresh_dir(const std::string& name) {
 /// and 2 M in 1.6 m x 1.6 m x 12 m and 2 s of shaking (a whole `run` in seconds).
 inline std::string small_run_prm(const std::filesystem::path& dir) {
   const std::string f = (dir / "small.prm").string();
-  std::ofstream(f) << "subsection Regolith bin\n subsection Bed\n  set Fines S count = 150\n  set Medium M count = 2\n"
+  // The SEE schedule (954 events): the chain's tests need no more, and the default `all` schedule
+  // of the 10-Myr history (61,569 events) writes a 62 MB schedule.h5 and takes 4 times as long.
+  std::ofstream(f) << "subsection History\n set Schedule = see\nend\n"
+                      "subsection Regolith bin\n subsection Bed\n  set Fines S count = 150\n  set Medium M count = 2\n"
                       "  set Large L count = 0\n  set Box x = 1.6\n  set Box y = 1.6\n  set Box height = 12\n end\n"
                       " subsection Shaking\n  set Budget time = 2\n end\nend\n";
   return f;

@@ -324,7 +324,8 @@ namespace {
 // A variant of the small run's parameters: `extra` appended inside the same file.
 std::string prm_with(const std::string& name, const std::string& budget, const std::string& history = "") {
   const std::string f = (dir() / (name + ".prm")).string();
-  std::ofstream(f) << "subsection Regolith bin\n subsection Bed\n  set Fines S count = 150\n  set Medium M count = 2\n"
+  std::ofstream(f) << "subsection History\n set Schedule = see\nend\n"  // as rq_test::small_run_prm
+                      "subsection Regolith bin\n subsection Bed\n  set Fines S count = 150\n  set Medium M count = 2\n"
                       "  set Large L count = 0\n  set Box x = 1.6\n  set Box y = 1.6\n  set Box height = 12\n end\n"
                       " subsection Shaking\n  set Budget time = "
                    << budget << "\n end\nend\n"

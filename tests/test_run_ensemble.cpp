@@ -47,7 +47,7 @@ Result run(const std::string& prefix, const std::string& args, const std::string
 }
 std::string prm(const std::string& name, int histories, int beds) {
   const std::string f = (dir() / (name + ".prm")).string();
-  std::ofstream(f) << "subsection History\n set Histories = " << histories << "\nend\n"
+  std::ofstream(f) << "subsection History\n set Schedule = see\n set Histories = " << histories << "\nend\n"  // see support.h
                    << "subsection Run\n set Beds = " << beds << "\nend\n"
                    << "subsection Regolith bin\n subsection Bed\n  set Fines S count = 150\n  set Medium M count = 2\n"
                       "  set Large L count = 0\n  set Box x = 1.6\n  set Box y = 1.6\n  set Box height = 12\n end\n"

@@ -12,7 +12,10 @@ import rubblequake
 
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
-SMALL_RUN_PRM = """subsection Regolith bin
+SMALL_RUN_PRM = """subsection History
+ set Schedule = see
+end
+subsection Regolith bin
  subsection Bed
   set Fines S count = 150
   set Medium M count = 2

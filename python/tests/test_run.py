@@ -39,7 +39,7 @@ def test_metrics_are_the_metrics_h5_and_csv(small_run):
 
 def test_schedule_and_parameters(small_run):
     s = small_run.schedule
-    assert s.kind == small_run.result["schedule_kind"] == "all"  # the default schedule
+    assert s.kind == small_run.result["schedule_kind"] == "see"
     assert len(s) == small_run.result["schedule_events"]
     c = rubblequake.read_schedule(os.path.join(small_run.path, "schedule.h5"))  # the C++ reader
     for k in ("start", "duration", "frequency", "amplitude", "gamma", "energy", "bin", "impact_index", "background"):

@@ -12,7 +12,9 @@ endforeach()
 set(work ${BUILD}/consumer_pipeline-work)
 file(REMOVE_RECURSE ${work})
 file(MAKE_DIRECTORY ${work})
-file(WRITE ${work}/small.prm "subsection Regolith bin\n subsection Bed\n  set Fines S count = 150\n  set Medium M count = 2\n"
+# The SEE schedule, as tests/support.h's small run (the default `all` writes 62 MB of schedule).
+file(WRITE ${work}/small.prm "subsection History\n set Schedule = see\nend\n"
+                             "subsection Regolith bin\n subsection Bed\n  set Fines S count = 150\n  set Medium M count = 2\n"
                              "  set Large L count = 0\n  set Box x = 1.6\n  set Box y = 1.6\n  set Box height = 12\n end\n"
                              " subsection Shaking\n  set Budget time = 2\n end\nend\n")
 set(extra "")
