@@ -15,6 +15,7 @@
 
 #include "rubblequake/core/errors.h"
 #include "rubblequake/dem/calibration.h"
+#include "../validation/dem_study.h"
 #include "rubblequake/dem/bin.h"
 #include "rubblequake/dem/options.h"
 
@@ -307,4 +308,30 @@ TEST(Ballistics, EscapeIsJudgedByTheLaunchSpeedNotTheSpeedWhenTheBinLooks) {
     EXPECT_LT(launch_speed(unbound * 0.999, zh, 0.0, g, R), vf) << zh;
   }
   EXPECT_DOUBLE_EQ(launch_speed(0.01, surface, surface, g, 0.0), 0.01);  // at the surface: its own speed
+}
+
+// The validation studies' boxes (validation/dem_study.h) are the reference contacts K at the default
+// step with nothing elided, whatever the presets default to: the laptop preset softens to K/10 and
+// elides below Gamma = 0.3, which in the studies would make `--stiffness 0.1` mean K/100 and the
+// quiet-threshold study's Gamma = 0.1-0.2 shakings no shaking at all.  The quarter-area box keeps the
+// laptop bed's solid per area (so its depth) on a quarter of the area.
+TEST(DemStudyBoxes, AreTheReferenceContactsWithNothingElidedWhateverThePresetDefaults) {
+  ASSERT_LT(rubblequake::dem::preset("laptop").contact.stiffness_scale, 1.0);  // the case this guards
+  ASSERT_GT(rubblequake::dem::preset("laptop").shake.quiet_gamma, 0.0);
+  for (const std::string name : {"ci", "laptop", "quarter-laptop"}) {
+    const rubblequake::dem::DemParameters p = rubblequake::dem::study::box(name, 12346);
+    EXPECT_EQ(p.contact.stiffness_scale, 1.0) << name;
+    EXPECT_EQ(p.shake.quiet_gamma, 0.0) << name;
+    EXPECT_EQ(p.shake.timestep_speed, 0.0) << name;
+    EXPECT_EQ(p.bed.seed, 12346u) << name;
+    EXPECT_EQ(p.shake.budget_time, 0.0) << name;
+  }
+  const auto lap = rubblequake::dem::study::box("laptop", 1), quarter = rubblequake::dem::study::box("quarter-laptop", 1);
+  EXPECT_DOUBLE_EQ(quarter.bed.box_x * quarter.bed.box_y * 4, lap.bed.box_x * lap.bed.box_y);
+  for (std::size_t c = 0; c < lap.bed.classes.size(); ++c) {  // grains per area within one grain of the laptop bed's
+    const double per_area = static_cast<double>(lap.bed.classes[c].count) / (lap.bed.box_x * lap.bed.box_y);
+    EXPECT_NEAR(static_cast<double>(quarter.bed.classes[c].count), per_area * quarter.bed.box_x * quarter.bed.box_y, 1.0)
+        << lap.bed.classes[c].name;
+  }
+  EXPECT_THROW(rubblequake::dem::study::box("paper-quarter", 1), rubblequake::InputError);
 }

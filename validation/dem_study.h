@@ -14,7 +14,8 @@
 namespace rubblequake::dem::study {
 
 /// The boxes of the studies: a preset (ci, laptop), or `quarter-laptop`, the laptop bed's depth on
-/// a quarter of its area (2,500 S, 3 M, 1 L in 4.5 m x 4.5 m, 30 m high).  Bed seed `seed`.
+/// a quarter of its area (2,500 S, 3 M, 1 L in 4.5 m x 4.5 m, 30 m high).  Bed seed `seed`; the
+/// reference contacts K, the default step and nothing elided, whatever the preset's defaults.
 inline DemParameters box(const std::string& name, unsigned seed) {
   DemParameters p;
   if (name == "quarter-laptop") {
@@ -27,6 +28,14 @@ inline DemParameters box(const std::string& name, unsigned seed) {
   } else {
     throw InputError("--preset", "'" + name + "'", "ci | laptop | quarter-laptop");
   }
+  // A study's variants are multiples of the reference contacts K at the default step, with no
+  // event elided, whatever the preset's own defaults: the laptop preset (the main job's bin)
+  // softens to K/10, elides below Gamma = 0.3 and steps at the schedule's own wall speed, which
+  // would make `--stiffness 0.1` K/100 and turn the quiet-threshold study's weakest shakings into
+  // no shaking at all.  The `ci` preset has these defaults already.
+  p.contact.stiffness_scale = 1.0;
+  p.shake.quiet_gamma = 0.0;
+  p.shake.timestep_speed = 0.0;
   p.bed.seed = seed;
   p.shake.budget_time = 0.0;
   p.shake.budget_wall = 0.0;
