@@ -4,7 +4,7 @@
 #                               docs/pipeline.md) on the built-in default: every impact of the
 #                               default history on the laptop bin, the schedule played to its end,
 #                               on RQ_RANKS (2) MPI ranks, into runs/default/ (15.1 min on 2 idle
-#                               cores; about 14 once the bed is cached in runs/cache)
+#                               cores; 13.0 once the bed is cached in runs/cache)
 #   scripts/bootstrap.sh test   install what is missing, build, run the whole test suite (ctest),
 #                               then build build-asan/ (RQ_SANITIZE=ON: AddressSanitizer +
 #                               UndefinedBehaviorSanitizer) and run the suite again there
