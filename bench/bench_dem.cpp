@@ -33,7 +33,13 @@ std::string g_bed;  // --bed DIR: a bed prepared by `rubblequake shake --prepare
 const fs::path root = fs::temp_directory_path() / "rq_bench_dem";
 
 DemParameters params() {
+  // The laptop bed at the reference contacts K and the default step (the preset itself, the main
+  // job's bin, softens to K/10 and steps at the schedule's wall speed; the rows here measure K, and
+  // K/10 as the softened row).
   DemParameters p = preset("laptop");
+  p.contact.stiffness_scale = 1.0;
+  p.shake.timestep_speed = 0.0;
+  p.shake.quiet_gamma = 0.0;
   const double scale = static_cast<double>(g_fines) / 10000.0;
   p.bed.classes[0].count = g_fines;
   p.bed.box_x = p.bed.box_y = 9.0 * std::sqrt(scale);
@@ -144,7 +150,9 @@ void BM_CliShake(benchmark::State& st) {
   // As BM_Driver's parameters: no settling after the event (the laptop preset settles, up to
   // 600 s with the wall at rest, where the Gamma_3 kick launches grains for minutes).
   const fs::path prm = root / "cli.prm";
-  std::ofstream(prm) << "subsection Regolith bin\n  subsection Shaking\n    set Between events = immediate\n  end\nend\n";
+  std::ofstream(prm) << "subsection Regolith bin\n  subsection Contacts\n    set Stiffness scale = 1\n  end\n"
+                        "  subsection Shaking\n    set Between events = immediate\n    set Quiet gamma = 0\n"
+                        "    set Timestep speed = 0\n  end\nend\n";
   const fs::path out = root / ("cli_" + std::to_string(ranks));
   const std::string cmd = clean_env + mpirun(ranks) + RQ_EXE + " shake --preset laptop --bed " + bed() + " --parameters " + prm.string() +
                           " --schedule " + sched.string() + " --checkpoint-interval 0 --out " + out.string() +
