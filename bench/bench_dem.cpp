@@ -36,10 +36,7 @@ DemParameters params() {
   // The laptop bed at the reference contacts K and the default step (the preset itself, the main
   // job's bin, softens to K/10 and steps at the schedule's wall speed; the rows here measure K, and
   // K/10 as the softened row).
-  DemParameters p = preset("laptop");
-  p.contact.stiffness_scale = 1.0;
-  p.shake.timestep_speed = 0.0;
-  p.shake.quiet_gamma = 0.0;
+  DemParameters p = reference_shaking(preset("laptop"));
   const double scale = static_cast<double>(g_fines) / 10000.0;
   p.bed.classes[0].count = g_fines;
   p.bed.box_x = p.bed.box_y = 9.0 * std::sqrt(scale);
@@ -147,8 +144,9 @@ void BM_CliShake(benchmark::State& st) {
   }
   const fs::path sched = root / "schedule.csv";
   write_schedule_csv(schedule(shake_seconds), sched.string());
-  // As BM_Driver's parameters: no settling after the event (the laptop preset settles, up to
-  // 600 s with the wall at rest, where the Gamma_3 kick launches grains for minutes).
+  // As BM_Driver's parameters: the three entries reference_shaking() resets, and no settling
+  // after the event (the laptop preset settles, up to 600 s with the wall at rest, where the
+  // Gamma_3 kick launches grains for minutes).
   const fs::path prm = root / "cli.prm";
   std::ofstream(prm) << "subsection Regolith bin\n  subsection Contacts\n    set Stiffness scale = 1\n  end\n"
                         "  subsection Shaking\n    set Between events = immediate\n    set Quiet gamma = 0\n"

@@ -191,3 +191,38 @@ TEST(DemParameters, AutoEntriesReadAutoOrANumberInRangeAndNothingElse) {
     }
   }
 }
+
+// The studies' and benchmarks' reference (validation/dem_study.h, bench/bench_dem.cpp): the
+// laptop preset with its three main-job shortcuts undone and nothing else changed, read entry by
+// entry from the printed subsections of both.
+TEST(DemParameters, ReferenceShakingUndoesTheThreeMainJobShortcutsAndNothingElse) {
+  auto entries = [](const DemParameters& p) {
+    std::ostringstream out;
+    print_parameters(out, p);
+    std::istringstream in(out.str());
+    std::vector<std::string> path, lines;
+    for (std::string line; std::getline(in, line);) {
+      const auto b = line.find_first_not_of(' ');
+      if (b == std::string::npos) continue;
+      line = line.substr(b);
+      if (line.rfind("subsection ", 0) == 0) path.push_back(line.substr(11));
+      if (line == "end") path.pop_back();
+      if (line.rfind("set ", 0) == 0) lines.push_back(path.back() + "/" + line.substr(4));
+    }
+    return lines;
+  };
+  const DemParameters lap = preset("laptop");
+  ASSERT_NE(lap.contact.stiffness_scale, 1.0);  // the shortcuts are there to undo
+  ASSERT_NE(lap.shake.quiet_gamma, 0.0);
+  ASSERT_NE(lap.shake.timestep_speed, 0.0);
+  const std::vector<std::string> a = entries(lap), b = entries(reference_shaking(lap));
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_GT(a.size(), 30u);
+  std::vector<std::string> changed;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    if (a[i] != b[i]) changed.push_back(b[i]);
+  EXPECT_EQ(changed, (std::vector<std::string>{"Contacts/Stiffness scale = 1", "Shaking/Quiet gamma = 0",
+                                               "Shaking/Timestep speed = 0"}));
+  // The ci preset has these defaults already: the reference is the preset itself.
+  EXPECT_EQ(entries(reference_shaking(preset("ci"))), entries(preset("ci")));
+}

@@ -29,13 +29,9 @@ inline DemParameters box(const std::string& name, unsigned seed) {
     throw InputError("--preset", "'" + name + "'", "ci | laptop | quarter-laptop");
   }
   // A study's variants are multiples of the reference contacts K at the default step, with no
-  // event elided, whatever the preset's own defaults: the laptop preset (the main job's bin)
-  // softens to K/10, elides below Gamma = 0.3 and steps at the schedule's own wall speed, which
-  // would make `--stiffness 0.1` K/100 and turn the quiet-threshold study's weakest shakings into
-  // no shaking at all.  The `ci` preset has these defaults already.
-  p.contact.stiffness_scale = 1.0;
-  p.shake.quiet_gamma = 0.0;
-  p.shake.timestep_speed = 0.0;
+  // event elided, whatever the preset's own defaults (the laptop preset, the main job's bin,
+  // would make `--stiffness 0.1` K/100 and elide the quiet-threshold study's weakest shakings).
+  p = reference_shaking(p);
   p.bed.seed = seed;
   p.shake.budget_time = 0.0;
   p.shake.budget_wall = 0.0;

@@ -201,7 +201,7 @@ DemParameters preset(const std::string& name) {
     // 20 m x 20 m holds 5 times the grains: 400 / 5 = 80 m^2 ~ 9 x 9).
     p.bed.classes = {{"S", 0.25, 10000}, {"M", 0.75, 10}, {"L", 1.5, 1}};
     p.bed.box_x = p.bed.box_y = 9.0;  // box height: the BedSpec default (the Gamma_3 flight)
-    // The main job's bin (docs/dem.md section 10): a schedule runs to its end (no budget), each
+    // The main job's bin (docs/dem.md sections 4 and 6): a schedule runs to its end (no budget), each
     // played event followed to rest (Between events = settle, the default), the events below
     // Gamma = 0.3 at the wall elided (the largest Gamma the quarter-area box of this bed cannot
     // tell from an unshaken control by its largest displacement, contacts broken and z-COM(M),
@@ -277,6 +277,13 @@ double specific_potential(double z, double g, double radius) {
 
 double launch_speed(double vz, double z, double surface, double g, double radius) {
   return std::sqrt(std::max(0.0, vz * vz + 2.0 * (specific_potential(z, g, radius) - specific_potential(surface, g, radius))));
+}
+
+DemParameters reference_shaking(DemParameters p) {
+  p.contact.stiffness_scale = 1.0;
+  p.shake.quiet_gamma = 0.0;
+  p.shake.timestep_speed = 0.0;
+  return p;
 }
 
 std::string preparation_inputs(const DemParameters& p) {

@@ -221,6 +221,14 @@ struct DemParameters {
 /// the bed depth of tab-gs), "ci" (1 L, 4 M, 600 S in 3 m x 3 m).  InputError otherwise.
 DemParameters preset(const std::string& name);
 
+/// `p` with the shortcuts of the main job's bin undone: the reference contacts K (`Stiffness
+/// scale` 1), nothing elided (`Quiet gamma` 0) and the default step (`Timestep speed` 0); the rest
+/// as it is.  The studies and benchmarks measure their variants (softer contacts, thresholds,
+/// steps) against it, so that `--stiffness 0.1` means K/10 whatever the preset's own defaults
+/// (the `laptop` preset softens to K/10, elides below Gamma = 0.3 and steps at the schedule's wall
+/// speed).  docs/dem.md section 9.
+DemParameters reference_shaking(DemParameters p);
+
 /// Every input of Bin::prepare as one line of text (17 significant digits): the preset's name
 /// (bed.json records it), the whole BedSpec,
 /// ContactSpec and PreparationSpec, and the three ShakeSpec fields preparation reads (timestep,

@@ -63,7 +63,7 @@ struct HistoryConfig {
 
   // Schedule.
   /// The default is the complete schedule, every impact its own event (the paper's "ideal
-  /// simulation"), the main job's (docs/dem.md section 10); the paper's own runs are SEE and EE.
+  /// simulation"), the main job's (docs/dem.md section 4); the paper's own runs are SEE and EE.
   ScheduleKind schedule = ScheduleKind::ALL;
   GammaEq gamma_eq = GammaEq::Gamma3;
   EnergyReading reading = EnergyReading::Dissipated;
