@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """The at-rest outcome of a tap study against the tap: z-COM(M)/depth of every bed after each tap
 (0 = the bed before the first), the mean over the beds, and the boulders in the upper layer; one
-panel per variant (stiffness scale, time-step factor) of dem_tap_study's tap_study.csv.
+panel per variant (stiffness scale, time-step factor) of dem_tap_study's tap_study.csv, every row of
+panels on one y-scale.
 
     python3 validation/plot_tap_study.py WORK/tap_study.csv OUT.png [TITLE]
 
@@ -32,7 +33,9 @@ def main(argv):
         raise SystemExit(__doc__)
     head, rows = read(argv[1])
     variants = sorted({(float(r["stiffness_scale"]), float(r["dt_factor"])) for r in rows}, reverse=True)
-    fig, axes = plt.subplots(2, len(variants), figsize=(max(8, 5 * len(variants)), 7), sharex=True, squeeze=False)
+    # One y-scale per row, so that the variants compare by eye.
+    fig, axes = plt.subplots(2, len(variants), figsize=(max(8, 3.6 * len(variants)), 7), sharex=True, sharey="row",
+                             squeeze=False)
     for k, (s, f) in enumerate(variants):
         mine = [r for r in rows if float(r["stiffness_scale"]) == s and float(r["dt_factor"]) == f]
         seeds = sorted({int(r["bed_seed"]) for r in mine})
@@ -58,6 +61,7 @@ def main(argv):
         n_ax.set_ylabel("in the upper layer: M (squares), L (triangles)")
         n_ax.grid(alpha=0.3)
         n_ax.xaxis.set_major_locator(matplotlib.ticker.MaxNLocator(integer=True))
+        n_ax.yaxis.set_major_locator(matplotlib.ticker.MaxNLocator(integer=True))
     fig.suptitle(argv[3] if len(argv) > 3 else head, fontsize=9)
     fig.tight_layout()
     fig.savefig(argv[2], dpi=110)
