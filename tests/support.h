@@ -5,6 +5,7 @@
 //   temp_path(name)         a file path of this test process in the temporary directory
 //   fresh_dir(name)         an empty directory of this test process (removed first if present)
 //   small_bed(...)          a bed of tens to hundreds of grains on the ci preset: the DEM tests
+//   listed_entries(text)    the "set" lines of a .prm listing, each with its subsection path
 // Paths carry the test program's name and the process id, so that tests that ctest runs in
 // parallel (each its own process) never share a file.
 #include <sys/wait.h>
@@ -17,7 +18,9 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #if __has_include("rubblequake/dem/options.h")
 #include "rubblequake/dem/options.h"
@@ -25,6 +28,37 @@
 #endif
 
 namespace rq_test {
+
+/// One "set" line of a .prm listing (print_documented style): "A/B/Name", its value and the
+/// declared default of the "#   default:" comment before it.
+struct Listed {
+  std::string path, value, default_value;
+};
+inline std::vector<Listed> listed_entries(const std::string& text) {
+  std::vector<Listed> entries;
+  std::vector<std::string> path;
+  std::string def;
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) {
+    const auto a = line.find_first_not_of(' ');
+    if (a == std::string::npos) continue;
+    const std::string t = line.substr(a);
+    if (t.rfind("#   default: ", 0) == 0) {
+      def = t.substr(13);
+    } else if (t.rfind("subsection ", 0) == 0) {
+      path.push_back(t.substr(11));
+    } else if (t == "end") {
+      path.pop_back();
+    } else if (t.rfind("set ", 0) == 0) {
+      const auto eq = t.find(" = ");
+      std::string where;
+      for (const auto& p : path) where += p + "/";
+      entries.push_back({where + t.substr(4, eq - 4), t.substr(eq + 3), def});
+    }
+  }
+  return entries;
+}
 
 /// TMP/rq_<program>_<pid>_<name>: one process's file (TMP is $TMPDIR or /tmp).
 inline std::string temp_path(const std::string& name) {

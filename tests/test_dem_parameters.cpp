@@ -199,16 +199,8 @@ TEST(DemParameters, ReferenceShakingUndoesTheThreeMainJobShortcutsAndNothingElse
   auto entries = [](const DemParameters& p) {
     std::ostringstream out;
     print_parameters(out, p);
-    std::istringstream in(out.str());
-    std::vector<std::string> path, lines;
-    for (std::string line; std::getline(in, line);) {
-      const auto b = line.find_first_not_of(' ');
-      if (b == std::string::npos) continue;
-      line = line.substr(b);
-      if (line.rfind("subsection ", 0) == 0) path.push_back(line.substr(11));
-      if (line == "end") path.pop_back();
-      if (line.rfind("set ", 0) == 0) lines.push_back(path.back() + "/" + line.substr(4));
-    }
+    std::vector<std::string> lines;
+    for (const auto& e : rq_test::listed_entries(out.str())) lines.push_back(e.path + " = " + e.value);
     return lines;
   };
   const DemParameters lap = preset("laptop");
@@ -221,8 +213,9 @@ TEST(DemParameters, ReferenceShakingUndoesTheThreeMainJobShortcutsAndNothingElse
   std::vector<std::string> changed;
   for (std::size_t i = 0; i < a.size(); ++i)
     if (a[i] != b[i]) changed.push_back(b[i]);
-  EXPECT_EQ(changed, (std::vector<std::string>{"Contacts/Stiffness scale = 1", "Shaking/Quiet gamma = 0",
-                                               "Shaking/Timestep speed = 0"}));
+  EXPECT_EQ(changed, (std::vector<std::string>{"Regolith bin/Contacts/Stiffness scale = 1",
+                                               "Regolith bin/Shaking/Quiet gamma = 0",
+                                               "Regolith bin/Shaking/Timestep speed = 0"}));
   // The ci preset has these defaults already: the reference is the preset itself.
   EXPECT_EQ(entries(reference_shaking(preset("ci"))), entries(preset("ci")));
 }

@@ -192,35 +192,6 @@ TEST(Parameters, TheBinsSubsectionIsAStageOfTheRegistryAndReadsBackFromTheRunsFi
 }
 
 namespace {
-// One "set" line of a listing: its subsection path, value and declared default.
-struct Listed {
-  std::string path, value, default_value;
-};
-std::vector<Listed> listed_entries(const std::string& text) {
-  std::vector<Listed> entries;
-  std::vector<std::string> path;
-  std::string def;
-  std::istringstream in(text);
-  std::string line;
-  while (std::getline(in, line)) {
-    const auto a = line.find_first_not_of(' ');
-    if (a == std::string::npos) continue;
-    const std::string t = line.substr(a);
-    if (t.rfind("#   default: ", 0) == 0) {
-      def = t.substr(13);
-    } else if (t.rfind("subsection ", 0) == 0) {
-      path.push_back(t.substr(11));
-    } else if (t == "end") {
-      path.pop_back();
-    } else if (t.rfind("set ", 0) == 0) {
-      const auto eq = t.find(" = ");
-      std::string where;
-      for (const auto& p : path) where += p + "/";
-      entries.push_back({where + t.substr(4, eq - 4), t.substr(eq + 3), def});
-    }
-  }
-  return entries;
-}
 
 // Every entry of every converted subsection (all but Regolith bin: DemParameters' own test)
 // differs from its default, and the doubles need all 17 digits where their range allows.
@@ -361,7 +332,7 @@ TEST(Parameters, EveryEntryOfEveryStageReadsBackBitForBitFromItsPrintedValue) {
 // the stage's store walker (so it is visited), and the test above reads each back; the counts
 // per subsection are those the value types above set (a new entry needs its line there).
 TEST(Parameters, EverySubsectionDeclaresExactlyTheEntriesItsStagesStoreAndRead) {
-  const std::vector<Listed> entries = listed_entries(written_with_every_entry_changed(every_entry_changed()));
+  const std::vector<rq_test::Listed> entries = rq_test::listed_entries(written_with_every_entry_changed(every_entry_changed()));
   std::map<std::string, int> declared, visited;
   for (const auto& e : entries) {
     const std::string top = e.path.substr(0, e.path.find('/'));
