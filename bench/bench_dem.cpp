@@ -22,6 +22,9 @@
 #include "rubblequake/core/schedule.h"
 #include "rubblequake/dem/bin.h"
 #include "rubblequake/dem/lammps.h"
+#ifdef RQ_EXE
+#include "rubblequake/dem/parameters.h"
+#endif
 
 using namespace rubblequake;
 using namespace rubblequake::dem;
@@ -144,13 +147,16 @@ void BM_CliShake(benchmark::State& st) {
   }
   const fs::path sched = root / "schedule.csv";
   write_schedule_csv(schedule(shake_seconds), sched.string());
-  // As BM_Driver's parameters: the three entries reference_shaking() resets, and no settling
-  // after the event (the laptop preset settles, up to 600 s with the wall at rest, where the
-  // Gamma_3 kick launches grains for minutes).
+  // BM_Driver's parameters themselves, printed as the subsection "Regolith bin" (every entry):
+  // the laptop preset with the three entries reference_shaking() resets, and no settling after
+  // the event (the laptop preset settles, up to 600 s with the wall at rest, where the Gamma_3
+  // kick launches grains for minutes).  The bed comes from --bed, so its preparation entries
+  // are not used.
   const fs::path prm = root / "cli.prm";
-  std::ofstream(prm) << "subsection Regolith bin\n  subsection Contacts\n    set Stiffness scale = 1\n  end\n"
-                        "  subsection Shaking\n    set Between events = immediate\n    set Quiet gamma = 0\n"
-                        "    set Timestep speed = 0\n  end\nend\n";
+  {
+    std::ofstream f(prm);
+    print_parameters(f, params());
+  }
   const fs::path out = root / ("cli_" + std::to_string(ranks));
   const std::string cmd = clean_env + mpirun(ranks) + RQ_EXE + " shake --preset laptop --bed " + bed() + " --parameters " + prm.string() +
                           " --schedule " + sched.string() + " --checkpoint-interval 0 --out " + out.string() +

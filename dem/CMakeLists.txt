@@ -42,6 +42,7 @@ if(TARGET bench_dem)
   target_compile_definitions(bench_dem PRIVATE RQ_LMP="$<TARGET_FILE:LAMMPS::lmp>")
   if(RQ_WITH_DEALII)  # the rubblequake executable (app/) exists only with deal.II
     target_compile_definitions(bench_dem PRIVATE RQ_EXE="$<TARGET_FILE:rubblequake>")
+    target_link_libraries(bench_dem PRIVATE rq_dem_prm)  # BM_CliShake prints its parameters
     add_dependencies(bench_dem rubblequake)
   endif()
 endif()
