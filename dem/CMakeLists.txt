@@ -58,6 +58,10 @@ set_target_properties(dem_quiet_threshold PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${
 add_executable(dem_tap_study ${PROJECT_SOURCE_DIR}/validation/dem_tap_study.cpp)
 target_link_libraries(dem_tap_study PRIVATE rubblequake::dem rq_warnings)
 set_target_properties(dem_tap_study PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+add_test(NAME DemTapStudy.BadOptionsExitTwoBeforeWork
+         COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:dem_tap_study> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/tap_study_options
+                 -P ${PROJECT_SOURCE_DIR}/tests/tap_study_options.cmake)
+set_tests_properties(DemTapStudy.BadOptionsExitTwoBeforeWork PROPERTIES TIMEOUT 60)
 # The Brazil-nut validation as a test (about 30 s on the shared 2-core machine).
 add_test(NAME DemValidation.BrazilNutRisesAtGamma3NotBelowOne COMMAND dem_brazil_nut --cycles 40
          --work ${CMAKE_CURRENT_BINARY_DIR}/brazil_nut)

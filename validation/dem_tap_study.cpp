@@ -3,7 +3,8 @@
 // step, measured").  Each variant is a stiffness scale s (ContactSpec::stiffness_scale: K and k_t
 // times s; the time step follows, as the contact time of two fines over Steps per contact) and a
 // time-step factor f (the step times f: Steps per contact over f).  For each variant and each of B
-// beds (seeds 12345, 12346, ..., or from --first-seed), the bed is prepared at rest at g_A with that variant's contacts
+// beds (seeds 12345, 12346, ..., or from --first-seed; or exactly the seeds of --seeds), the bed is
+// prepared at rest at g_A with that variant's contacts
 // and step, then shaken with T taps: one wall period each at --gamma (A = Gamma g / omega^2),
 // `Between events = settle`, so that each tap is followed until the bed is at rest again.  After
 // each tap the at-rest z-COM(M)/depth and the M and L boulders in the upper layer are recorded,
@@ -13,11 +14,13 @@
 // from the first variant's (the reference, normally s = 1, f = 1) by at most twice the
 // reference's standard deviation between beds.  Each (variant, bed) result is kept in --work
 // (result-<variant>-<seed>.txt) and reused by a later call with the same --work, so that a study
-// grows by variants without running the reference again.  A variant the bin cannot run (a
+// grows by variants without running the reference again, and by beds: two processes (one core
+// each) can run `--seeds A` and `--seeds B` into one --work, and `--seeds A,B` then prints the
+// table of both from the kept results.  With one seed the table has no spread, and says so.  A variant the bin cannot run (a
 // RunError: lost atoms at too large a time step, ...) is reported in its row; the others go on.  Prints a Markdown table per variant and, of the
 // variants with f = 1, the softest that keeps the outcome; writes tap_study.csv into --work (one
 // row per variant, bed and tap).
-//   dem_tap_study [--preset ci|quarter-laptop|laptop] [--beds B] [--first-seed S] [--taps T] [--gamma G]
+//   dem_tap_study [--preset ci|quarter-laptop|laptop] [--beds B] [--first-seed S | --seeds S1,S2,...] [--taps T] [--gamma G]
 //                 [--frequency F] [--stiffness s1,s2,...] [--dt-factor f1,f2,...]
 //                 [--box-height H] [--gravity-radius R] [--landed-fraction F] [--prep-contacts scaled|reference]
 //                 [--work DIR]
@@ -139,6 +142,24 @@ double parse_double(const std::string& option, const std::string& text, double l
   return x;
 }
 
+// --seeds: comma-separated distinct bed seeds 0 ... 2147483647, in the order given.
+std::vector<unsigned> seed_list(const std::string& option, const std::string& text) {
+  const std::string allowed = "comma-separated distinct integers 0 ... 2147483647 (bed seeds)";
+  std::vector<unsigned> v;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    const bool digits = !item.empty() && item.size() <= 10 &&
+                        std::all_of(item.begin(), item.end(), [](char c) { return c >= '0' && c <= '9'; });
+    if (!digits || std::stoll(item) > 2147483647LL) throw InputError(option, "'" + text + "'", allowed);
+    const auto s = static_cast<unsigned>(std::stoll(item));
+    if (std::find(v.begin(), v.end(), s) != v.end()) throw InputError(option, "'" + text + "' repeats " + item, allowed);
+    v.push_back(s);
+  }
+  if (v.empty() || text.back() == ',') throw InputError(option, "'" + text + "'", allowed);
+  return v;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -147,7 +168,8 @@ int main(int argc, char** argv) {
     int beds = 3, ntaps = 3;
     unsigned first_seed = 12345u;  // beds first_seed, first_seed + 1, ... (a second process can take the later beds)
     double gamma = 101.35, frequency = 0.0197, box_height = 0, gravity_radius = 0, landed_fraction = 0;
-    bool prep_reference = false;
+    bool prep_reference = false, beds_given = false, first_given = false;
+    std::vector<unsigned> seeds;  // --seeds; otherwise first_seed, first_seed + 1, ... (--beds of them)
     std::vector<double> stiffness = {1.0}, dt_factors = {1.0};
     for (int i = 1; i < argc; ++i) {
       const std::string a = argv[i];
@@ -156,8 +178,14 @@ int main(int argc, char** argv) {
         return argv[++i];
       };
       if (a == "--preset") box_name = value();
-      else if (a == "--first-seed") first_seed = static_cast<unsigned>(parse_double(a, value(), 0, 2147483647, "a bed seed >= 0"));
-      else if (a == "--beds") beds = static_cast<int>(parse_double(a, value(), 2, 50, "an integer 2 ... 50 (the spread needs two)"));
+      else if (a == "--first-seed") {
+        first_seed = static_cast<unsigned>(parse_double(a, value(), 0, 2147483647, "a bed seed >= 0"));
+        first_given = true;
+      } else if (a == "--beds") {
+        beds = static_cast<int>(parse_double(a, value(), 2, 50,
+                                             "an integer 2 ... 50 (the spread needs two; one bed: --seeds S)"));
+        beds_given = true;
+      } else if (a == "--seeds") seeds = seed_list(a, value());
       else if (a == "--taps") ntaps = static_cast<int>(parse_double(a, value(), 1, 1000, "an integer 1 ... 1000"));
       else if (a == "--gamma") gamma = parse_double(a, value(), 1e-3, 1e4, "1e-3 ... 1e4");
       else if (a == "--frequency") frequency = parse_double(a, value(), 1e-4, 100, "1e-4 ... 100 Hz");
@@ -174,9 +202,16 @@ int main(int argc, char** argv) {
       }
       else
         throw InputError(a, "unknown option",
-                         "--preset --beds --first-seed --taps --gamma --frequency --stiffness --dt-factor --box-height --gravity-radius "
-                         "--landed-fraction --prep-contacts --work");
+                         "--preset --beds --first-seed --seeds --taps --gamma --frequency --stiffness --dt-factor --box-height "
+                         "--gravity-radius --landed-fraction --prep-contacts --work");
     }
+    if (!seeds.empty() && (beds_given || first_given))
+      throw InputError("--seeds", "given with " + std::string(beds_given ? "--beds" : "--first-seed"),
+                       "either --seeds S1,S2,... or --beds B [--first-seed S]");
+    if (seeds.empty())
+      for (int b = 0; b < beds; ++b) seeds.push_back(first_seed + static_cast<unsigned>(b));
+    beds = static_cast<int>(seeds.size());
+    first_seed = seeds.front();
     std::vector<Variant> variants;
     for (double s : stiffness)
       for (double f : dt_factors) variants.push_back({s, f});
@@ -206,7 +241,7 @@ int main(int argc, char** argv) {
     for (std::size_t k = 0; k < variants.size(); ++k) {
       const Variant& v = variants[k];
       for (int b = 0; b < beds && failed[k].empty(); ++b) try {
-        const unsigned seed = first_seed + static_cast<unsigned>(b);
+        const unsigned seed = seeds[static_cast<std::size_t>(b)];
         const DemParameters p = variant_parameters(box_name, seed, v, box_height, gravity_radius, landed_fraction, prep_reference);
         const std::string tag = v.label() + "-" + std::to_string(seed);
         const fs::path bed_dir = fs::path(work) / ("bed-" + tag);
@@ -255,7 +290,7 @@ int main(int argc, char** argv) {
       } catch (const RunError& e) {
         // A variant the bin cannot run (lost atoms at too large a step, ...) is a result of the
         // study: reported in its row, and the other variants go on.
-        failed[k] = "bed " + std::to_string(first_seed + static_cast<unsigned>(b)) + ": " + e.what();
+        failed[k] = "bed " + std::to_string(seeds[static_cast<std::size_t>(b)]) + ": " + e.what();
         std::fprintf(stderr, "%s failed: %s\n", v.label().c_str(), failed[k].c_str());
       }
     }
@@ -263,7 +298,9 @@ int main(int argc, char** argv) {
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
 
     std::ofstream csv(fs::path(work) / "tap_study.csv");
-    csv << "# dem_tap_study --preset " << box_name << " --beds " << beds << " --taps " << ntaps << " --gamma " << gamma
+    std::string seed_text;
+    for (unsigned sd : seeds) seed_text += (seed_text.empty() ? "" : ",") + std::to_string(sd);
+    csv << "# dem_tap_study --preset " << box_name << " --seeds " << seed_text << " --taps " << ntaps << " --gamma " << gamma
         << " --frequency " << frequency << " --gravity-radius " << gravity_radius << " --landed-fraction "
         << landed_fraction << " --prep-contacts " << (prep_reference ? "reference" : "scaled") << "\n"
         << "stiffness_scale,dt_factor,bed_seed,tap,zcom_medium,medium_upper,large_upper,timestep_s,steps,wall_s,"
@@ -299,13 +336,13 @@ int main(int argc, char** argv) {
         escaped += r.escaped;
         not_at_rest += r.taps_not_at_rest;
         for (std::size_t t = 0; t < r.zcom.size(); ++t)
-          csv << v.stiffness << "," << v.dt_factor << "," << first_seed + (&r - runs[k].data()) << "," << t << "," << r.zcom[t]
+          csv << v.stiffness << "," << v.dt_factor << "," << seeds[static_cast<std::size_t>(&r - runs[k].data())] << "," << t << "," << r.zcom[t]
               << "," << r.m_upper[t] << "," << r.l_upper[t] << "," << r.timestep << "," << r.steps << "," << r.wall << ","
               << r.max_overlap_over_d << "," << r.escaped << "," << r.taps_not_at_rest << "\n";
       }
-      bool keeps = true;
-      std::string worst;
-      for (int t = 1; t <= ntaps; ++t) {
+      bool keeps = beds > 1;  // one bed has no spread to compare against
+      std::string worst = beds > 1 ? "" : "one bed: no spread";
+      for (int t = 1; t <= ntaps && beds > 1; ++t) {
         const double d = study::mean(zcoms(k, t)) - study::mean(zcoms(0, t));
         const double band = 2 * study::sdev(zcoms(0, t));
         if (std::fabs(d) > band) {
@@ -322,10 +359,13 @@ int main(int argc, char** argv) {
                   k == 0 ? "reference" : keeps ? "yes" : worst.c_str());
       if (not_at_rest > 0) std::printf("(variant %s: %ld taps ended at their settling limit, not at rest)\n", v.label().c_str(), not_at_rest);
     }
-    std::printf("\n%d beds of the '%s' box, %d taps of one period at Gamma = %.5g, f = %.4g Hz, Gravity radius %.4g; "
+    std::printf("\n%d bed%s (seeds %s) of the '%s' box, %d taps of one period at Gamma = %.5g, f = %.4g Hz, Gravity radius %.4g; "
                 "%.0f s wall in all.\n",
-                beds, box_name.c_str(), ntaps, gamma, frequency, gravity_radius, wall);
-    if (variants.size() > 1 && variants[0].dt_factor == 1.0) {
+                beds, beds > 1 ? "s" : "", seed_text.c_str(), box_name.c_str(), ntaps, gamma, frequency, gravity_radius, wall);
+    if (beds < 2)
+      std::printf("One bed gives no spread: run the other beds into the same --work (--seeds B), then call again with "
+                  "--seeds of all of them.\n");
+    else if (variants.size() > 1 && variants[0].dt_factor == 1.0) {
       if (softest > 0)
         std::printf("Softest stiffness scale (dt factor 1) that keeps the outcome of %.4g: %.4g\n", variants[0].stiffness, softest);
       else
