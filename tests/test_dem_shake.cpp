@@ -909,3 +909,38 @@ TEST(DemShake, ATapEndsWhenTheBedHasLandedWhileAFineStillFlies) {
   EXPECT_LT(bed.taps[0].time, 0.4 * flight);   // about 100 s: not its landing
   EXPECT_NE(taps_json(bed.taps).find("\"aloft\":1"), std::string::npos) << taps_json(bed.taps);
 }
+
+// The progress counts the schedule as it is played: two quiet events of 0.5 s at 0.2 Hz are each
+// shaken for half a period (2.5 s, Duration rounding = half periods), so the run's end is 5 s of
+// shaking, not the 1 s the schedule gives, and the bar is at half after the first event and at
+// 100 % only at the end (counting the given 1 s, it stood at 100 % from the first event on).
+TEST(DemShake, ProgressCountsTheEventsAsPlayedNotAsGiven) {
+  const fs::path sched_dir = rq_test::fresh_dir("sched-progress");
+  const std::string sched = (sched_dir / "short.csv").string();
+  std::ofstream(sched) << "# rubblequake shaking schedule, format 1 (docs/schedule-format.md)\n# kind = manual\n"
+                          "# gravity_m_per_s2 = 8.5e-05\n"
+                          "start_s,duration_s,frequency_hz,amplitude_m,gamma,bin,impact_index,energy_J_per_kg,background\n"
+                          "0,0.5,0.2,0.00001,0.186,1,0,1.0,0\n"
+                          "100,0.5,0.2,0.00001,0.186,1,1,1.0,0\n";
+  DemParameters p = small_bed();
+  Bin bin(p, rq_test::fresh_dir("progress").string());
+  bin.load_bed(prepared().string());
+  std::vector<ShakeProgress> seen;
+  Hooks h;
+  h.progress = [&](const ShakeProgress& pr) { seen.push_back(pr); };
+  const ShakeResult r = bin.shake(read_schedule_file(sched), h);
+  EXPECT_EQ(r.stop_reason, "schedule complete");
+  ASSERT_GE(seen.size(), 4u);
+  for (std::size_t i = 1; i < seen.size(); ++i) EXPECT_GE(seen[i].fraction, seen[i - 1].fraction) << i;
+  EXPECT_NEAR(seen.back().schedule_end, 5.0, 1e-9);
+  EXPECT_NEAR(seen.back().fraction, 1.0, 1e-6);
+  for (const auto& pr : seen)
+    if (pr.events_done == 1 && !pr.settling) {  // the first report after event 1: 2.5 of 5 s
+      EXPECT_NEAR(pr.fraction, 0.5, 0.15);
+      break;
+    }
+  for (const auto& pr : seen)
+    if (pr.events_done == 0) {
+      EXPECT_LE(pr.fraction, 0.5 + 1e-6);
+    }
+}

@@ -1137,11 +1137,14 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
   };
   if (!resume) trajectory_dump();
 
-  // The progress over the schedule time to shake (or the budget), also while settling.
+  // The progress over the schedule time to shake (or the budget), also while settling: the events
+  // to play as they are played (shake_length: rounded to half periods, so a 2 s event at
+  // 0.0197 Hz is shaken for 25.4 s), not as given, or the bar stands at 100 % long before the end.
+  double play_total = 0.0;
+  for (size_t i : fg) play_total += shake_length(schedule.events[i], p.shake.duration_rounding);
   auto report_progress = [&] {
     if (!hooks.progress) return;
-    const double end = p.shake.budget_time > 0 ? std::min(p.shake.budget_time, schedule.total_duration())
-                                               : schedule.total_duration();
+    const double end = p.shake.budget_time > 0 ? std::min(p.shake.budget_time, play_total) : play_total;
     ShakeProgress pr{static_cast<long>(st.event), static_cast<long>(fg.size()), st.shaken, end,
                      end > 0 ? std::min(1.0, st.shaken / end) : 0.0, wall_elapsed()};
     pr.settling = st.settling;
