@@ -258,6 +258,9 @@ TEST(ShakeParts, LandedHoldCountsFromTheBedBackOnTheWallAndRestartsAtABounce) {
   EXPECT_FALSE(bed_landed(19, touching, 1.0 * rest, rest));    // touching down with fewer than half
   EXPECT_FALSE(bed_landed(40, touching, 1.12 * rest, rest));   // down, but still 12 % deep
   EXPECT_TRUE(bed_landed(20, touching, 1.05 * rest, rest));
+  EXPECT_TRUE(bed_landed(40, touching, 0.95 * rest, rest));    // compacted by the tap
+  EXPECT_FALSE(bed_landed(40, touching, 0.46 * rest, rest));   // a landing cloud's surface measured low
+  EXPECT_FALSE(bed_landed(40, touching, -1.7 * rest, rest));   // ... or below the wall
   EXPECT_FALSE(bed_landed(40, -1, rest, rest));                 // nothing at rest to compare with
   EXPECT_FALSE(bed_landed(40, touching, rest, -1.0));
   const double hold = 900.0;
