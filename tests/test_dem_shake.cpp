@@ -50,6 +50,16 @@ std::string write_schedule(const fs::path& dir) {
          "1000,5,0.2,0.004,74.31,2,1,4.0,0\n";
   return f.string();
 }
+// A hand-written schedule at g_A (docs/schedule-format.md): the header, then `rows` (CSV lines,
+// each ending in a newline), written as DIR/name; returns its path.
+std::string manual_schedule(const std::string& dir, const std::string& name, const std::string& rows) {
+  const std::string f = (rq_test::fresh_dir(dir) / name).string();
+  std::ofstream(f) << "# rubblequake shaking schedule, format 1 (docs/schedule-format.md)\n# kind = manual\n"
+                      "# gravity_m_per_s2 = 8.5e-05\n"
+                      "start_s,duration_s,frequency_hz,amplitude_m,gamma,bin,impact_index,energy_J_per_kg,background\n"
+                   << rows;
+  return f;
+}
 }  // namespace
 
 TEST(DemShake, PlaysTheScheduleInOrderAndDeliversAllItsEnergy) {
@@ -748,12 +758,8 @@ TEST(DemShake, OutcomeSentenceSaysWhatHappenedAndWhy) {
 // taken), the counts, the atoms left and the taps agree, and a run killed after a removal resumes
 // to the same grains, bit for bit.
 TEST(DemShake, GrainsFasterThanTheEscapeSpeedAboveTheBedLeaveAndAreCounted) {
-  const fs::path sched_dir = rq_test::fresh_dir("sched-esc");
-  const std::string sched = (sched_dir / "throw.csv").string();
-  std::ofstream(sched) << "# rubblequake shaking schedule, format 1 (docs/schedule-format.md)\n# kind = manual\n"
-                          "# gravity_m_per_s2 = 8.5e-05\n"
-                          "start_s,duration_s,frequency_hz,amplitude_m,gamma,bin,impact_index,energy_J_per_kg,background\n"
-                          "0,5,0.2,0.008,148.6,2,0,1.0,0\n5,60,0.2,0.00001,0.186,2,1,0.0,0\n";
+  const std::string sched = manual_schedule("sched-esc", "throw.csv",
+                                    "0,5,0.2,0.008,148.6,2,0,1.0,0\n5,60,0.2,0.00001,0.186,2,1,0.0,0\n");
   DemParameters p = small_bed();
   p.shake.escape_speed = 0.0;
   p.shake.gravity_radius = 0.0;  // uniform g, as the removal times below were measured
@@ -869,12 +875,8 @@ TEST(DemShake, WallBudgetHoldsWhileATapSettles) {
 // the bed below is at rest, with
 // that one fine counted aloft.
 TEST(DemShake, ATapEndsWhenTheBedHasLandedWhileAFineStillFlies) {
-  const fs::path sched_dir = rq_test::fresh_dir("sched-landed");
-  const std::string sched = (sched_dir / "quiet.csv").string();
-  std::ofstream(sched) << "# rubblequake shaking schedule, format 1 (docs/schedule-format.md)\n# kind = manual\n"
-                          "# gravity_m_per_s2 = 8.5e-05\n"
-                          "start_s,duration_s,frequency_hz,amplitude_m,gamma,bin,impact_index,energy_J_per_kg,background\n"
-                          "0,5,0.2,0.00001,0.186,2,0,1.0,0\n";
+  const std::string sched = manual_schedule("sched-landed", "quiet.csv",
+                                    "0,5,0.2,0.00001,0.186,2,0,1.0,0\n");
   DemParameters p = small_bed();
   p.shake.escape_speed = 0.0;
   p.shake.gravity_radius = 0.0;
@@ -915,13 +917,9 @@ TEST(DemShake, ATapEndsWhenTheBedHasLandedWhileAFineStillFlies) {
 // shaking, not the 1 s the schedule gives, and the bar is at half after the first event and at
 // 100 % only at the end (counting the given 1 s, it stood at 100 % from the first event on).
 TEST(DemShake, ProgressCountsTheEventsAsPlayedNotAsGiven) {
-  const fs::path sched_dir = rq_test::fresh_dir("sched-progress");
-  const std::string sched = (sched_dir / "short.csv").string();
-  std::ofstream(sched) << "# rubblequake shaking schedule, format 1 (docs/schedule-format.md)\n# kind = manual\n"
-                          "# gravity_m_per_s2 = 8.5e-05\n"
-                          "start_s,duration_s,frequency_hz,amplitude_m,gamma,bin,impact_index,energy_J_per_kg,background\n"
-                          "0,0.5,0.2,0.00001,0.186,1,0,1.0,0\n"
-                          "100,0.5,0.2,0.00001,0.186,1,1,1.0,0\n";
+  const std::string sched = manual_schedule("sched-progress", "short.csv",
+                                    "0,0.5,0.2,0.00001,0.186,1,0,1.0,0\n"
+                                    "100,0.5,0.2,0.00001,0.186,1,1,1.0,0\n");
   DemParameters p = small_bed();
   Bin bin(p, rq_test::fresh_dir("progress").string());
   bin.load_bed(prepared().string());
