@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <random>
 #include <stdexcept>
 #include <string>
 
@@ -322,4 +323,98 @@ TEST(ShakeParts, SettlingLimitIsTheEventsFlightWithItsBounces) {
   EXPECT_NEAR(settle_limit(v, g, 0.0, 0.95, 0.0), 2 * v / g / 0.1, 1e-9);           // e capped at 0.9
   EXPECT_GT(settle_limit(v, g, 144.5, 0.5, 0.0), settle_limit(v, g, 0.0, 0.5, 0.0));  // weaker g aloft: longer
   EXPECT_NEAR(settle_limit(0.0, g, 0.0, 0.5, 60.0), 60.0, 1e-12);                    // nothing thrown: the margin
+}
+
+namespace {
+// Every pair once, every periodic image within one period, and the wall: the definition of the
+// sums, by brute force (O(n^2)).
+ContactEnergy contact_sums_brute(const std::vector<double>& x, const std::vector<double>& r, double Lx, double Ly,
+                                 double wall_z, double K, double kt, double mu) {
+  ContactEnergy e;
+  auto add = [&](double reff, double delta, double& sum) {
+    e.max_overlap = std::max(e.max_overlap, delta);
+    const double f = K * std::sqrt(reff) * std::pow(delta, 1.5);
+    sum += 0.4 * f * delta;
+    if (kt > 0) e.tangential_bound += mu * mu * f * f / (2.0 * kt);
+  };
+  const size_t n = r.size();
+  for (size_t i = 0; i < n; ++i) {
+    const double dw = r[i] - (x[3 * i + 2] - wall_z);
+    if (dw > 0) {
+      add(r[i], dw, e.wall);
+      ++e.wall_contacts;
+    }
+    for (size_t j = i + 1; j < n; ++j) {
+      const double rr = r[i] + r[j];
+      double dx = x[3 * j] - x[3 * i], dy = x[3 * j + 1] - x[3 * i + 1];
+      dx -= Lx * std::round(dx / Lx);
+      dy -= Ly * std::round(dy / Ly);
+      const double dz = x[3 * j + 2] - x[3 * i + 2];
+      for (int ix = -1; ix <= 1; ++ix)
+        for (int iy = -1; iy <= 1; ++iy) {
+          const double ex = dx + ix * Lx, ey = dy + iy * Ly, d2 = ex * ex + ey * ey + dz * dz;
+          if (d2 >= rr * rr) continue;
+          add(r[i] * r[j] / rr, rr - std::sqrt(d2), e.pairs);
+          ++e.pair_contacts;
+        }
+    }
+  }
+  return e;
+}
+
+// A dense polydisperse bed of the bin's three classes (S 0.25 m +-10 %, M 0.75 m, L 1.5 m
+// diameters), placed at random with overlaps of up to a few per cent of d_S (and far more where
+// random placement puts two grains together), in a box of Lx x Ly, every eighth grain on the wall
+// and some across the periodic sides.
+void random_bed(unsigned seed, double Lx, double Ly, size_t n_fines, std::vector<double>& x, std::vector<double>& r) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  x.clear();
+  r.clear();
+  auto put = [&](double radius, double depth) {
+    r.push_back(radius);
+    x.push_back(Lx * u(rng));
+    x.push_back(Ly * u(rng));
+    x.push_back(r.size() % 8 == 1 ? 0.98 * radius : radius + depth * u(rng));  // every eighth on the wall
+  };
+  put(0.75, 1.0);
+  for (int k = 0; k < 4; ++k) put(0.375, 1.5);
+  for (size_t k = 0; k < n_fines; ++k) put(0.125 * (0.9 + 0.2 * u(rng)), 2.0);
+}
+}  // namespace
+
+TEST(ShakeParts, ContactSumsFindEveryContactOfAPolydisperseBedOnce) {
+  // The cell-list sums against the brute force over every pair and image: the same contacts
+  // (counts exact), the same largest overlap (a max: exact), the energies to rounding (1e-12:
+  // the sums run in another order).  Boxes: 4 x 3 m (many cells), 1.2 x 1.0 m (narrower than
+  // the L grain's reach, the cells wrap onto themselves, and an L grain touches its own
+  // neighbour's images), and every cell size from one tenth of a fine to the box.
+  const double K = 2.0e6, kt = 1.5e6, mu = 0.6;
+  struct Case {
+    unsigned seed;
+    double Lx, Ly;
+    size_t fines;
+  };
+  for (const Case c : {Case{1, 4.0, 3.0, 900}, Case{2, 1.2, 1.0, 60}, Case{3, 2.0, 2.0, 300}}) {
+    std::vector<double> x, r;
+    random_bed(c.seed, c.Lx, c.Ly, c.fines, x, r);
+    const ContactEnergy ref = contact_sums_brute(x, r, c.Lx, c.Ly, 0.0, K, kt, mu);
+    ASSERT_GT(ref.pair_contacts, static_cast<long>(c.fines / 10)) << "a bed without contacts tests nothing";
+    ASSERT_GT(ref.wall_contacts, 0);
+    for (double cell : {0.0, 0.025, 0.25, 0.3, 1.6, 5.0}) {
+      const ContactEnergy e = contact_sums(x, r, c.Lx, c.Ly, 0.0, K, kt, mu, cell);
+      EXPECT_EQ(e.pair_contacts, ref.pair_contacts) << c.seed << " cell " << cell;
+      EXPECT_EQ(e.wall_contacts, ref.wall_contacts) << c.seed << " cell " << cell;
+      EXPECT_EQ(e.max_overlap, ref.max_overlap) << c.seed << " cell " << cell;
+      EXPECT_NEAR(e.pairs / ref.pairs, 1.0, 1e-12) << c.seed << " cell " << cell;
+      EXPECT_NEAR(e.wall / ref.wall, 1.0, 1e-12) << c.seed << " cell " << cell;
+      EXPECT_NEAR(e.tangential_bound / ref.tangential_bound, 1.0, 1e-12) << c.seed << " cell " << cell;
+    }
+  }
+  // No grains, and grains that touch nothing: zero, not a division by zero.
+  const ContactEnergy none = contact_sums({}, {}, 1.0, 1.0, 0.0, K, kt, mu);
+  EXPECT_EQ(none.pair_contacts + none.wall_contacts, 0);
+  const ContactEnergy apart = contact_sums({0.5, 0.5, 1.0, 0.5, 0.5, 2.0}, {0.1, 0.1}, 1.0, 1.0, 0.0, K, kt, mu);
+  EXPECT_EQ(apart.pair_contacts + apart.wall_contacts, 0);
+  EXPECT_EQ(apart.max_overlap, 0.0);
 }

@@ -302,76 +302,11 @@ struct Bin::Impl {
 
   // Elastic energy of the normal contact springs (Hertz: F = K sqrt(R_eff) delta^(3/2), energy
   // (2/5) K sqrt(R_eff) delta^(5/2)) and a bound of the tangential springs' energy, from the
-  // gathered positions: a cell list of cells >= the largest diameter, periodic in x and y (every
-  // periodic image of a pair is a contact of its own), and the wall at wall_z.
+  // gathered positions (dem::contact_sums: periodic in x and y, the wall at wall_z).
   ContactEnergy contact_energy() {
-    ContactEnergy e;
     const auto x = lmp->gather("x", 3), r = lmp->gather("radius", 1);
-    const size_t n = r.size();
-    if (n == 0) return e;
-    const double K = p.contact.hertz_k() * kscale, kt = p.contact.kt() * kscale, mu = p.contact.friction();
-    const double Lx = p.bed.box_x, Ly = p.bed.box_y;
-    auto add = [&](double reff, double delta, double& sum) {
-      e.max_overlap = std::max(e.max_overlap, delta);
-      const double f = K * std::sqrt(reff) * std::pow(delta, 1.5);
-      sum += 0.4 * f * delta;
-      if (kt > 0) e.tangential_bound += mu * mu * f * f / (2.0 * kt);
-    };
-    double rmax = 0.0, zmin = 1e300;
-    for (size_t i = 0; i < n; ++i) {
-      rmax = std::max(rmax, r[i]);
-      zmin = std::min(zmin, x[3 * i + 2]);
-      const double dw = r[i] - (x[3 * i + 2] - wall_z);
-      if (dw > 0) {
-        add(r[i], dw, e.wall);
-        ++e.wall_contacts;
-      }
-    }
-    const double cell = 2.0 * rmax;
-    const int nx = std::max(1, static_cast<int>(Lx / cell)), ny = std::max(1, static_cast<int>(Ly / cell));
-    auto wrap = [](double v, double L) { return v - L * std::floor(v / L); };
-    std::unordered_map<long, std::vector<size_t>> cells;
-    std::vector<int> ci(n), cj(n), ck(n);
-    auto key = [&](int i, int j, int k) { return (static_cast<long>(k) * ny + j) * nx + i; };
-    for (size_t i = 0; i < n; ++i) {
-      ci[i] = std::min(nx - 1, static_cast<int>(wrap(x[3 * i], Lx) / (Lx / nx)));
-      cj[i] = std::min(ny - 1, static_cast<int>(wrap(x[3 * i + 1], Ly) / (Ly / ny)));
-      ck[i] = static_cast<int>((x[3 * i + 2] - zmin) / cell);
-      cells[key(ci[i], cj[i], ck[i])].push_back(i);
-    }
-    for (size_t i = 0; i < n; ++i) {
-      // The neighbouring cells, each once (a box of fewer than 3 cells wraps onto itself).
-      std::vector<int> is, js;
-      for (int d = -1; d <= 1; ++d) {
-        const int a = ((ci[i] + d) % nx + nx) % nx, b = ((cj[i] + d) % ny + ny) % ny;
-        if (std::find(is.begin(), is.end(), a) == is.end()) is.push_back(a);
-        if (std::find(js.begin(), js.end(), b) == js.end()) js.push_back(b);
-      }
-      for (int kk = ck[i] - 1; kk <= ck[i] + 1; ++kk)
-        for (int jj : js)
-          for (int ii : is) {
-            const auto it = cells.find(key(ii, jj, kk));
-            if (it == cells.end()) continue;
-            for (size_t j : it->second) {
-              if (j <= i) continue;
-              const double rr = r[i] + r[j];
-              double dx = x[3 * j] - x[3 * i], dy = x[3 * j + 1] - x[3 * i + 1];
-              const double dz = x[3 * j + 2] - x[3 * i + 2];
-              if (std::abs(dz) >= rr) continue;
-              dx -= Lx * std::round(dx / Lx);
-              dy -= Ly * std::round(dy / Ly);
-              for (int ix = -1; ix <= 1; ++ix)
-                for (int iy = -1; iy <= 1; ++iy) {
-                  const double ex = dx + ix * Lx, ey = dy + iy * Ly;
-                  const double dist2 = ex * ex + ey * ey + dz * dz;
-                  if (dist2 >= rr * rr) continue;
-                  add(r[i] * r[j] / rr, rr - std::sqrt(dist2), e.pairs);
-                  ++e.pair_contacts;
-                }
-            }
-          }
-    }
-    return e;
+    return contact_sums(x, r, p.bed.box_x, p.bed.box_y, wall_z, p.contact.hertz_k() * kscale, p.contact.kt() * kscale,
+                        p.contact.friction());
   }
 
   double ke_ratio(double g) {

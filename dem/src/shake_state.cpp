@@ -7,6 +7,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <unordered_map>
+#include <utility>
 
 #include "rubblequake/core/errors.h"
 #include "rubblequake/dem/options.h"
@@ -253,6 +255,110 @@ bool landed_hold_over(double& landed_at, double settle_time, bool landed, double
 double settle_limit(double up_speed, double g, double radius, double restitution, double margin) {
   const double e = std::min(0.9, restitution);
   return ballistic_flight_time(up_speed, g, radius) / (1.0 - e) + margin;
+}
+
+}  // namespace rubblequake::dem
+
+namespace rubblequake::dem {
+
+ContactEnergy contact_sums(const std::vector<double>& x, const std::vector<double>& r, double Lx, double Ly,
+                           double wall_z, double K, double kt, double mu, double cell) {
+  ContactEnergy e;
+  const size_t n = r.size();
+  if (n == 0) return e;
+  auto add = [&](double reff, double delta, double& sum) {
+    e.max_overlap = std::max(e.max_overlap, delta);
+    const double f = K * std::sqrt(reff) * std::pow(delta, 1.5);
+    sum += 0.4 * f * delta;
+    if (kt > 0) e.tangential_bound += mu * mu * f * f / (2.0 * kt);
+  };
+  double zmin = INFINITY;
+  for (size_t i = 0; i < n; ++i) {
+    zmin = std::min(zmin, x[3 * i + 2]);
+    const double dw = r[i] - (x[3 * i + 2] - wall_z);
+    if (dw > 0) {
+      add(r[i], dw, e.wall);
+      ++e.wall_contacts;
+    }
+  }
+  if (!(cell > 0)) {
+    // Twice the largest radius of the bulk (the radii up to 1.5 times the median): the fines'
+    // cells hold one or two fines each, and a fine searches the 27 cells around its own.
+    std::vector<double> sorted(r);
+    std::nth_element(sorted.begin(), sorted.begin() + n / 2, sorted.end());
+    const double median = sorted[n / 2];
+    for (double ri : r)
+      if (ri <= 1.5 * median) cell = std::max(cell, 2.0 * ri);
+    if (!(cell > 0)) cell = 1.0;  // every radius zero: no contact, any cell
+  }
+  const int nx = std::max(1, static_cast<int>(Lx / cell)), ny = std::max(1, static_cast<int>(Ly / cell));
+  const double wx = Lx / nx, wy = Ly / ny;
+  auto wrap = [](double v, double L) { return v - L * std::floor(v / L); };
+  std::vector<int> ci(n), cj(n), ck(n);
+  std::vector<long> key(n);
+  for (size_t i = 0; i < n; ++i) {
+    ci[i] = std::min(nx - 1, static_cast<int>(wrap(x[3 * i], Lx) / wx));
+    cj[i] = std::min(ny - 1, static_cast<int>(wrap(x[3 * i + 1], Ly) / wy));
+    ck[i] = static_cast<int>((x[3 * i + 2] - zmin) / cell);
+    key[i] = (static_cast<long>(ck[i]) * ny + cj[i]) * nx + ci[i];
+  }
+  // The grains in order of their cell, and each occupied cell's range in that order.
+  std::vector<size_t> order(n);
+  for (size_t i = 0; i < n; ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return key[a] < key[b] || (key[a] == key[b] && a < b); });
+  std::unordered_map<long, std::pair<size_t, size_t>> cells;
+  cells.reserve(n);
+  for (size_t b = 0; b < n;) {
+    size_t end = b;
+    while (end < n && key[order[end]] == key[order[b]]) ++end;
+    cells.emplace(key[order[b]], std::make_pair(b, end));
+    b = end;
+  }
+  std::vector<int> is, js;
+  for (size_t i = 0; i < n; ++i) {
+    // A partner j no larger than i is closer than 2 r_i: within ceil(2 r_i / w) cells each way,
+    // each cell once (a box of fewer cells wraps onto itself).
+    const int mx = static_cast<int>(std::ceil(2.0 * r[i] / wx)), my = static_cast<int>(std::ceil(2.0 * r[i] / wy)),
+              mz = static_cast<int>(std::ceil(2.0 * r[i] / cell));
+    is.clear();
+    js.clear();
+    for (int d = -mx; d <= mx && static_cast<int>(is.size()) < nx; ++d) {
+      const int a = ((ci[i] + d) % nx + nx) % nx;
+      if (std::find(is.begin(), is.end(), a) == is.end()) is.push_back(a);
+    }
+    for (int d = -my; d <= my && static_cast<int>(js.size()) < ny; ++d) {
+      const int b = ((cj[i] + d) % ny + ny) % ny;
+      if (std::find(js.begin(), js.end(), b) == js.end()) js.push_back(b);
+    }
+    for (int kk = std::max(0, ck[i] - mz); kk <= ck[i] + mz; ++kk)
+      for (int jj : js)
+        for (int ii : is) {
+          const auto it = cells.find((static_cast<long>(kk) * ny + jj) * nx + ii);
+          if (it == cells.end()) continue;
+          for (size_t q = it->second.first; q < it->second.second; ++q) {
+            const size_t j = order[q];
+            if (!(r[j] < r[i] || (r[j] == r[i] && j > i))) continue;  // the pair is found from its larger grain
+            const double rr = r[i] + r[j];
+            const double dz = x[3 * j + 2] - x[3 * i + 2];
+            if (std::abs(dz) >= rr) continue;
+            double dx = x[3 * j] - x[3 * i], dy = x[3 * j + 1] - x[3 * i + 1];
+            dx -= Lx * std::round(dx / Lx);
+            dy -= Ly * std::round(dy / Ly);
+            for (int ix = -1; ix <= 1; ++ix) {
+              const double ex = dx + ix * Lx;
+              if (std::abs(ex) >= rr) continue;
+              for (int iy = -1; iy <= 1; ++iy) {
+                const double ey = dy + iy * Ly;
+                const double dist2 = ex * ex + ey * ey + dz * dz;
+                if (dist2 >= rr * rr) continue;
+                add(r[i] * r[j] / rr, rr - std::sqrt(dist2), e.pairs);
+                ++e.pair_contacts;
+              }
+            }
+          }
+        }
+  }
+  return e;
 }
 
 }  // namespace rubblequake::dem

@@ -120,4 +120,16 @@ bool landed_hold_over(double& landed_at, double settle_time, bool landed, double
 /// up to 1 / (1 - e) times that, plus the margin, s.
 double settle_limit(double up_speed, double g, double radius, double restitution, double margin);
 
+/// The contacts' elastic energy from positions x (3 per grain) and radii r: grain-grain pairs,
+/// periodic in x and y with periods Lx and Ly (every periodic image of a pair is a contact of its
+/// own, as in a box narrower than two diameters), and grains on the wall at wall_z.  Hertz normal
+/// springs F = K sqrt(R_eff) delta^(3/2), energy (2/5) F delta; the tangential bound
+/// (mu F)^2 / (2 kt) per contact (none when kt <= 0).  A cell list of the fines' size: each pair is
+/// found from its larger grain (the lower index of two equal), which searches as many cells as its
+/// own diameter spans, so the cost is linear in the grains of a polydisperse bed (the earlier
+/// cells of the largest diameter held hundreds of fines each).  `cell` > 0 sets the cell size
+/// (the result does not depend on it; 0: twice the median radius).
+ContactEnergy contact_sums(const std::vector<double>& x, const std::vector<double>& r, double Lx, double Ly,
+                           double wall_z, double K, double kt, double mu, double cell = 0.0);
+
 }  // namespace rubblequake::dem
