@@ -418,3 +418,67 @@ TEST(ShakeParts, ContactSumsFindEveryContactOfAPolydisperseBedOnce) {
   EXPECT_EQ(apart.pair_contacts + apart.wall_contacts, 0);
   EXPECT_EQ(apart.max_overlap, 0.0);
 }
+
+namespace {
+// A simple cubic lattice of fines (diameter d) on the wall at z = 0: nx x nx grains a layer,
+// `layers` layers, centres at d/2 + k d.  Types 1 (S) except the grains listed as M (type 2).
+void lattice(int nx, int layers, double d, std::vector<double>& x, std::vector<double>& r, std::vector<int>& type) {
+  for (int k = 0; k < layers; ++k)
+    for (int j = 0; j < nx; ++j)
+      for (int i = 0; i < nx; ++i) {
+        x.insert(x.end(), {(i + 0.5) * d, (j + 0.5) * d, (k + 0.5) * d});
+        r.push_back(0.5 * d);
+        type.push_back(1);
+      }
+}
+}  // namespace
+
+TEST(ShakeParts, BedMeasureFindsALatticesSurfaceAndStaysInsideALandingCloud) {
+  // A lattice of 10 layers of 0.25 m fines, slices of d/2 from z_low = -5 m (aligned with the
+  // layers): every slice holds half a sphere per d^2, solid fraction pi/6, and the surface's
+  // interpolation puts it at the lattice's top, 2.5 m, exactly (to rounding).  Two grains made M,
+  // one in the top layer (within the 0.75 m upper layer) and one in the bottom layer.
+  const double d = 0.25, L = 10 * d;
+  std::vector<double> x, r;
+  std::vector<int> type;
+  lattice(10, 10, d, x, r, type);
+  type[0] = 2;               // bottom layer, centre d/2
+  type[type.size() - 1] = 2;  // top layer, centre 9.5 d
+  BedProfile b = measure_bed(x, r, type, L, L, d, 0.75, 0.0, -5.0);
+  EXPECT_NEAR(b.metrics.surface, 10 * d, 1e-9);
+  EXPECT_EQ(b.metrics.bottom, 0.0);
+  EXPECT_NEAR(b.metrics.depth, 10 * d, 1e-9);
+  EXPECT_NEAR(b.core_packing, M_PI / 6, 1e-9);
+  EXPECT_NEAR(b.bulk_packing, M_PI / 6, 1e-9);
+  EXPECT_EQ(b.metrics.medium_upper, 1);
+  EXPECT_NEAR(b.metrics.zcom_medium, 0.5 * (0.5 + 9.5) * d / (10 * d), 1e-12);
+  EXPECT_NEAR(b.metrics.zmax, 10 * d, 1e-12);
+
+  // A bed of 4 such layers landing under a cloud whose density falls off with height: layers of
+  // fines above it holding 16, 14, 13, ... grains (0.92 times the layer below, truncated).  The
+  // dense part (the 25 %-75 % quantiles of the solid) then ends inside the cloud, at a slice whose
+  // solid fraction is already below half the core's, and the next slice holds a little less: the
+  // interpolation between the two extrapolated the crossing 19 slices down, to z = -0.94 m, below
+  // the wall (a landing Gamma_3 cloud did the same on a laptop bed).  With the weight clamped the
+  // surface lies between the dense part and the highest grain.
+  std::vector<double> cx, cr;
+  std::vector<int> ct;
+  lattice(10, 4, d, cx, cr, ct);
+  ct[0] = 2;
+  double count = 16.0;
+  for (int k = 4; count >= 1.0; ++k, count *= 0.92) {
+    const int n = static_cast<int>(count);
+    for (int q = 0; q < n; ++q) {
+      cx.insert(cx.end(), {((q % 10) + 0.5) * d, ((q / 10) + 0.5) * d, (k + 0.5) * d});
+      cr.push_back(0.5 * d);
+      ct.push_back(1);
+    }
+  }
+  b = measure_bed(cx, cr, ct, L, L, d, 0.75, 0.0, -5.0);
+  EXPECT_GE(b.metrics.surface, 4 * d);  // the bed's top, at least
+  EXPECT_LE(b.metrics.surface, b.metrics.zmax);
+  EXPECT_EQ(b.metrics.bottom, 0.0);
+  EXPECT_GT(b.metrics.depth, 0.0);
+  EXPECT_GE(b.metrics.zcom_medium, 0.0);
+  EXPECT_LE(b.metrics.zcom_medium, b.metrics.zmax / b.metrics.depth);
+}

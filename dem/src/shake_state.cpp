@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <limits>
 #include <unordered_map>
 #include <utility>
 
@@ -359,6 +360,102 @@ ContactEnergy contact_sums(const std::vector<double>& x, const std::vector<doubl
         }
   }
   return e;
+}
+
+namespace {
+// Solid volume of a sphere (centre zc, radius r) between heights a and b.
+double slice_volume(double zc, double r, double a, double b) {
+  const double lo = std::max(a, zc - r), hi = std::min(b, zc + r);
+  if (hi <= lo) return 0.0;
+  auto F = [&](double z) {
+    const double u = z - zc;
+    return r * r * u - u * u * u / 3.0;
+  };
+  return M_PI * (F(hi) - F(lo));
+}
+}  // namespace
+
+BedProfile measure_bed(const std::vector<double>& x, const std::vector<double>& r, const std::vector<int>& type,
+                       double box_x, double box_y, double d_fine, double upper_layer, double wall_z, double z_low) {
+  BedProfile out;
+  Metrics& m = out.metrics;
+  const double area = box_x * box_y;
+  double zmax = 0.0;
+  for (size_t i = 0; i < r.size(); ++i) zmax = std::max(zmax, x[3 * i + 2] + r[i]);
+  m.zmax = zmax;
+  const double dz = 0.5 * d_fine;
+  const int nslices = static_cast<int>(std::ceil((zmax - z_low) / dz)) + 1;
+  std::vector<double> solid(nslices, 0.0);
+  for (size_t i = 0; i < r.size(); ++i) {
+    const double zc = x[3 * i + 2];
+    const int k0 = std::max(0, static_cast<int>((zc - r[i] - z_low) / dz));
+    const int k1 = std::min(nslices - 1, static_cast<int>((zc + r[i] - z_low) / dz));
+    for (int k = k0; k <= k1; ++k) solid[k] += slice_volume(zc, r[i], z_low + k * dz, z_low + (k + 1) * dz);
+  }
+  auto phi = [&](int k) { return solid[k] / (area * dz); };
+  auto zc_of = [&](int k) { return z_low + (k + 0.5) * dz; };
+  // The dense part of the bed: slices between the 25 % and 75 % quantiles of the solid volume
+  // (robust also while the bed is in flight); its mean solid fraction is the core packing.
+  std::vector<double> cum(nslices + 1, 0.0);
+  for (int k = 0; k < nslices; ++k) cum[k + 1] = cum[k] + solid[k];
+  const double total = cum[nslices];
+  int q25 = 0, q75 = nslices - 1;
+  while (q25 < nslices - 1 && cum[q25 + 1] < 0.25 * total) ++q25;
+  while (q75 > 0 && cum[q75] > 0.75 * total) --q75;
+  if (q75 < q25) q75 = q25;
+  double sum = 0.0;
+  for (int k = q25; k <= q75; ++k) sum += phi(k);
+  const double core = sum / (q75 - q25 + 1);
+  // Surface: first height above the 75 % quantile where the solid fraction falls below half
+  // the core's; bottom: the same below the 25 % quantile (0, the wall's mean position, when
+  // the bed rests on it).
+  double surface = zmax;
+  for (int k = q75 + 1; k < nslices; ++k)
+    if (phi(k) < 0.5 * core) {
+      const double p0 = phi(k - 1), p1 = phi(k), target = 0.5 * core;
+      const double w = p0 > p1 ? std::clamp((p0 - target) / (p0 - p1), 0.0, 1.0) : 0.0;
+      surface = zc_of(k - 1) + w * dz;
+      break;
+    }
+  double bottom = 0.0;
+  for (int k = q25 - 1; k >= 0; --k)
+    if (phi(k) < 0.5 * core) {
+      const double p0 = phi(k + 1), p1 = phi(k), target = 0.5 * core;
+      const double w = p0 > p1 ? std::clamp((p0 - target) / (p0 - p1), 0.0, 1.0) : 0.0;
+      bottom = zc_of(k + 1) - w * dz;
+      break;
+    }
+  // Resting on the wall (or no gap found below the dense part): the bottom is the wall.
+  if (bottom < wall_z + d_fine) bottom = wall_z;
+  m.bottom = bottom;
+  m.surface = surface;
+  double zm = 0.0, zl = 0.0;
+  long nm = 0, nl = 0;
+  for (size_t i = 0; i < r.size(); ++i) {
+    const double z = x[3 * i + 2];
+    const bool upper = z > surface - upper_layer;
+    if (type[i] == 2) {
+      zm += z;
+      ++nm;
+      if (upper) ++m.medium_upper;
+    } else if (type[i] == 3) {
+      zl += z;
+      ++nl;
+      if (upper) ++m.large_upper;
+    }
+  }
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double depth = surface - bottom;
+  m.depth = depth;
+  m.zcom_medium = nm ? (zm / nm - bottom) / depth : nan;
+  m.zcom_large = nl ? (zl / nl - bottom) / depth : nan;
+  // Bulk packing below the surface, for the bed description.
+  double below = 0.0;
+  for (int k = 0; k < nslices; ++k)
+    if (zc_of(k) < surface && zc_of(k) > bottom) below += solid[k];
+  out.core_packing = core;
+  out.bulk_packing = depth > 0 ? below / (area * depth) : 0.0;
+  return out;
 }
 
 }  // namespace rubblequake::dem

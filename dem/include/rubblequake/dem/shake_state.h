@@ -132,4 +132,21 @@ double settle_limit(double up_speed, double g, double radius, double restitution
 ContactEnergy contact_sums(const std::vector<double>& x, const std::vector<double>& r, double Lx, double Ly,
                            double wall_z, double K, double kt, double mu, double cell = 0.0);
 
+/// The bed measured from its grains (docs/dem.md, section 5): positions x (3 per grain), radii r,
+/// types (1 S, 2 M, 3 L), in a box of box_x x box_y whose slices of half a fine's diameter d_fine
+/// start at z_low.  The dense part is the slices between the 25 % and 75 % quantiles of the solid
+/// volume, its mean solid fraction the core packing; the surface is the first height above it
+/// where the solid fraction falls below half the core's, interpolated within that slice and its
+/// neighbour below (the weight clamped to the slice: a landing cloud's dense part can end below
+/// half its own mean, and an unclamped weight then put the surface metres below the wall); the
+/// bottom the same below the dense part, or the wall (wall_z) when the bed rests on it.  M and L
+/// within upper_layer of the surface are counted; z-COM is (z - bottom) / depth.
+struct BedProfile {
+  Metrics metrics;           ///< surface, bottom, depth, zmax, upper-layer counts, z-COM (no times, no KE)
+  double core_packing = 0;   ///< the dense part's mean solid fraction
+  double bulk_packing = 0;   ///< solid fraction between bottom and surface
+};
+BedProfile measure_bed(const std::vector<double>& x, const std::vector<double>& r, const std::vector<int>& type,
+                       double box_x, double box_y, double d_fine, double upper_layer, double wall_z, double z_low);
+
 }  // namespace rubblequake::dem
