@@ -827,8 +827,9 @@ TEST(DemShake, GrainsFasterThanTheEscapeSpeedAboveTheBedLeaveAndAreCounted) {
 }
 
 // The wall-clock budget is a safety limit that holds while a tap settles as well: a 2 s budget
-// ends the run during the 246 s settling after the first event (about 120,000 steps; the event
-// itself is 2,500), with the reason "budget wall" and no tap recorded for the unfinished flight.
+// ends the run during the settling after the first event (its first tap comes 380 s into the run,
+// about 190,000 steps; the event itself is 2,500), with the reason "budget wall" and no tap
+// recorded for the unfinished flight.
 // Meanwhile the progress says the bed is settling after event 1, how long so far (growing, by
 // the chunks the bin runs) and the most it may take (the event's flight + margin), so that a
 // progress bar shows more than a schedule time standing still.
@@ -846,7 +847,6 @@ TEST(DemShake, WallBudgetHoldsWhileATapSettles) {
   const ShakeResult r = bin.shake(given, h);
   EXPECT_EQ(r.stop_reason, "budget wall");
   EXPECT_TRUE(r.taps.empty());
-  EXPECT_LT(r.run_time, 246.0);
   EXPECT_GE(r.wall_seconds, 2.0);
   std::vector<ShakeProgress> settling;
   for (const auto& pr : seen)
@@ -864,6 +864,8 @@ TEST(DemShake, WallBudgetHoldsWhileATapSettles) {
   }
   // Settling time is run time after the event: at most what the run spent after it.
   EXPECT_LE(settling.back().settle_time, r.run_time - settling[0].schedule_time + 1e-6);
+  // Stopped within the first settling, wherever a machine's speed put it there.
+  EXPECT_LT(r.run_time, settling[0].schedule_time + settling.back().settle_limit);
 }
 
 // With a Landed fraction, a tap ends when the bed has landed (the grains near its surface at rest,
@@ -941,4 +943,63 @@ TEST(DemShake, ProgressCountsTheEventsAsPlayedNotAsGiven) {
     if (pr.events_done == 0) {
       EXPECT_LE(pr.fraction, 0.5 + 1e-6);
     }
+}
+
+// Between events the wall is LAMMPS's static plane (fix wall/gran zplane), while shaking the moving
+// region (fix wall/gran/region).  A run interrupted in a flight and resumed from its checkpoint
+// ends in the same state, bit for bit: the wall is chosen from the phase, which the checkpoint
+// holds.  (That the plane wall leaves the trajectory unchanged, bit for bit, was checked on a
+// Gamma_3 tap of a laptop bed: docs/dem.md section 9.)
+TEST(DemShake, BetweenEventsTheWallIsTheStaticPlaneAndAResumedFlightEndsTheSame) {
+  DemParameters p = small_bed();
+  p.shake.between_events = "settle";
+  p.shake.settle_margin = 300.0;
+  p.shake.checkpoint_interval = 2.0;
+  p.shake.landed_hold = 10.0;  // taps 10 s after landing: a third of the run to rest
+  const ShakingSchedule given = read_schedule_file(write_schedule(rq_test::fresh_dir("sched-flight")));
+  std::string deck;
+  std::vector<double> final_a;
+  ShakeResult ra;
+  {
+    Bin bin(p, rq_test::fresh_dir("flight-a").string());
+    bin.load_bed(prepared().string());
+    ra = bin.shake(given, {}, rq_test::fresh_dir("flight-a-ckpt").string());
+    final_a = bin.lammps().gather("x", 3);
+    deck = bin.lammps().deck();
+  }
+  double deepest = 0.0;
+  for (const Metrics& m : ra.series) deepest = std::max(deepest, m.depth);
+  std::printf("  depth at rest %.3f m, deepest sample %.3f m\n", ra.series.front().depth, deepest);
+  ASSERT_GT(deepest, (1 + kLandedDepthTolerance) * ra.series.front().depth) << "the bed must fly for this test";
+  // The deck: the region wall for the shaking, the plane wall for the flights after it.
+  const size_t region = deck.find("wall/gran/region granular");
+  ASSERT_NE(region, std::string::npos);
+  const size_t plane = deck.find("all wall/gran granular", region);
+  ASSERT_NE(plane, std::string::npos) << "no static wall after the event";
+  EXPECT_NE(deck.find("zplane 0.0 NULL", plane), std::string::npos);
+  EXPECT_NE(deck.find("wall/gran/region granular", plane), std::string::npos) << "no region wall for the second event";
+  EXPECT_EQ(ra.stop_reason, "schedule complete");
+  ASSERT_EQ(ra.taps.size(), 2u);
+
+  const fs::path ck = rq_test::fresh_dir("flight-b-ckpt");
+  {
+    Bin bin(p, rq_test::fresh_dir("flight-b1").string());
+    bin.load_bed(prepared().string());
+    Hooks h;
+    h.progress = [](const ShakeProgress& pr) {
+      if (pr.settling && pr.settle_time > 5.0) throw std::runtime_error("killed");  // in the first flight
+    };
+    EXPECT_THROW(bin.shake(given, h, ck.string()), std::runtime_error);
+  }
+  Bin bin(p, rq_test::fresh_dir("flight-b2").string());
+  bin.load_bed(prepared().string());
+  const ShakeResult rb = bin.shake(given, {}, ck.string(), true);
+  const auto final_b = bin.lammps().gather("x", 3);
+  ASSERT_EQ(final_a.size(), final_b.size());
+  double diff = 0;
+  for (size_t i = 0; i < final_a.size(); ++i) diff = std::max(diff, std::abs(final_a[i] - final_b[i]));
+  EXPECT_EQ(diff, 0.0);
+  EXPECT_EQ(ra.steps, rb.steps);
+  ASSERT_EQ(rb.taps.size(), 2u);
+  EXPECT_EQ(ra.taps[1].metrics.zcom_medium, rb.taps[1].metrics.zcom_medium);
 }

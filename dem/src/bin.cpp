@@ -67,6 +67,19 @@ struct Bin::Impl {
   long expected_atoms = 0;
   double gravity = 9.81;
   double wall_z = 0.0;  // wall position at the end of the last run, m
+  // The wall of the next runs rests at z = 0 (a settling phase between events): then it is LAMMPS's
+  // plane wall (fix wall/gran zplane), which tests each grain's height against the plane, instead
+  // of the region wall that moves by v_rqzw (fix wall/gran/region: a region query per grain per
+  // step, 23 % of a thrown bed's steps on one rank).  The same contact model and geometry.
+  bool wall_at_rest = false;
+  bool wall_defined_at_rest = false;  // which of the two the fix rqwall is now
+  void define_wall() {
+    if (wall_at_rest)
+      lmp->command("fix rqwall all wall/gran granular " + contact_args(kscale) + " zplane 0.0 NULL");
+    else
+      lmp->command("fix rqwall all wall/gran/region granular " + contact_args(kscale) + " region rqwall");
+    wall_defined_at_rest = wall_at_rest;
+  }
   double kscale = 1.0;  // contact stiffness factor in force now (preparation: Stiffness factor)
   bool have_box = false;
 
@@ -130,7 +143,7 @@ struct Bin::Impl {
     lmp->command("variable rqzw equal 0.0");
     lmp->command("variable rqvw equal 0.0");
     lmp->command("region rqwall plane 0 0 0 0 0 1 side in move NULL NULL v_rqzw units box");
-    lmp->command("fix rqwall all wall/gran/region granular " + contact_args(kscale) + " region rqwall");
+    define_wall();
     lmp->command("fix rqnve all nve/sphere");
     define_gravity(g);
     lmp->command("timestep " + num(timestep));
@@ -165,7 +178,7 @@ struct Bin::Impl {
     this->kscale = kscale_now;
     lmp->command("pair_coeff * * " + contact_args(kscale));
     lmp->command("unfix rqwall");
-    lmp->command("fix rqwall all wall/gran/region granular " + contact_args(kscale) + " region rqwall");
+    define_wall();
   }
 
   // Time step: the contact time of two of the smallest fines at speed v over steps_per_contact.
@@ -312,9 +325,9 @@ struct Bin::Impl {
     // contacts convert once.  So the wall fix is defined afresh before every run: one conversion,
     // the calibrated e.  (Cost: its tangential history restarts each chunk, and the set-up force
     // of the chunk sees the wall at rest -- docs/dem.md.)  Elastic walls (e = 1) need none.
-    if (p.contact.restitution < 1.0) {
+    if (p.contact.restitution < 1.0 || wall_defined_at_rest != wall_at_rest) {
       lmp->command("unfix rqwall");
-      lmp->command("fix rqwall all wall/gran/region granular " + contact_args(kscale) + " region rqwall");
+      define_wall();
     }
     lmp->command("run " + std::to_string(n));
     run_time += n * dt;
@@ -898,6 +911,7 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
   };
 
   auto run_chunk = [&](long nsteps, bool moving) {
+    s.wall_at_rest = !moving;  // set_wall({}, 1): z = 0 for the whole chunk
     if (moving) {
       // The wall's power F_w v_w at every step of the chunk, with the trapezoidal rule's weights
       // (1/2 at the set-up step 0 and at the last step N, 1 between): fix ave/time's running
@@ -1176,6 +1190,7 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
   // chunk: its rest position unless a budget stopped an event midway), before it is reset.
   const ContactEnergy c_end = s.contact_energy();
   set_wall({}, 1);
+  s.wall_at_rest = false;  // the next runs (a preparation, another shake) start with the region wall
 
   ShakeResult r;
   r.series = st.series;

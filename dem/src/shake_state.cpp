@@ -237,10 +237,10 @@ SettleVerdict settle_verdict(const LandingCounts& l, double threshold, double la
 
 bool bed_landed(long wall_contacts, long rest_wall_contacts, double depth, double rest_depth) {
   if (rest_depth <= 0 || rest_wall_contacts <= 0) return false;
-  // Within the tolerance on both sides: while a cloud lands, the surface measure (Bin::measure,
-  // the solid fraction falling below half the core's) can read far below the bed's (0.80 m
-  // against 1.76 m at rest on a laptop bed 2,945 s after a Gamma_3 event, z-COM(M)/depth 8), and an
-  // upper bound alone took that for a landed bed.
+  // Within the tolerance on both sides: while a cloud lands, the surface measure (measure_bed,
+  // the solid fraction falling below half the core's) read far below the bed's before its
+  // interpolation was clamped (0.80 m against 1.76 m at rest on a laptop bed 2,945 s after a
+  // Gamma_3 event, z-COM(M)/depth 8), and an upper bound alone took that for a landed bed.
   return 2 * wall_contacts >= rest_wall_contacts && std::fabs(depth - rest_depth) <= kLandedDepthTolerance * rest_depth;
 }
 
