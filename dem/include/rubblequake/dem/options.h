@@ -143,6 +143,8 @@ struct ShakeSpec {
   /// and at most this fraction of all grains, fines only, is still higher, in flight.  Those
   /// fines fly on into the next event and land there; Tap::aloft counts them.  0: every grain at
   /// rest (a fine near the escape speed can then hold a tap open for 1e5 s under height gravity).
+  /// It raises the escape count: the next event throws the bed up under the fines coming down,
+  /// and some leave (docs/dem.md section 9, "Five Gamma_3 taps with these levers").
   double landed_fraction = 0.0;
   /// A tap may also be taken this long after the bed has landed, before the KE threshold is met:
   /// landed (bed_landed, shake_state.h) is the bed on the wall again with at least half its resting
