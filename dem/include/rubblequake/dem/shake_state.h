@@ -128,7 +128,8 @@ double settle_limit(double up_speed, double g, double radius, double restitution
 /// found from its larger grain (the lower index of two equal), which searches as many cells as its
 /// own diameter spans, so the cost is linear in the grains of a polydisperse bed (the earlier
 /// cells of the largest diameter held hundreds of fines each).  `cell` > 0 sets the cell size
-/// (the result does not depend on it; 0: twice the median radius).
+/// (the result does not depend on it; 0: twice the largest radius up to 1.5 times the median,
+/// the fines' own size in a bed of fines and boulders).
 ContactEnergy contact_sums(const std::vector<double>& x, const std::vector<double>& r, double Lx, double Ly,
                            double wall_z, double K, double kt, double mu, double cell = 0.0);
 
