@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <tuple>
 
 #include "rubblequake/core/errors.h"
 #include "rubblequake/dem/bin.h"
@@ -868,6 +869,22 @@ TEST(DemShake, WallBudgetHoldsWhileATapSettles) {
   EXPECT_LT(r.run_time, settling[0].schedule_time + settling.back().settle_limit);
 }
 
+// The highest fine of a loaded bed leaves upward at v_up (gather orders by atom id, from 1): its
+// index and its height then.
+namespace {
+std::pair<std::size_t, double> throw_highest_fine(Bin& bin, double v_up) {
+  const auto x = bin.lammps().gather("x", 3);
+  const auto type = bin.lammps().gather_type();
+  std::size_t top = 0;
+  for (std::size_t i = 0; i < type.size(); ++i)
+    if (type[i] == 1 && x[3 * i + 2] > x[3 * top + 2]) top = i;
+  bin.lammps().command("group rqfly id " + std::to_string(top + 1));
+  bin.lammps().command("velocity rqfly set 0 0 " + std::to_string(v_up));
+  bin.lammps().command("group rqfly delete");
+  return {top, x[3 * top + 2]};
+}
+}  // namespace
+
 // With a Landed fraction, a tap ends when the bed has landed (the grains near its surface at rest,
 // at most that fraction of fines still in flight above) rather than when its last fine has.  The
 // bed at rest gets one fine thrown up at 0.02 m/s (a flight of 2 v / g = 471 s at g_A) and a quiet
@@ -888,15 +905,7 @@ TEST(DemShake, ATapEndsWhenTheBedHasLandedWhileAFineStillFlies) {
     p.shake.landed_fraction = landed;
     Bin bin(p, rq_test::fresh_dir(name).string());
     bin.load_bed(prepared().string());
-    // the highest fine (gather orders by atom id, from 1) leaves upward
-    const auto x = bin.lammps().gather("x", 3);
-    const auto type = bin.lammps().gather_type();
-    std::size_t top = 0;
-    for (std::size_t i = 0; i < type.size(); ++i)
-      if (type[i] == 1 && x[3 * i + 2] > x[3 * top + 2]) top = i;
-    bin.lammps().command("group rqfly id " + std::to_string(top + 1));
-    bin.lammps().command("velocity rqfly set 0 0 " + std::to_string(v_up));
-    bin.lammps().command("group rqfly delete");
+    throw_highest_fine(bin, v_up);
     return bin.shake(read_schedule_file(sched));
   };
   const ShakeResult all = run(0.0, "landed-all");
@@ -912,6 +921,92 @@ TEST(DemShake, ATapEndsWhenTheBedHasLandedWhileAFineStillFlies) {
   EXPECT_EQ(bed.taps[0].aloft, 1);             // the flyer, and only it
   EXPECT_LT(bed.taps[0].time, 0.4 * flight);   // about 100 s: not its landing
   EXPECT_NE(taps_json(bed.taps).find("\"aloft\":1"), std::string::npos) << taps_json(bed.taps);
+}
+
+// Fast-forward flights: the bed of the test above, one fine thrown up at 0.02 m/s (back after
+// 2 v / g = 471 s) and a quiet event, taps held 120 s after the bed landed (the flyer is then
+// 1.7 m up, above two M diameters).  Without fast-forward the held tap waits for the flyer to come
+// down below those two diameters (362 s; the at-rest rule lets a grain fall the last of them during
+// the next event); with it, the flyer is moved along its flight to the bed and the tap is taken a
+// chunk after the hold: its skipped flight ends where the flight ends (the run time at the
+// fast-forward plus the time skipped is the landing time, within the time to fall half a fine's
+// diameter at the landing speed: 467.5 s of 470.6 measured, as it comes down on the rim of its
+// own hole), it is on the bed within a fine's diameter of the height it left from at the tap, and
+// the bed's outcome is that of the run that waited.  (The bed below is at rest before the hold is
+// over, 101 s after the event: the fast-forward takes that chunk.)
+TEST(DemShake, AFineFastForwardedAlongItsFlightLandsWhenItsFlightEnds) {
+  const std::string sched = manual_schedule("sched-forward", "quiet.csv", "0,5,0.2,0.00001,0.186,2,0,1.0,0\n");
+  DemParameters p = small_bed();
+  p.shake.escape_speed = 0.0;
+  p.shake.gravity_radius = 0.0;
+  p.shake.between_events = "settle";
+  p.shake.landed_hold = 120.0;
+  double v_up = 0.02;
+  const double flight = 2 * v_up / p.shake.gravity;
+  std::size_t flyer = 0;
+  std::vector<double> x_end, v_end;
+  double forwarded_at = -1.0, skipped = -1.0, z_launch = 0.0;
+  auto run = [&](bool forward, const std::string& name) {
+    p.shake.fast_forward_flights = forward;
+    Bin bin(p, rq_test::fresh_dir(name).string());
+    bin.load_bed(prepared().string());
+    std::tie(flyer, z_launch) = throw_highest_fine(bin, v_up);
+    Hooks h;
+    h.log = [&](const std::string& l) {
+      const auto a = l.find("s of flight skipped");
+      if (a == std::string::npos) return;
+      std::printf("  %s\n", l.c_str());
+      skipped = std::stod(l.substr(l.rfind("up to ", a) + 6));
+      forwarded_at = 5.0 + std::stod(l.substr(l.rfind("after ") + 6));  // the event is 5 s
+    };
+    ShakeResult r = bin.shake(read_schedule_file(sched), h);
+    x_end = bin.lammps().gather("x", 3);
+    v_end = bin.lammps().gather("v", 3);
+    return std::make_pair(r, x_end[3 * flyer + 2]);
+  };
+  const auto [wait, z_wait] = run(false, "forward-off");
+  (void)z_wait;
+  const auto [fwd, z_fwd] = run(true, "forward-on");
+  ASSERT_EQ(wait.taps.size(), 1u);
+  ASSERT_EQ(fwd.taps.size(), 1u);
+  std::printf("  waiting: tap after %.1f s; fast-forward at %.1f s (%.1f s skipped: lands at %.1f s of %.1f), tap after %.1f s\n",
+              wait.taps[0].time, forwarded_at, skipped, forwarded_at + skipped, flight, fwd.taps[0].time);
+  EXPECT_EQ(wait.taps[0].fast_forwarded, 0);
+  EXPECT_GT(wait.taps[0].time, 0.7 * flight);  // waited for the flyer
+  EXPECT_EQ(fwd.taps[0].fast_forwarded, 1);
+  EXPECT_EQ(fwd.taps[0].aloft, 0);
+  EXPECT_TRUE(fwd.taps[0].landed);
+  EXPECT_LT(fwd.taps[0].time, 0.4 * flight);  // 126 s: the hold, not the flight
+  EXPECT_GT(fwd.taps[0].time, 120.0);
+  EXPECT_NEAR(forwarded_at + skipped, flight, 0.5 * p.bed.classes[0].diameter / v_up);
+  EXPECT_NEAR(z_fwd, z_launch, p.bed.classes[0].diameter);  // on the bed where it left: 0.16 m higher measured
+  EXPECT_NEAR(fwd.taps[0].metrics.zcom_medium, wait.taps[0].metrics.zcom_medium, 0.01);
+  EXPECT_EQ(fwd.taps[0].metrics.medium_upper, wait.taps[0].metrics.medium_upper);
+  EXPECT_NE(taps_json(fwd.taps).find("\"fast_forwarded\":1"), std::string::npos) << taps_json(fwd.taps);
+  EXPECT_NE(tap_endings_note(fwd, p.shake).find("1 fine in free flight"), std::string::npos);
+
+  // Thrown at 0.06 m/s (apex 21 m): moved to the bed, it bounces off it high enough to pass two M
+  // diameters again, and a grain rising that high counts as aloft: the tap waits for that flight
+  // too (moved again) and starts the next event with no grain on its way up there.  (Without that
+  // rule the tap was taken with the flyer rising below top, its apex above: checked.)
+  v_up = 0.06;
+  p.shake.landed_hold = 10.0;  // over when the flyer first bounces off the bed: only the rising rule holds the tap
+  const auto [high, z_high] = run(true, "forward-high");
+  (void)z_high;
+  ASSERT_EQ(high.taps.size(), 1u);
+  double largest = 0.0;
+  for (const auto& c : p.bed.classes)
+    if (c.count > 0) largest = std::max(largest, c.diameter * (1.0 + p.bed.size_spread));
+  const double top = wait.taps[0].metrics.surface + 2 * largest;
+  double apex = 0.0;
+  for (std::size_t i = 2; i < x_end.size(); i += 3)
+    apex = std::max(apex, x_end[i] + std::max(0.0, v_end[i]) * std::max(0.0, v_end[i]) / (2 * p.shake.gravity));
+  std::printf("  thrown at 0.06 m/s: %ld fast-forwards, tap after %.1f s, the highest apex then %.3f m (top %.3f m)\n",
+              high.taps[0].fast_forwarded, high.taps[0].time, apex, top);
+  EXPECT_GE(high.taps[0].fast_forwarded, 1);
+  EXPECT_LT(high.taps[0].time, 0.2 * 2 * v_up / p.shake.gravity);
+  EXPECT_LE(apex, top);
+  EXPECT_EQ(high.taps[0].aloft, 0);
 }
 
 // The progress counts the schedule as it is played: two quiet events of 0.5 s at 0.2 Hz are each

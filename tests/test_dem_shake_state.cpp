@@ -100,12 +100,14 @@ TEST(ShakeParts, CheckpointStateReadsBackBitForBit) {
     t.escaped[2] = k;
     t.aloft = 5 - k;
     t.landed = k == 1;
+    t.fast_forwarded = 7 * k;
     t.metrics = some_metrics(3 + k);
     st.taps.push_back(t);
   }
   st.escaped[0] = 3;
   st.escaped[1] = 1;
   st.tap_escaped[0] = 2;
+  st.tap_fast_forwarded = 3;
   st.escaped_energy = 1e-3 / 3.0;
   st.max_overlap = 0.024 * 0.25;
 
@@ -137,6 +139,8 @@ TEST(ShakeParts, CheckpointStateReadsBackBitForBit) {
   EXPECT_EQ(b.rest_depth, st.rest_depth);
   EXPECT_EQ(b.landed_at, st.landed_at);
   EXPECT_EQ(b.rest_wall_contacts, 77);
+  EXPECT_EQ(b.taps[1].fast_forwarded, 7);
+  EXPECT_EQ(b.tap_fast_forwarded, 3);
   expect_same(b.taps[1].metrics, st.taps[1].metrics);
   EXPECT_EQ(b.escaped[1], 1);
   EXPECT_EQ(b.tap_escaped[0], 2);
@@ -481,4 +485,139 @@ TEST(ShakeParts, BedMeasureFindsALatticesSurfaceAndStaysInsideALandingCloud) {
   EXPECT_GT(b.metrics.depth, 0.0);
   EXPECT_GE(b.metrics.zcom_medium, 0.0);
   EXPECT_LE(b.metrics.zcom_medium, b.metrics.zmax / b.metrics.depth);
+}
+
+namespace {
+// z'' = -g (R / (R + z))^2 (R = 0: -g) by RK4 for time T in n steps: (z, vz) at the end.
+std::pair<double, double> rk4_flight(double z, double u, double T, double g, double R, long n) {
+  auto acc = [&](double zz) { return R > 0 ? -g * std::pow(R / (R + zz), 2) : -g; };
+  const double h = T / static_cast<double>(n);
+  for (long k = 0; k < n; ++k) {
+    const double k1z = u, k1u = acc(z), k2z = u + 0.5 * h * k1u, k2u = acc(z + 0.5 * h * k1z);
+    const double k3z = u + 0.5 * h * k2u, k3u = acc(z + 0.5 * h * k2z), k4z = u + h * k3u, k4u = acc(z + h * k3z);
+    z += h / 6 * (k1z + 2 * k2z + 2 * k3z + k4z);
+    u += h / 6 * (k1u + 2 * k2u + 2 * k3u + k4u);
+  }
+  return {z, u};
+}
+}  // namespace
+
+// The time a free flight takes down to a height, in both fields: against RK4 integrations of the
+// flight for the time it gives (they end at that height, on the way down: 1e-7 m measured with 2e5
+// steps), starting up or down, above or below the target height; it never comes down to a
+// height above its apex, nor under gravity falling off with height when it is unbound.
+TEST(ShakeParts, DescentTimeIsTheFlightsOwnInBothFields) {
+  const double g = 8.5e-5, R = 160.0;
+  struct Case {
+    double z0, vz0, z1;
+  };
+  for (double radius : {0.0, R})
+    for (const Case c : {Case{2.0, 0.15, 1.8}, Case{30.0, -0.05, 1.8}, Case{1.0, 0.12, 40.0}, Case{60.0, 0.0, 1.5}}) {
+      const double t = descent_time(c.z0, c.vz0, c.z1, g, radius);
+      ASSERT_TRUE(std::isfinite(t)) << radius << " " << c.z0;
+      const auto [z, u] = rk4_flight(c.z0, c.vz0, t, g, radius, 200000);
+      EXPECT_NEAR(z, c.z1, 1e-5) << radius << " " << c.z0 << " " << c.z1;
+      EXPECT_LT(u, 0.0);  // on the way down
+    }
+  EXPECT_DOUBLE_EQ(descent_time(0.0, 0.02, 0.0, g, 0.0), 2 * 0.02 / g);
+  EXPECT_NEAR(descent_time(0.0, 0.1, 0.0, g, R) / ballistic_flight_time(0.1, g, R), 1.0, 1e-12);
+  // a very large R is uniform gravity again
+  EXPECT_NEAR(descent_time(5.0, 0.1, 1.0, g, 1e9) / descent_time(5.0, 0.1, 1.0, g, 0.0), 1.0, 1e-6);
+  EXPECT_TRUE(std::isinf(descent_time(1.0, 0.01, 10.0, g, 0.0)));                      // apex 1.59 m
+  EXPECT_TRUE(std::isinf(descent_time(1.0, 1.001 * std::sqrt(2 * g * R), 0.5, g, R)));  // unbound
+  EXPECT_TRUE(std::isinf(descent_time(1.0, -0.1, 2.0, g, R)));                          // below it, falling
+}
+
+// A fine fast-forwarded along its free flight stops just before it would first touch another
+// grain: against the first contact of its exact parabola with one large grain (bisection on the
+// distance along the flight), with a lateral speed that carries it through the periodic boundary;
+// it is placed clear of every obstacle by the gap, within a hundredth of its radius of the
+// contact point along its path, with the energy of its flight (1e-12) and after the flight's time.
+// Under gravity falling off with height the placement is where an RK4 integration of the same
+// flight is at that time.  Not placed: unbound, or among the obstacles' heights already.
+TEST(ShakeParts, AFastForwardedFlightStopsJustBeforeItsFirstContact) {
+  const double g = 8.5e-5, Lx = 9.0, Ly = 6.0, ri = 0.1125, gap = 0.02 * ri;
+  // the bed: one large grain (radius 0.6) standing on a layer of small ones
+  std::vector<double> xs, rs;
+  for (int i = 0; i < 9; ++i)
+    for (int j = 0; j < 6; ++j) {
+      xs.insert(xs.end(), {0.5 + i, 0.5 + j, 0.3});
+      rs.push_back(0.3);
+    }
+  xs.insert(xs.end(), {0.4, 3.0, 1.2});
+  rs.push_back(0.6);
+  std::vector<char> obstacle(rs.size(), 1);
+  const size_t big = rs.size() - 1;
+  // launched up at 0.1 m/s from 20 m, drifting -0.004 m/s in x (10 m, more than a box length):
+  // about 2,500 s later it comes down over the large grain, 0.15 m off its centre.
+  const double flight = (0.1 + std::sqrt(0.01 + 2 * g * (20.0 - 1.8))) / g;
+  const double x0[3] = {0.4 + 0.004 * flight + 0.15 + 2 * Lx, 3.05, 20.0}, v0[3] = {-0.004, 0.0, 0.1};
+  const FreeFlight f = fast_forward_flight(x0, v0, ri, xs, rs, obstacle, Lx, Ly, g, 0.0, gap);
+  ASSERT_TRUE(f.placed);
+  // the reference: the first time the exact parabola comes within reach of the large grain
+  auto pos = [&](double t, double* p) {
+    p[0] = x0[0] + v0[0] * t;
+    p[1] = x0[1] + v0[1] * t;
+    p[2] = x0[2] + v0[2] * t - 0.5 * g * t * t;
+  };
+  const double reach = ri + rs[big] + gap;
+  auto clearance = [&](double t) {
+    double p[3];
+    pos(t, p);
+    double dx = p[0] - xs[3 * big], dy = p[1] - xs[3 * big + 1], dz = p[2] - xs[3 * big + 2];
+    dx -= Lx * std::round(dx / Lx);
+    dy -= Ly * std::round(dy / Ly);
+    return std::sqrt(dx * dx + dy * dy + dz * dz) - reach;
+  };
+  double lo = 0.0, hi = 0.0;
+  for (double t = 0.0;; t += 0.01)
+    if (clearance(t) < 0) {
+      hi = t;
+      lo = t - 0.01;
+      break;
+    }
+  for (int k = 0; k < 100; ++k) (clearance(0.5 * (lo + hi)) < 0 ? hi : lo) = 0.5 * (lo + hi);
+  double pc[3];
+  pos(lo, pc);
+  const double speed = std::hypot(v0[0], v0[2] - g * lo);
+  EXPECT_LE(f.time, lo);
+  EXPECT_GT(f.time, lo - 0.0101 * ri / speed * 1.01);
+  EXPECT_NEAR(f.x[2], pc[2], 0.0101 * ri);
+  EXPECT_NEAR(f.x[0], pc[0] - Lx * std::floor(pc[0] / Lx), 0.0101 * ri);
+  EXPECT_GE(f.x[0], 0.0);
+  EXPECT_LT(f.x[0], Lx);
+  EXPECT_NEAR(f.x[1], 3.05, 1e-12);
+  for (size_t j = 0; j < rs.size(); ++j) {
+    double dx = f.x[0] - xs[3 * j], dy = f.x[1] - xs[3 * j + 1];
+    dx -= Lx * std::round(dx / Lx);
+    dy -= Ly * std::round(dy / Ly);
+    EXPECT_GE(std::sqrt(dx * dx + dy * dy + std::pow(f.x[2] - xs[3 * j + 2], 2)), ri + rs[j] + gap - 1e-12) << j;
+  }
+  const double e0 = 0.5 * (v0[0] * v0[0] + v0[2] * v0[2]) + g * x0[2];
+  const double e1 = 0.5 * (f.v[0] * f.v[0] + f.v[1] * f.v[1] + f.v[2] * f.v[2]) + g * f.x[2];
+  EXPECT_NEAR(e1 / e0, 1.0, 1e-12);
+  EXPECT_EQ(f.v[0], v0[0]);
+  EXPECT_LT(f.v[2], 0.0);
+  // the large grain taken away: it comes down onto the layer instead, lower and later
+  std::vector<char> no_big = obstacle;
+  no_big[big] = 0;
+  const FreeFlight g2 = fast_forward_flight(x0, v0, ri, xs, rs, no_big, Lx, Ly, g, 0.0, gap);
+  ASSERT_TRUE(g2.placed);
+  EXPECT_LT(g2.x[2], f.x[2] - 0.5);
+  EXPECT_GT(g2.time, f.time);
+
+  // gravity falling off with height: the placement is on the RK4 flight of the same time
+  const double R = 160.0;
+  const double x1[3] = {4.5, 2.5, 40.0}, v1[3] = {0.0, 0.0, 0.12};
+  const FreeFlight h = fast_forward_flight(x1, v1, ri, xs, rs, obstacle, Lx, Ly, g, R, gap);
+  ASSERT_TRUE(h.placed);
+  const auto [z, u] = rk4_flight(x1[2], v1[2], h.time, g, R, 400000);
+  EXPECT_NEAR(h.x[2], z, 1e-4);
+  EXPECT_NEAR(h.v[2], u, 1e-6);
+  EXPECT_NEAR(h.x[2], 0.6 + ri + gap, 0.011 * ri);  // on the layer's top grain under it (at 4.5, 2.5)
+  // not placed: unbound, or starting below the highest obstacle's top plus reach
+  const double x2[3] = {4.5, 3.0, 40.0}, v2[3] = {0.0, 0.0, 1.001 * std::sqrt(2 * g * R)};
+  EXPECT_FALSE(fast_forward_flight(x2, v2, ri, xs, rs, obstacle, Lx, Ly, g, R, gap).placed);
+  const double x3[3] = {2.0, 2.0, 1.5}, v3[3] = {0.0, 0.0, 0.05};
+  EXPECT_FALSE(fast_forward_flight(x3, v3, ri, xs, rs, obstacle, Lx, Ly, g, 0.0, gap).placed);
 }

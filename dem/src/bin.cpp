@@ -221,7 +221,10 @@ struct Bin::Impl {
   // higher (of them, how many are M or L), in one pass over the gathered atoms.  A few fines
   // still on long flights then do not hold a tap open.
   // The bed as the settling phase sees it (settle_verdict): ratio_all equals ke_ratio(g).
-  LandingCounts landing(double g, double top) {
+  // `rising` (Fast-forward flights): a grain below top moving up fast enough to pass it (its
+  // flight's apex above top) counts as aloft too: a fine moved to the bed bounces off it, and
+  // the tap waits for that flight as well rather than starting the next event under it.
+  LandingCounts landing(double g, double top, bool rising = false) {
     const auto x = lmp->gather("x", 3), v = lmp->gather("v", 3), w = lmp->gather("omega", 3), m = lmp->gather("rmass", 1),
                r = lmp->gather("radius", 1);
     const double r_fine = 0.5 * p.bed.classes[0].diameter * (1.0 + p.bed.size_spread);
@@ -234,7 +237,9 @@ struct Bin::Impl {
       const double w2 = w[3 * i] * w[3 * i] + w[3 * i + 1] * w[3 * i + 1] + w[3 * i + 2] * w[3 * i + 2];
       const double ei = 0.5 * m[i] * v2 + 0.5 * 0.4 * m[i] * r[i] * r[i] * w2;
       e_all += ei;  // the same terms in the same order as kinetic_energy(): ratio_all == ke_ratio(g)
-      if (x[3 * i + 2] > top) {
+      const double zi = x[3 * i + 2], vz = v[3 * i + 2];
+      if (zi > top || (rising && vz > 0 && std::isfinite(top) &&
+                       ballistic_apex(launch_speed(vz, zi, 0.0, g, gravity_radius), g, gravity_radius) > top)) {
         ++l.aloft;
         if (r[i] > r_fine) ++l.aloft_boulders;
         continue;
@@ -300,6 +305,43 @@ struct Bin::Impl {
     lmp->command("group rqescaped delete");
     expected_atoms -= e.total();
     return e;
+  }
+
+  // Fast-forward flights: every grain above `top` (all fines: the caller checks) moved along its
+  // free flight (dem::fast_forward_flight) to just above the first grain it would reach; the
+  // grains below and those already moved are the obstacles.  Set with LAMMPS's `set atom`, between
+  // runs (each run's set-up re-neighbours).  `moved` of them were placed, `longest` the longest
+  // flight time skipped, s.
+  struct FastForward {
+    long moved = 0, left = 0;
+    double longest = 0.0;
+  };
+  FastForward fast_forward_aloft(double top, double g) {
+    FastForward ff;
+    auto x = lmp->gather("x", 3);
+    const auto v = lmp->gather("v", 3), r = lmp->gather("radius", 1);
+    std::vector<char> obstacle(r.size(), 1);
+    std::vector<size_t> aloft;
+    for (size_t i = 0; i < r.size(); ++i)
+      if (x[3 * i + 2] > top) {
+        obstacle[i] = 0;
+        aloft.push_back(i);
+      }
+    for (size_t i : aloft) {
+      const FreeFlight f = fast_forward_flight(&x[3 * i], &v[3 * i], r[i], x, r, obstacle, p.bed.box_x, p.bed.box_y, g,
+                                               gravity_radius, 0.02 * r[i]);
+      if (!f.placed) {
+        ++ff.left;
+        continue;
+      }
+      for (int k = 0; k < 3; ++k) x[3 * i + k] = f.x[k];
+      obstacle[i] = 1;
+      ++ff.moved;
+      ff.longest = std::max(ff.longest, f.time);
+      lmp->command("set atom " + std::to_string(i + 1) + " x " + num(f.x[0]) + " y " + num(f.x[1]) + " z " + num(f.x[2]) +
+                   " vx " + num(f.v[0]) + " vy " + num(f.v[1]) + " vz " + num(f.v[2]));
+    }
+    return ff;
   }
 
   // Elastic energy of the normal contact springs (Hertz: F = K sqrt(R_eff) delta^(3/2), energy
@@ -1029,6 +1071,8 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
     Tap t;
     t.aloft = aloft;
     t.landed = landed && !at_rest;
+    t.fast_forwarded = st.tap_fast_forwarded;
+    st.tap_fast_forwarded = 0;
     t.event = static_cast<long>(fg[st.event]);
     t.gamma = gamma_at_wall(ev);
     t.time = st.run_time;
@@ -1079,7 +1123,7 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
       // The bed has landed (Landed fraction > 0): the grains below that height at rest, and at most
       // that fraction of all grains, fines only, still higher.
       const double top = st.rest_surface > 0 ? st.rest_surface + 2.0 * largest_diameter : INFINITY;
-      const LandingCounts landing = s.landing(p.shake.gravity, top);
+      const LandingCounts landing = s.landing(p.shake.gravity, top, p.shake.fast_forward_flights);
       const SettleVerdict verdict = settle_verdict(landing, p.shake.settle_ke_threshold, p.shake.landed_fraction);
       const bool settled = verdict.settled;
       const double ratio = verdict.ratio;
@@ -1091,13 +1135,31 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
       record();
       // It relaxes the KE threshold only: the grains aloft are held to the at-rest rule (none, or
       // Landed fraction of fines).
-      const bool held = !settled && p.shake.landed_hold > 0 &&
-                        landed_hold_over(st.landed_at, st.settle_time,
-                                         bed_landed(wall_contacts, st.rest_wall_contacts, st.series.back().depth, st.rest_depth),
-                                         p.shake.landed_hold) &&
-                        aloft_allowed(landing, p.shake.landed_fraction);
+      const bool hold_over = !settled && p.shake.landed_hold > 0 &&
+                             landed_hold_over(st.landed_at, st.settle_time,
+                                              bed_landed(wall_contacts, st.rest_wall_contacts, st.series.back().depth, st.rest_depth),
+                                              p.shake.landed_hold);
+      const bool held = hold_over && aloft_allowed(landing, p.shake.landed_fraction);
       if (held) aloft = landing.aloft;
-      if (settled || held || st.settle_time >= st.settle_limit) {
+      // Fast-forward flights: the bed below done (at rest below top, or landed for the hold) and
+      // only fines aloft: they are moved to the bed along their flights and land in the next chunk,
+      // which takes the tap.
+      bool forwarded = false;
+      if (p.shake.fast_forward_flights && landing.aloft > 0 && landing.aloft_boulders == 0 &&
+          (landing.ratio < p.shake.settle_ke_threshold || hold_over) && st.settle_time < st.settle_limit) {
+        const Impl::FastForward ff = s.fast_forward_aloft(top, p.shake.gravity);
+        if (ff.moved > 0) {
+          forwarded = true;
+          st.tap_fast_forwarded += ff.moved;
+          if (hooks.log)
+            hooks.log("settle after event " + std::to_string(st.event + 1) + ": " + std::to_string(ff.moved) +
+                      " fine" + (ff.moved == 1 ? "" : "s") + " in free flight above the bed moved along " +
+                      (ff.moved == 1 ? "its flight" : "their flights") + " to it (up to " + format_number(ff.longest) +
+                      " s of flight skipped" + (ff.left > 0 ? ", " + std::to_string(ff.left) + " left to LAMMPS" : "") +
+                      ") after " + format_number(st.settle_time) + " s");
+        }
+      }
+      if (!forwarded && (settled || held || st.settle_time >= st.settle_limit)) {
         if (hooks.log)
           hooks.log("settle after event " + std::to_string(st.event + 1) + ": " +
                     (settled ? (aloft > 0 ? "the bed has landed (" + std::to_string(aloft) + " fines still aloft)"
@@ -1370,6 +1432,12 @@ std::string tap_endings_note(const ShakeResult& r, const ShakeSpec& shake) {
   if (landed > 0)
     s += ", " + std::to_string(landed) + " of them taken once the bed had been landed for at least " +
          format_number(shake.landed_hold) + " s (Landed hold), before the KE threshold";
+  long forwarded = 0;
+  for (const Tap& t : r.taps) forwarded += t.fast_forwarded;
+  if (forwarded > 0)
+    s += "; " + std::to_string(forwarded) + " fine" + (forwarded == 1 ? "" : "s") +
+         " in free flight over a bed done moved along " + (forwarded == 1 ? "its flight" : "their flights") +
+         " to it (Fast-forward flights)";
   return s;
 }
 

@@ -59,6 +59,7 @@ const std::vector<TapColumn> kTapColumns = {
     {"escaped_L", "1", [](const Tap& t) { return static_cast<double>(t.escaped[2]); }, true},
     {"aloft", "1", [](const Tap& t) { return static_cast<double>(t.aloft); }, true},
     {"landed", "1", [](const Tap& t) { return t.landed ? 1.0 : 0.0; }, true},
+    {"fast_forwarded", "1", [](const Tap& t) { return static_cast<double>(t.fast_forwarded); }, true},
 };
 }  // namespace
 

@@ -111,6 +111,12 @@ void visit(D& d, F& f) {
         "A tap may also be taken this long after the bed has landed (on the wall with half its resting wall "
         "contacts, its depth back within 10 % of its depth at rest), before Settle KE threshold is met; taps[].landed marks it.  "
         "0: off, s.");
+    f("Fast-forward flights", d.shake.fast_forward_flights, P::Bool(),
+        "When the bed below is done (at rest, or landed for Landed hold) and only fines are still in free flight "
+        "above it, move them along their flights (exact in the bin's field) to just above the grain each would first "
+        "reach, where they land in the next chunk, instead of simulating the packed bed for the rest of their flights; "
+        "a grain rising fast enough to pass two largest-grain diameters above the surface then counts as aloft too "
+        "(a moved fine bounces off the bed).  taps[].fast_forwarded counts the moves.  The bed does not creep meanwhile.");
     f("Plateau taps", d.shake.plateau_taps, P::Integer(0),
         "Stop when z-COM(M)/depth measured at rest after each of the last N taps spans less than "
         "Plateau tolerance (0: off; N >= 2).  The plateau of the outcome: Plateau window looks at the "

@@ -45,7 +45,8 @@ ojson tap_json(const Tap& t) {
                {"depth_m", num(t.metrics.depth)},
                {"upper_layer", {{"M", t.metrics.medium_upper}, {"L", t.metrics.large_upper}}},
                {"escaped", counts_sml(t.escaped)},
-               {"aloft", t.aloft}};
+               {"aloft", t.aloft},
+               {"fast_forwarded", t.fast_forwarded}};
 }
 
 ojson taps_array(const std::vector<Tap>& taps) {
@@ -69,6 +70,7 @@ Tap tap_of(const ojson& t) {
   a.metrics.large_upper = t.at("upper_layer").at("L").get<long>();
   if (t.contains("escaped")) read_sml(t.at("escaped"), a.escaped);
   a.aloft = t.value("aloft", 0L);
+  a.fast_forwarded = t.value("fast_forwarded", 0L);
   return a;
 }
 

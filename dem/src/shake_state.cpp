@@ -95,6 +95,7 @@ ShakeState from_json(const json& j) {
       for (int k = 0; k < 3; ++k) tap.escaped[k] = t.at(7).at(k);
     if (t.size() > 8) tap.aloft = t.at(8);
     if (t.size() > 9) tap.landed = t.at(9);
+    if (t.size() > 10) tap.fast_forwarded = t.at(10);
     st.taps.push_back(tap);
   }
   if (j.contains("escaped"))  // absent in checkpoints written before escape was counted
@@ -104,6 +105,7 @@ ShakeState from_json(const json& j) {
     }
   if (j.contains("escaped_energy")) st.escaped_energy = number_from_json(j.at("escaped_energy"));
   if (j.contains("max_overlap")) st.max_overlap = number_from_json(j.at("max_overlap"));
+  if (j.contains("tap_fast_forwarded")) st.tap_fast_forwarded = j.at("tap_fast_forwarded");
   return st;
 }
 }  // namespace
@@ -145,10 +147,11 @@ std::string shake_state_text(const ShakeState& st) {
   json taps = json::array();
   for (const Tap& t : st.taps)
     taps.push_back({t.event, num(t.gamma), num(t.time), num(t.settle_limit), num(t.up_speed), t.at_rest,
-                    metrics_json(t.metrics), {t.escaped[0], t.escaped[1], t.escaped[2]}, t.aloft, t.landed});
+                    metrics_json(t.metrics), {t.escaped[0], t.escaped[1], t.escaped[2]}, t.aloft, t.landed, t.fast_forwarded});
   j["taps"] = taps;
   j["escaped"] = {st.escaped[0], st.escaped[1], st.escaped[2]};
   j["tap_escaped"] = {st.tap_escaped[0], st.tap_escaped[1], st.tap_escaped[2]};
+  j["tap_fast_forwarded"] = st.tap_fast_forwarded;
   j["escaped_energy"] = num(st.escaped_energy);
   j["max_overlap"] = num(st.max_overlap);
   return j.dump() + "\n";
@@ -256,6 +259,92 @@ bool landed_hold_over(double& landed_at, double settle_time, bool landed, double
 double settle_limit(double up_speed, double g, double radius, double restitution, double margin) {
   const double e = std::min(0.9, restitution);
   return ballistic_flight_time(up_speed, g, radius) / (1.0 - e) + margin;
+}
+
+double descent_time(double z0, double vz0, double z1, double g, double radius) {
+  if (!(radius > 0)) {
+    const double disc = vz0 * vz0 + 2.0 * g * (z0 - z1);
+    return disc < 0 ? INFINITY : (vz0 + std::sqrt(disc)) / g;
+  }
+  const double two_pi = 2.0 * std::acos(-1.0);
+  const double gm = g * radius * radius, r0 = radius + z0, r1 = radius + z1;
+  const double energy = 0.5 * vz0 * vz0 - gm / r0;
+  if (!(energy < 0)) return INFINITY;  // unbound: it does not come down
+  const double a = -gm / (2.0 * energy);  // the apex is at r = 2a
+  if (r1 > 2.0 * a) return INFINITY;
+  auto eta = [&](double r) { return std::acos(std::clamp(1.0 - r / a, -1.0, 1.0)); };
+  const double psi0 = vz0 >= 0 ? eta(r0) : two_pi - eta(r0), psi1 = two_pi - eta(r1);
+  if (psi1 < psi0) return INFINITY;  // on its way down already, below z1
+  return std::sqrt(a * a * a / gm) * ((psi1 - std::sin(psi1)) - (psi0 - std::sin(psi0)));
+}
+
+FreeFlight fast_forward_flight(const double x[3], const double v[3], double radius, const std::vector<double>& xs,
+                               const std::vector<double>& rs, const std::vector<char>& obstacle, double box_x,
+                               double box_y, double g, double gravity_radius, double gap) {
+  FreeFlight f;
+  auto wrap = [](double d, double L) { return d - L * std::round(d / L); };
+  const size_t n = rs.size();
+  // The highest obstacle's top (the wall at its rest position, z = 0, at least).
+  double top = 0.0;
+  for (size_t j = 0; j < n; ++j)
+    if (obstacle[j]) top = std::max(top, xs[3 * j + 2] + rs[j]);
+  const double z_hi = top + radius + gap;
+  if (!(x[2] >= z_hi)) return f;  // among the obstacles' heights already: LAMMPS follows it
+  // Over the highest obstacle: the flight's own time and the energy's speed (both exact).
+  const double t1 = descent_time(x[2], v[2], z_hi, g, gravity_radius);
+  if (!std::isfinite(t1)) return f;
+  const double u = std::sqrt(std::max(0.0, v[2] * v[2] + 2.0 * (specific_potential(x[2], g, gravity_radius) -
+                                                                specific_potential(z_hi, g, gravity_radius))));
+  const double x1 = x[0] + v[0] * t1, y1 = x[1] + v[1] * t1;
+  // Down through the obstacles' heights: the field constant over these last metres.
+  const double gl = gravity_radius > 0 ? g * std::pow(gravity_radius / (gravity_radius + z_hi), 2) : g;
+  const double floor_z = radius + gap;  // the wall
+  const double t_max = (-u + std::sqrt(u * u + 2.0 * gl * (z_hi - floor_z))) / gl;
+  const double vh = std::hypot(v[0], v[1]), reach_h = vh * t_max;
+  std::vector<size_t> cand;
+  for (size_t j = 0; j < n; ++j) {
+    if (!obstacle[j]) continue;
+    const double reach = radius + rs[j] + gap;
+    if (reach_h < 0.25 * std::min(box_x, box_y)) {
+      // the distance from the obstacle to the path's horizontal segment
+      const double dx = wrap(xs[3 * j] - x1, box_x), dy = wrap(xs[3 * j + 1] - y1, box_y);
+      const double sx = v[0] * t_max, sy = v[1] * t_max, len2 = sx * sx + sy * sy;
+      const double s = len2 > 0 ? std::clamp((dx * sx + dy * sy) / len2, 0.0, 1.0) : 0.0;
+      if (std::hypot(dx - s * sx, dy - s * sy) > reach) continue;
+    }
+    cand.push_back(j);
+  }
+  auto clear_at = [&](double px, double py, double pz) {
+    if (pz < floor_z) return false;
+    for (size_t j : cand) {
+      const double dx = wrap(xs[3 * j] - px, box_x), dy = wrap(xs[3 * j + 1] - py, box_y), dz = xs[3 * j + 2] - pz;
+      const double reach = radius + rs[j] + gap;
+      if (dx * dx + dy * dy + dz * dz < reach * reach) return false;
+    }
+    return true;
+  };
+  const double vmax = std::sqrt(u * u + vh * vh + 2.0 * gl * (z_hi - floor_z));
+  const double h = 0.01 * radius / vmax;
+  double tau = 0.0;
+  for (long k = 1;; ++k) {
+    const double tk = std::min(t_max, static_cast<double>(k) * h);
+    if (!clear_at(x1 + v[0] * tk, y1 + v[1] * tk, z_hi - u * tk - 0.5 * gl * tk * tk)) break;
+    tau = tk;
+    if (tk >= t_max) break;
+  }
+  const double zp = z_hi - u * tau - 0.5 * gl * tau * tau;
+  f.placed = true;
+  f.x[0] = x1 + v[0] * tau;
+  f.x[1] = y1 + v[1] * tau;
+  f.x[0] -= box_x * std::floor(f.x[0] / box_x);
+  f.x[1] -= box_y * std::floor(f.x[1] / box_y);
+  f.x[2] = zp;
+  f.v[0] = v[0];
+  f.v[1] = v[1];
+  f.v[2] = -std::sqrt(std::max(0.0, v[2] * v[2] + 2.0 * (specific_potential(x[2], g, gravity_radius) -
+                                                         specific_potential(zp, g, gravity_radius))));
+  f.time = t1 + tau;
+  return f;
 }
 
 }  // namespace rubblequake::dem

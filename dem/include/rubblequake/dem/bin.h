@@ -80,6 +80,7 @@ struct Tap {
   bool landed = false;
   long escaped[3] = {0, 0, 0};  ///< S, M, L grains that left the body during this tap (ShakeSpec::escape_speed)
   long aloft = 0;             ///< fines still in flight when the tap was taken (ShakeSpec::landed_fraction; 0: every grain at rest)
+  long fast_forwarded = 0;    ///< fines moved along their free flights to the bed before the tap (ShakeSpec::fast_forward_flights)
   Metrics metrics;            ///< z-COM(M)/depth, M and L in the upper layer, depth, ...
 };
 

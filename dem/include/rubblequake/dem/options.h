@@ -153,6 +153,16 @@ struct ShakeSpec {
   /// within 0.006 of its at-rest value 900 s after landing, while the KE threshold takes another
   /// ~2,000 s of packed steps (docs/dem.md section 9).  Tap::landed marks such a tap.  0: off, s.
   double landed_hold = 0.0;
+  /// Fines in free flight over a bed that is otherwise done (the grains below `top` at rest, or
+  /// landed for landed_hold) are moved along their flights to just above the grain they would first
+  /// come to (fast_forward_flights in shake_state.h: exact in the bin's field), and land there in the
+  /// next chunk, instead of the packed bed being simulated for the rest of their flights (after a
+  /// Gamma_3 tap of the `laptop` bed up to ~1,500 s, 1 ms a step on 2 ranks) or their being left aloft
+  /// for the next event (landed_fraction).  Only fines, only above `top`, each flight out of contact;
+  /// the bed below does not creep meanwhile.  With it a grain below `top` rising fast enough to pass
+  /// it counts as aloft too (a moved fine bounces off the bed): the tap waits for that flight, and
+  /// moves it in its turn.  Tap::fast_forwarded counts the moves.
+  bool fast_forward_flights = false;
   long budget_taps = 0;                 ///< stop after this many played events (0: none)
   bool follow_envelope = false;         ///< use each event's envelope A(t) ~ sqrt(eps(t)) if it has one
   /// How an event of duration D is played (docs/dem.md § 4, "Duration"; the wall always ends at

@@ -43,6 +43,7 @@ struct ShakeState {
   std::string stop_reason;
   long escaped[3] = {0, 0, 0};       ///< grains escaped so far, S M L
   long tap_escaped[3] = {0, 0, 0};   ///< of them, since the last tap
+  long tap_fast_forwarded = 0;       ///< fines fast-forwarded since the last tap (ShakeSpec::fast_forward_flights)
   double escaped_energy = 0.0;       ///< J carried away
   double max_overlap = 0.0;          ///< the largest contact overlap at the samples, m
 };
@@ -132,6 +133,31 @@ double settle_limit(double up_speed, double g, double radius, double restitution
 /// the fines' own size in a bed of fines and boulders).
 ContactEnergy contact_sums(const std::vector<double>& x, const std::vector<double>& r, double Lx, double Ly,
                            double wall_z, double K, double kt, double mu, double cell = 0.0);
+
+/// The time a free flight takes from height z0 (above the wall's rest position), moving up at vz0
+/// (negative: down), to height z1 on its way down, in the bin's field: uniform g (radius 0) or
+/// g (R / (R + z))^2, the radial Kepler orbit of GM = g R^2, whose phase psi runs over [0, 2 pi]
+/// with r = a (1 - cos psi) and t = sqrt(a^3 / GM) (psi - sin psi).  Infinity when the flight
+/// never comes down to z1 from above (it stays below z1, or it is unbound).
+double descent_time(double z0, double vz0, double z1, double g, double radius);
+
+/// A grain in free flight above the bed, moved along that flight to where it would first come
+/// within `gap` of another grain (ShakeSpec::fast_forward_flights): over the highest obstacle by
+/// descent_time (exact in both fields), then down through the obstacles' heights in steps of a
+/// hundredth of its radius, the field taken constant over those last metres and its vertical speed
+/// set from the conserved energy at the end.  x, y periodic (box_x, box_y), its spin unchanged.
+/// The obstacles are the grains i with obstacle[i] != 0 (positions xs, 3 per grain, radii rs).
+/// `placed` false: the grain does not come down (unbound), or it is not clear of the obstacles
+/// where it is now.
+struct FreeFlight {
+  bool placed = false;
+  double x[3] = {0, 0, 0};  ///< where it is placed, wrapped into the box
+  double v[3] = {0, 0, 0};  ///< its velocity there
+  double time = 0.0;        ///< the flight time skipped, s
+};
+FreeFlight fast_forward_flight(const double x[3], const double v[3], double radius, const std::vector<double>& xs,
+                               const std::vector<double>& rs, const std::vector<char>& obstacle, double box_x,
+                               double box_y, double g, double gravity_radius, double gap);
 
 /// The bed measured from its grains (docs/dem.md, section 5): positions x (3 per grain), radii r,
 /// types (1 S, 2 M, 3 L), in a box of box_x x box_y whose slices of half a fine's diameter d_fine
