@@ -105,8 +105,8 @@ void visit(D& d, F& f) {
     f("Landed fraction", d.shake.landed_fraction, P::Double(0, 0.1),
         "A tap ends when the bed has landed: the grains within two largest-grain diameters above its surface before "
         "the event at rest, and at most this fraction of all grains (fines only) still in flight above; "
-        "they land during the next event (taps[].aloft counts them), where the bed thrown up under them sends some "
-        "away: it raises the escape count.  0: every grain at rest.");
+        "they land during the next event (taps[].aloft counts them); Fast-forward flights lands them first.  "
+        "0: every grain at rest.");
     f("Landed hold", d.shake.landed_hold, P::Double(0, 1e7),
         "A tap may also be taken this long after the bed has landed (on the wall with half its resting wall "
         "contacts, its depth back within 10 % of its depth at rest), before Settle KE threshold is met; taps[].landed marks it.  "

@@ -143,8 +143,8 @@ struct ShakeSpec {
   /// and at most this fraction of all grains, fines only, is still higher, in flight.  Those
   /// fines fly on into the next event and land there; Tap::aloft counts them.  0: every grain at
   /// rest (a fine near the escape speed can then hold a tap open for 1e5 s under height gravity).
-  /// It raises the escape count: the next event throws the bed up under the fines coming down,
-  /// and some leave (docs/dem.md section 9, "Five Gamma_3 taps with these levers").
+  /// The escape count with it stays within the realisations of the hold alone (docs/dem.md
+  /// section 9, "Fast-forwarding the last flights"; first taken, across two realisations, to raise it).
   double landed_fraction = 0.0;
   /// A tap may also be taken this long after the bed has landed, before the KE threshold is met:
   /// landed (bed_landed, shake_state.h) is the bed on the wall again with at least half its resting
@@ -157,7 +157,7 @@ struct ShakeSpec {
   /// landed for landed_hold) are moved along their flights to just above the grain they would first
   /// come to (fast_forward_flights in shake_state.h: exact in the bin's field), and land there in the
   /// next chunk, instead of the packed bed being simulated for the rest of their flights (after a
-  /// Gamma_3 tap of the `laptop` bed up to ~1,500 s, 1 ms a step on 2 ranks) or their being left aloft
+  /// Gamma_3 tap of the `laptop` bed 360-560 s past the hold, 1 ms a step on 2 ranks) or their being left aloft
   /// for the next event (landed_fraction).  Only fines, only above `top`, each flight out of contact;
   /// the bed below does not creep meanwhile.  With it a grain below `top` rising fast enough to pass
   /// it counts as aloft too (a moved fine bounces off the bed): the tap waits for that flight, and
