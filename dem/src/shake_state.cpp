@@ -293,8 +293,7 @@ FreeFlight fast_forward_flight(const double x[3], const double v[3], double radi
   // Over the highest obstacle: the flight's own time and the energy's speed (both exact).
   const double t1 = descent_time(x[2], v[2], z_hi, g, gravity_radius);
   if (!std::isfinite(t1)) return f;
-  const double u = std::sqrt(std::max(0.0, v[2] * v[2] + 2.0 * (specific_potential(x[2], g, gravity_radius) -
-                                                                specific_potential(z_hi, g, gravity_radius))));
+  const double u = launch_speed(v[2], x[2], z_hi, g, gravity_radius);
   const double x1 = x[0] + v[0] * t1, y1 = x[1] + v[1] * t1;
   // Down through the obstacles' heights: the field constant over these last metres.
   const double gl = gravity_radius > 0 ? g * std::pow(gravity_radius / (gravity_radius + z_hi), 2) : g;
@@ -341,8 +340,7 @@ FreeFlight fast_forward_flight(const double x[3], const double v[3], double radi
   f.x[2] = zp;
   f.v[0] = v[0];
   f.v[1] = v[1];
-  f.v[2] = -std::sqrt(std::max(0.0, v[2] * v[2] + 2.0 * (specific_potential(x[2], g, gravity_radius) -
-                                                         specific_potential(zp, g, gravity_radius))));
+  f.v[2] = -launch_speed(v[2], x[2], zp, g, gravity_radius);
   f.time = t1 + tau;
   return f;
 }
