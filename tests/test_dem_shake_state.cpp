@@ -520,7 +520,11 @@ TEST(ShakeParts, DescentTimeIsTheFlightsOwnInBothFields) {
       EXPECT_LT(u, 0.0);  // on the way down
     }
   EXPECT_DOUBLE_EQ(descent_time(0.0, 0.02, 0.0, g, 0.0), 2 * 0.02 / g);
-  EXPECT_NEAR(descent_time(0.0, 0.1, 0.0, g, R) / ballistic_flight_time(0.1, g, R), 1.0, 1e-12);
+  {  // from the wall back to it: the whole radial orbit's closed form, 2 sqrt(a^3/GM) (pi - eta0 + sin eta0)
+    const double v = 0.1, gm = g * R * R, a = 1.0 / (2.0 / R - v * v / gm), eta0 = std::acos(1.0 - R / a);
+    const double whole = 2.0 * std::sqrt(a * a * a / gm) * (std::acos(-1.0) - eta0 + std::sin(eta0));
+    EXPECT_NEAR(descent_time(0.0, v, 0.0, g, R) / whole, 1.0, 1e-12);
+  }
   // a very large R is uniform gravity again
   EXPECT_NEAR(descent_time(5.0, 0.1, 1.0, g, 1e9) / descent_time(5.0, 0.1, 1.0, g, 0.0), 1.0, 1e-6);
   EXPECT_TRUE(std::isinf(descent_time(1.0, 0.01, 10.0, g, 0.0)));                      // apex 1.59 m

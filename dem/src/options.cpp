@@ -263,12 +263,24 @@ double ballistic_apex(double v, double g, double radius) {
 }
 
 double ballistic_flight_time(double v, double g, double radius) {
-  if (!(v > 0)) return 0.0;
-  if (!(radius > 0)) return 2.0 * v / g;
-  const double gm = g * radius * radius, inv_a = 2.0 / radius - v * v / gm;
-  if (!(inv_a > 0)) return INFINITY;
-  const double a = 1.0 / inv_a, eta0 = std::acos(1.0 - radius / a);
-  return 2.0 * std::sqrt(a * a * a / gm) * (kPiOptions - eta0 + std::sin(eta0));
+  return v > 0 ? descent_time(0.0, v, 0.0, g, radius) : 0.0;
+}
+
+double descent_time(double z0, double vz0, double z1, double g, double radius) {
+  if (!(radius > 0)) {
+    const double disc = vz0 * vz0 + 2.0 * g * (z0 - z1);
+    return disc < 0 ? INFINITY : (vz0 + std::sqrt(disc)) / g;
+  }
+  const double two_pi = 2.0 * kPiOptions;
+  const double gm = g * radius * radius, r0 = radius + z0, r1 = radius + z1;
+  const double energy = 0.5 * vz0 * vz0 - gm / r0;
+  if (!(energy < 0)) return INFINITY;  // unbound: it does not come down
+  const double a = -gm / (2.0 * energy);  // the apex is at r = 2a
+  if (r1 > 2.0 * a) return INFINITY;
+  auto eta = [&](double r) { return std::acos(std::clamp(1.0 - r / a, -1.0, 1.0)); };
+  const double psi0 = vz0 >= 0 ? eta(r0) : two_pi - eta(r0), psi1 = two_pi - eta(r1);
+  if (psi1 < psi0) return INFINITY;  // on its way down already, below z1
+  return std::sqrt(a * a * a / gm) * ((psi1 - std::sin(psi1)) - (psi0 - std::sin(psi0)));
 }
 
 double specific_potential(double z, double g, double radius) {

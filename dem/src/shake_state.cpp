@@ -261,23 +261,6 @@ double settle_limit(double up_speed, double g, double radius, double restitution
   return ballistic_flight_time(up_speed, g, radius) / (1.0 - e) + margin;
 }
 
-double descent_time(double z0, double vz0, double z1, double g, double radius) {
-  if (!(radius > 0)) {
-    const double disc = vz0 * vz0 + 2.0 * g * (z0 - z1);
-    return disc < 0 ? INFINITY : (vz0 + std::sqrt(disc)) / g;
-  }
-  const double two_pi = 2.0 * std::acos(-1.0);
-  const double gm = g * radius * radius, r0 = radius + z0, r1 = radius + z1;
-  const double energy = 0.5 * vz0 * vz0 - gm / r0;
-  if (!(energy < 0)) return INFINITY;  // unbound: it does not come down
-  const double a = -gm / (2.0 * energy);  // the apex is at r = 2a
-  if (r1 > 2.0 * a) return INFINITY;
-  auto eta = [&](double r) { return std::acos(std::clamp(1.0 - r / a, -1.0, 1.0)); };
-  const double psi0 = vz0 >= 0 ? eta(r0) : two_pi - eta(r0), psi1 = two_pi - eta(r1);
-  if (psi1 < psi0) return INFINITY;  // on its way down already, below z1
-  return std::sqrt(a * a * a / gm) * ((psi1 - std::sin(psi1)) - (psi0 - std::sin(psi0)));
-}
-
 FreeFlight fast_forward_flight(const double x[3], const double v[3], double radius, const std::vector<double>& xs,
                                const std::vector<double>& rs, const std::vector<char>& obstacle, double box_x,
                                double box_y, double g, double gravity_radius, double gap) {

@@ -253,9 +253,16 @@ std::string preparation_inputs(const DemParameters& p);
 /// the time until it is back, s.  R = 0: uniform g (v^2 / 2g, 2 v / g).  R > 0: g (R / (R + z))^2,
 /// the radial Kepler orbit of GM = g R^2 (apex v^2 R / (2 g R - v^2); flight 2 sqrt(a^3 / GM)
 /// (pi - eta0 + sin eta0) with a = 1 / (2/R - v^2 / (g R^2)), cos eta0 = 1 - R/a); at or above
-/// sqrt(2 g R) the grain does not come back (infinity).
+/// sqrt(2 g R) the grain does not come back (infinity).  The flight time is descent_time(0, v, 0).
 double ballistic_apex(double v, double g, double radius);
 double ballistic_flight_time(double v, double g, double radius);
+
+/// The time a free flight takes from height z0 (above the wall's rest position), moving up at vz0
+/// (negative: down), to height z1 on its way down, in the bin's field: uniform g (radius 0) or
+/// g (R / (R + z))^2, the radial Kepler orbit of GM = g R^2, whose phase psi runs over [0, 2 pi]
+/// with r = a (1 - cos psi) and t = sqrt(a^3 / GM) (psi - sin psi).  Infinity when the flight
+/// never comes down to z1 from above (it stays below z1, or it is unbound).
+double descent_time(double z0, double vz0, double z1, double g, double radius);
 
 /// The speed a grain at height z (above the wall's rest position) moving vertically at vz had,
 /// or will have, at height `surface` on the same free flight: sqrt(vz^2 + 2 (Phi(z) - Phi(surface)))

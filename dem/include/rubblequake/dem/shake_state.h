@@ -134,13 +134,6 @@ double settle_limit(double up_speed, double g, double radius, double restitution
 ContactEnergy contact_sums(const std::vector<double>& x, const std::vector<double>& r, double Lx, double Ly,
                            double wall_z, double K, double kt, double mu, double cell = 0.0);
 
-/// The time a free flight takes from height z0 (above the wall's rest position), moving up at vz0
-/// (negative: down), to height z1 on its way down, in the bin's field: uniform g (radius 0) or
-/// g (R / (R + z))^2, the radial Kepler orbit of GM = g R^2, whose phase psi runs over [0, 2 pi]
-/// with r = a (1 - cos psi) and t = sqrt(a^3 / GM) (psi - sin psi).  Infinity when the flight
-/// never comes down to z1 from above (it stays below z1, or it is unbound).
-double descent_time(double z0, double vz0, double z1, double g, double radius);
-
 /// A grain in free flight above the bed, moved along that flight to where it would first come
 /// within `gap` of another grain (ShakeSpec::fast_forward_flights): over the highest obstacle by
 /// descent_time (exact in both fields), then down through the obstacles' heights in steps of a
