@@ -625,3 +625,56 @@ TEST(ShakeParts, AFastForwardedFlightStopsJustBeforeItsFirstContact) {
   const double x3[3] = {2.0, 2.0, 1.5}, v3[3] = {0.0, 0.0, 0.05};
   EXPECT_FALSE(fast_forward_flight(x3, v3, ri, xs, rs, obstacle, Lx, Ly, g, 0.0, gap).placed);
 }
+
+// All the grains above the at-rest height moved at once: a grain that stays where it is (below
+// the obstacles' heights, so not placed) is an obstacle for the grains placed before it too, and
+// the moved grains are obstacles for each other.  Grain A falls straight down from 20 m onto the
+// spot where S sits above `top`; S cannot be placed (a grain below `top` reaches higher), so A
+// must stop on S, not on the layer under it (where the first version put it, 0.05 m from S's
+// centre), and B, falling onto the same spot, on A.
+TEST(ShakeParts, FinesMovedAtOnceAreClearOfEachOtherAndOfThoseThatStay) {
+  const double g = 8.5e-5, L = 3.0, rf = 0.1125, gap = 0.02 * rf, top = 0.7;
+  std::vector<double> x, v, r;
+  auto add = [&](double px, double py, double pz, double vz, double rad) {
+    x.insert(x.end(), {px, py, pz});
+    v.insert(v.end(), {0.0, 0.0, vz});
+    r.push_back(rad);
+  };
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) add(0.5 + i, 0.5 + j, 0.3, 0.0, 0.3);  // the layer, tops at 0.6
+  add(0.5, 1.0, 0.69, 0.01, rf);        // a fine bouncing below top, between two layer grains: its top at 0.8025
+  const size_t a = r.size();
+  add(1.5, 1.5, 20.0, 0.05, rf);        // A
+  const size_t st = r.size();
+  add(1.5, 1.5, 0.7625, 0.0, rf);       // S: above top, below 0.8025 + rf + gap
+  const size_t b = r.size();
+  add(1.52, 1.5, 30.0, 0.0, rf);        // B
+  const FastForwardPlan plan = fast_forward_all(x, v, r, top, L, L, g, 0.0, 0.02);
+  ASSERT_EQ(plan.moved.size(), 2u);
+  EXPECT_EQ(plan.left, 1);
+  EXPECT_EQ(plan.moved[0], a);
+  EXPECT_EQ(plan.moved[1], b);
+  std::vector<double> xe = x;
+  for (size_t k = 0; k < plan.moved.size(); ++k)
+    for (int c = 0; c < 3; ++c) xe[3 * plan.moved[k] + c] = plan.flights[k].x[c];
+  auto dist = [&](size_t i, size_t j) {
+    double dx = xe[3 * i] - xe[3 * j], dy = xe[3 * i + 1] - xe[3 * j + 1];
+    dx -= L * std::round(dx / L);
+    dy -= L * std::round(dy / L);
+    return std::sqrt(dx * dx + dy * dy + std::pow(xe[3 * i + 2] - xe[3 * j + 2], 2));
+  };
+  for (size_t m : plan.moved)
+    for (size_t j = 0; j < r.size(); ++j)
+      if (j != m) EXPECT_GE(dist(m, j), r[m] + r[j] + gap - 1e-12) << m << " " << j;
+  // A rests on S (within the 1 % search step), B on A; S is where it was
+  EXPECT_NEAR(xe[3 * a + 2], 0.7625 + 2 * rf + gap, 0.0101 * rf);
+  EXPECT_GT(xe[3 * b + 2], xe[3 * a + 2] + 1.9 * rf);
+  EXPECT_EQ(xe[3 * st + 2], 0.7625);
+  // the first version's obstacles (the grains below top and the moved ones, not S): A lands on the
+  // layer, 0.048 m from S's centre
+  std::vector<char> without_s(r.size(), 1);
+  without_s[a] = without_s[st] = without_s[b] = 0;
+  const FreeFlight f = fast_forward_flight(&x[3 * a], &v[3 * a], rf, x, r, without_s, L, L, g, 0.0, gap);
+  ASSERT_TRUE(f.placed);
+  EXPECT_LT(std::fabs(f.x[2] - 0.7625), 0.06);
+}

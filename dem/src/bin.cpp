@@ -308,40 +308,23 @@ struct Bin::Impl {
   }
 
   // Fast-forward flights: every grain above `top` (all fines: the caller checks) moved along its
-  // free flight (dem::fast_forward_flight) to just above the first grain it would reach; the
-  // grains below and those already moved are the obstacles.  Set with LAMMPS's `set atom`, between
-  // runs (each run's set-up re-neighbours).  `moved` of them were placed, `longest` the longest
-  // flight time skipped, s.
+  // free flight to just above the first grain it would reach (dem::fast_forward_all: the grains
+  // below, those already moved and those that stay are the obstacles).  Set with LAMMPS's `set
+  // atom`, between runs (each run's set-up re-neighbours).  `moved` of them were placed, `left`
+  // stay for LAMMPS, `longest` the longest flight time skipped, s.
   struct FastForward {
     long moved = 0, left = 0;
     double longest = 0.0;
   };
   FastForward fast_forward_aloft(double top, double g) {
-    FastForward ff;
-    auto x = lmp->gather("x", 3);
-    const auto v = lmp->gather("v", 3), r = lmp->gather("radius", 1);
-    std::vector<char> obstacle(r.size(), 1);
-    std::vector<size_t> aloft;
-    for (size_t i = 0; i < r.size(); ++i)
-      if (x[3 * i + 2] > top) {
-        obstacle[i] = 0;
-        aloft.push_back(i);
-      }
-    for (size_t i : aloft) {
-      const FreeFlight f = fast_forward_flight(&x[3 * i], &v[3 * i], r[i], x, r, obstacle, p.bed.box_x, p.bed.box_y, g,
-                                               gravity_radius, 0.02 * r[i]);
-      if (!f.placed) {
-        ++ff.left;
-        continue;
-      }
-      for (int k = 0; k < 3; ++k) x[3 * i + k] = f.x[k];
-      obstacle[i] = 1;
-      ++ff.moved;
-      ff.longest = std::max(ff.longest, f.time);
-      lmp->command("set atom " + std::to_string(i + 1) + " x " + num(f.x[0]) + " y " + num(f.x[1]) + " z " + num(f.x[2]) +
-                   " vx " + num(f.v[0]) + " vy " + num(f.v[1]) + " vz " + num(f.v[2]));
+    const auto x = lmp->gather("x", 3), v = lmp->gather("v", 3), r = lmp->gather("radius", 1);
+    const FastForwardPlan plan = fast_forward_all(x, v, r, top, p.bed.box_x, p.bed.box_y, g, gravity_radius, 0.02);
+    for (size_t k = 0; k < plan.moved.size(); ++k) {
+      const FreeFlight& f = plan.flights[k];
+      lmp->command("set atom " + std::to_string(plan.moved[k] + 1) + " x " + num(f.x[0]) + " y " + num(f.x[1]) + " z " +
+                   num(f.x[2]) + " vx " + num(f.v[0]) + " vy " + num(f.v[1]) + " vz " + num(f.v[2]));
     }
-    return ff;
+    return {static_cast<long>(plan.moved.size()), plan.left, plan.longest};
   }
 
   // Elastic energy of the normal contact springs (Hertz: F = K sqrt(R_eff) delta^(3/2), energy

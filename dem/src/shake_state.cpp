@@ -328,6 +328,39 @@ FreeFlight fast_forward_flight(const double x[3], const double v[3], double radi
   return f;
 }
 
+FastForwardPlan fast_forward_all(const std::vector<double>& x, const std::vector<double>& v, const std::vector<double>& r,
+                                 double top, double box_x, double box_y, double g, double gravity_radius,
+                                 double gap_fraction) {
+  const size_t n = r.size();
+  std::vector<char> stays(n, 0);
+  for (;;) {
+    FastForwardPlan plan;
+    std::vector<double> xs = x;
+    std::vector<char> obstacle(n, 1);
+    for (size_t i = 0; i < n; ++i)
+      if (x[3 * i + 2] > top && !stays[i]) obstacle[i] = 0;
+    bool grew = false;
+    for (size_t i = 0; i < n && !grew; ++i) {
+      if (obstacle[i]) continue;
+      const FreeFlight f = fast_forward_flight(&x[3 * i], &v[3 * i], r[i], xs, r, obstacle, box_x, box_y, g,
+                                               gravity_radius, gap_fraction * r[i]);
+      if (!f.placed) {
+        stays[i] = 1;  // it stays where it is: an obstacle for every placement, earlier ones too
+        grew = true;
+        continue;
+      }
+      for (int k = 0; k < 3; ++k) xs[3 * i + k] = f.x[k];
+      obstacle[i] = 1;
+      plan.moved.push_back(i);
+      plan.flights.push_back(f);
+      plan.longest = std::max(plan.longest, f.time);
+    }
+    if (grew) continue;
+    for (size_t i = 0; i < n; ++i) plan.left += stays[i];
+    return plan;
+  }
+}
+
 }  // namespace rubblequake::dem
 
 namespace rubblequake::dem {

@@ -152,6 +152,23 @@ FreeFlight fast_forward_flight(const double x[3], const double v[3], double radi
                                const std::vector<double>& rs, const std::vector<char>& obstacle, double box_x,
                                double box_y, double g, double gravity_radius, double gap);
 
+/// Every grain above `top` moved along its free flight (fast_forward_flight, gap `gap_fraction` of
+/// its own radius) onto the bed: the grains at or below `top`, those already moved and those that
+/// stay where they are (not placed: unbound, or not clear of the obstacles' heights) are the
+/// obstacles.  A grain found to stay makes the placement start again with it among the obstacles
+/// (earlier placements did not see it), until none is added, so no moved grain is placed within the
+/// gap of any other grain where it will be.  Grains in index order; positions x and velocities v 3
+/// per grain, radii r.  `moved[k]` is the index of the grain flights[k] places.
+struct FastForwardPlan {
+  std::vector<size_t> moved;
+  std::vector<FreeFlight> flights;
+  long left = 0;          ///< grains above top that stay (LAMMPS follows them)
+  double longest = 0.0;   ///< the longest flight time skipped, s
+};
+FastForwardPlan fast_forward_all(const std::vector<double>& x, const std::vector<double>& v, const std::vector<double>& r,
+                                 double top, double box_x, double box_y, double g, double gravity_radius,
+                                 double gap_fraction);
+
 /// The bed measured from its grains (docs/dem.md, section 5): positions x (3 per grain), radii r,
 /// types (1 S, 2 M, 3 L), in a box of box_x x box_y whose slices of half a fine's diameter d_fine
 /// start at z_low.  The dense part is the slices between the 25 % and 75 % quantiles of the solid
