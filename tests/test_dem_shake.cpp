@@ -932,8 +932,9 @@ TEST(DemShake, ATapEndsWhenTheBedHasLandedWhileAFineStillFlies) {
 // fast-forward plus the time skipped is the landing time, within the time to fall half a fine's
 // diameter at the landing speed: 467.5 s of 470.6 measured, as it comes down on the rim of its
 // own hole), it is on the bed within a fine's diameter of the height it left from at the tap, and
-// the bed's outcome is that of the run that waited.  (The bed below is at rest before the hold is
-// over, 101 s after the event: the fast-forward takes that chunk.)
+// the bed's outcome is that of the run that waited.  (The bed below is at rest 18 s into the
+// settling, with the flyer still rising below the at-rest height, clear of every grain: the
+// fast-forward takes that chunk.)
 TEST(DemShake, AFineFastForwardedAlongItsFlightLandsWhenItsFlightEnds) {
   const std::string sched = manual_schedule("sched-forward", "quiet.csv", "0,5,0.2,0.00001,0.186,2,0,1.0,0\n");
   DemParameters p = small_bed();
@@ -979,7 +980,13 @@ TEST(DemShake, AFineFastForwardedAlongItsFlightLandsWhenItsFlightEnds) {
   EXPECT_LT(fwd.taps[0].time, 0.4 * flight);  // 126 s: the hold, not the flight
   EXPECT_GT(fwd.taps[0].time, 120.0);
   EXPECT_NEAR(forwarded_at + skipped, flight, 0.5 * p.bed.classes[0].diameter / v_up);
-  EXPECT_NEAR(z_fwd, z_launch, p.bed.classes[0].diameter);  // on the bed where it left: 0.16 m higher measured
+  // On the bed where it left, or in a bounce off it (moved while it was still rising below the
+  // at-rest height, it lands 23 s after the event and is in a bounce 0.44 m high at the tap; a
+  // bounce from its landing speed v_up rises at most e^2 v_up^2 / 2g, 0.59 m at e = 0.5).
+  const double bounce = std::pow(p.contact.restitution * v_up, 2) / (2 * p.shake.gravity);
+  std::printf("  the flyer at the tap %.3f m above where it left (a bounce rises at most %.3f m)\n", z_fwd - z_launch, bounce);
+  EXPECT_GT(z_fwd, z_launch - p.bed.classes[0].diameter);
+  EXPECT_LT(z_fwd, z_launch + p.bed.classes[0].diameter + bounce);
   EXPECT_NEAR(fwd.taps[0].metrics.zcom_medium, wait.taps[0].metrics.zcom_medium, 0.01);
   EXPECT_EQ(fwd.taps[0].metrics.medium_upper, wait.taps[0].metrics.medium_upper);
   EXPECT_NE(taps_json(fwd.taps).find("\"fast_forwarded\":1"), std::string::npos) << taps_json(fwd.taps);

@@ -619,11 +619,52 @@ TEST(ShakeParts, AFastForwardedFlightStopsJustBeforeItsFirstContact) {
   EXPECT_NEAR(h.x[2], z, 1e-4);
   EXPECT_NEAR(h.v[2], u, 1e-6);
   EXPECT_NEAR(h.x[2], 0.6 + ri + gap, 0.011 * ri);  // on the layer's top grain under it (at 4.5, 2.5)
-  // not placed: unbound, or starting below the highest obstacle's top plus reach
+  // not placed: unbound, or falling below the highest obstacle's top plus reach
   const double x2[3] = {4.5, 3.0, 40.0}, v2[3] = {0.0, 0.0, 1.001 * std::sqrt(2 * g * R)};
   EXPECT_FALSE(fast_forward_flight(x2, v2, ri, xs, rs, obstacle, Lx, Ly, g, R, gap).placed);
-  const double x3[3] = {2.0, 2.0, 1.5}, v3[3] = {0.0, 0.0, 0.05};
+  const double x3[3] = {2.0, 2.0, 1.5}, v3[3] = {0.0, 0.0, -0.05};
   EXPECT_FALSE(fast_forward_flight(x3, v3, ri, xs, rs, obstacle, Lx, Ly, g, 0.0, gap).placed);
+}
+
+// A fine rising from among the grains' heights (a bounce off the bed) is moved when it is clear of
+// every grain where it is and on its way up to above the highest one: straight up at 0.05 m/s
+// from 1 cm above a layer grain, it comes back down onto that grain after its own flight time
+// (to within one search step), its energy conserved.  Not moved: touching a grain (1 mm, inside
+// the gap), something in its way up, falling, or its apex below the highest grain's top.
+TEST(ShakeParts, AFineRisingFromTheBedIsMovedOnlyWhenItsWayUpIsClear) {
+  const double g = 8.5e-5, Lx = 9.0, Ly = 6.0, ri = 0.1125, gap = 0.02 * ri;
+  std::vector<double> xs, rs;
+  for (int i = 0; i < 9; ++i)
+    for (int j = 0; j < 6; ++j) {
+      xs.insert(xs.end(), {0.5 + i, 0.5 + j, 0.3});
+      rs.push_back(0.3);
+    }
+  xs.insert(xs.end(), {0.4, 3.0, 1.2});  // a large grain: the highest top, 1.8 m
+  rs.push_back(0.6);
+  const std::vector<char> obstacle(rs.size(), 1);
+  const double z_land = 0.6 + ri + gap, z0 = 0.6 + ri + 0.01;
+  const double x0[3] = {4.5, 2.5, z0}, v0[3] = {0.0, 0.0, 0.05};
+  const FreeFlight f = fast_forward_flight(x0, v0, ri, xs, rs, obstacle, Lx, Ly, g, 0.0, gap);
+  ASSERT_TRUE(f.placed);
+  const double t_land = descent_time(z0, 0.05, z_land, g, 0.0);
+  EXPECT_NEAR(f.x[2], z_land, 0.0101 * ri);
+  EXPECT_LE(f.time, t_land + 1e-9);
+  EXPECT_GT(f.time, t_land - 0.0101 * ri / std::sqrt(0.05 * 0.05 + 2 * g * (z0 - z_land)) * 1.01);
+  EXPECT_NEAR(f.x[0], 4.5, 1e-12);
+  EXPECT_NEAR(0.5 * f.v[2] * f.v[2] + g * f.x[2], 0.5 * 0.05 * 0.05 + g * z0, 1e-12);
+  EXPECT_LT(f.v[2], 0.0);
+  // touching the grain under it
+  const double xt[3] = {4.5, 2.5, 0.6 + ri + 0.001};
+  EXPECT_FALSE(fast_forward_flight(xt, v0, ri, xs, rs, obstacle, Lx, Ly, g, 0.0, gap).placed);
+  // a grain in its way up, 0.7 m above it (its top at 1.7 m, below the large grain's)
+  std::vector<double> xs2 = xs, rs2 = rs;
+  xs2.insert(xs2.end(), {4.5, 2.5, 1.5});
+  rs2.push_back(0.2);
+  EXPECT_FALSE(fast_forward_flight(x0, v0, ri, xs2, rs2, std::vector<char>(rs2.size(), 1), Lx, Ly, g, 0.0, gap).placed);
+  // falling, or rising to an apex below the large grain's top (0.005 m/s: 0.15 m up)
+  const double vdown[3] = {0.0, 0.0, -0.05}, vslow[3] = {0.0, 0.0, 0.005};
+  EXPECT_FALSE(fast_forward_flight(x0, vdown, ri, xs, rs, obstacle, Lx, Ly, g, 0.0, gap).placed);
+  EXPECT_FALSE(fast_forward_flight(x0, vslow, ri, xs, rs, obstacle, Lx, Ly, g, 0.0, gap).placed);
 }
 
 // All the grains above the at-rest height moved at once: a grain that stays where it is (below
@@ -642,7 +683,7 @@ TEST(ShakeParts, FinesMovedAtOnceAreClearOfEachOtherAndOfThoseThatStay) {
   };
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) add(0.5 + i, 0.5 + j, 0.3, 0.0, 0.3);  // the layer, tops at 0.6
-  add(0.5, 1.0, 0.69, 0.01, rf);        // a fine bouncing below top, between two layer grains: its top at 0.8025
+  add(0.5, 1.0, 0.69, 0.0, rf);         // a fine at the apex of a bounce below top, between two layer grains: its top at 0.8025
   const size_t a = r.size();
   add(1.5, 1.5, 20.0, 0.05, rf);        // A
   const size_t st = r.size();

@@ -238,8 +238,7 @@ struct Bin::Impl {
       const double ei = 0.5 * m[i] * v2 + 0.5 * 0.4 * m[i] * r[i] * r[i] * w2;
       e_all += ei;  // the same terms in the same order as kinetic_energy(): ratio_all == ke_ratio(g)
       const double zi = x[3 * i + 2], vz = v[3 * i + 2];
-      if (zi > top || (rising && vz > 0 && std::isfinite(top) &&
-                       ballistic_apex(launch_speed(vz, zi, 0.0, g, gravity_radius), g, gravity_radius) > top)) {
+      if (zi > top || (rising && rises_past(zi, vz, top, g, gravity_radius))) {
         ++l.aloft;
         if (r[i] > r_fine) ++l.aloft_boulders;
         continue;
@@ -307,9 +306,10 @@ struct Bin::Impl {
     return e;
   }
 
-  // Fast-forward flights: every grain above `top` (all fines: the caller checks) moved along its
-  // free flight to just above the first grain it would reach (dem::fast_forward_all: the grains
-  // below, those already moved and those that stay are the obstacles).  Set with LAMMPS's `set
+  // Fast-forward flights: every grain above `top`, or rising past it from below clear of every
+  // grain (all fines: the caller checks), moved along its free flight to just above the first
+  // grain it would reach (dem::fast_forward_all: the grains below, those already moved and those
+  // that stay are the obstacles).  Set with LAMMPS's `set
   // atom`, between runs (each run's set-up re-neighbours).  `moved` of them were placed, `left`
   // stay for LAMMPS, `longest` the longest flight time skipped, s.
   struct FastForward {

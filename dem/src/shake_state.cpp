@@ -272,28 +272,37 @@ FreeFlight fast_forward_flight(const double x[3], const double v[3], double radi
   for (size_t j = 0; j < n; ++j)
     if (obstacle[j]) top = std::max(top, xs[3 * j + 2] + rs[j]);
   const double z_hi = top + radius + gap;
-  if (!(x[2] >= z_hi)) return f;  // among the obstacles' heights already: LAMMPS follows it
+  // Among the obstacles' heights: only a grain rising clear of them to above z_hi is moved (its way
+  // up checked below); any other is left to LAMMPS.
+  const bool riser = !(x[2] >= z_hi);
+  if (riser && !(v[2] > 0)) return f;
   // Over the highest obstacle: the flight's own time and the energy's speed (both exact).
   const double t1 = descent_time(x[2], v[2], z_hi, g, gravity_radius);
-  if (!std::isfinite(t1)) return f;
+  if (!std::isfinite(t1)) return f;  // unbound, or (a riser) its apex below z_hi
   const double u = launch_speed(v[2], x[2], z_hi, g, gravity_radius);
   const double x1 = x[0] + v[0] * t1, y1 = x[1] + v[1] * t1;
   // Down through the obstacles' heights: the field constant over these last metres.
   const double gl = gravity_radius > 0 ? g * std::pow(gravity_radius / (gravity_radius + z_hi), 2) : g;
   const double floor_z = radius + gap;  // the wall
   const double t_max = (-u + std::sqrt(u * u + 2.0 * gl * (z_hi - floor_z))) / gl;
-  const double vh = std::hypot(v[0], v[1]), reach_h = vh * t_max;
+  // A riser's way up to z_hi, in the field at its height (held constant over those metres).
+  const double gl0 = gravity_radius > 0 ? g * std::pow(gravity_radius / (gravity_radius + x[2]), 2) : g;
+  const double disc_up = v[2] * v[2] - 2.0 * gl0 * (z_hi - x[2]);
+  const double t_up = riser ? (disc_up > 0 ? (v[2] - std::sqrt(disc_up)) / gl0 : v[2] / gl0) : 0.0;
+  const double vh = std::hypot(v[0], v[1]), reach_h = vh * std::max(t_max, t_up);
+  // the distance from obstacle j to a horizontal path segment from (px, py) along (sx, sy)
+  auto off_path = [&](size_t j, double px, double py, double sx, double sy) {
+    const double dx = wrap(xs[3 * j] - px, box_x), dy = wrap(xs[3 * j + 1] - py, box_y), len2 = sx * sx + sy * sy;
+    const double s = len2 > 0 ? std::clamp((dx * sx + dy * sy) / len2, 0.0, 1.0) : 0.0;
+    return std::hypot(dx - s * sx, dy - s * sy);
+  };
   std::vector<size_t> cand;
   for (size_t j = 0; j < n; ++j) {
     if (!obstacle[j]) continue;
     const double reach = radius + rs[j] + gap;
-    if (reach_h < 0.25 * std::min(box_x, box_y)) {
-      // the distance from the obstacle to the path's horizontal segment
-      const double dx = wrap(xs[3 * j] - x1, box_x), dy = wrap(xs[3 * j + 1] - y1, box_y);
-      const double sx = v[0] * t_max, sy = v[1] * t_max, len2 = sx * sx + sy * sy;
-      const double s = len2 > 0 ? std::clamp((dx * sx + dy * sy) / len2, 0.0, 1.0) : 0.0;
-      if (std::hypot(dx - s * sx, dy - s * sy) > reach) continue;
-    }
+    if (reach_h < 0.25 * std::min(box_x, box_y) && off_path(j, x1, y1, v[0] * t_max, v[1] * t_max) > reach &&
+        (!riser || off_path(j, x[0], x[1], v[0] * t_up, v[1] * t_up) > reach))
+      continue;
     cand.push_back(j);
   }
   auto clear_at = [&](double px, double py, double pz) {
@@ -305,6 +314,14 @@ FreeFlight fast_forward_flight(const double x[3], const double v[3], double radi
     }
     return true;
   };
+  if (riser) {  // clear where it is and on its way up to z_hi, or left to LAMMPS
+    const double h_up = 0.01 * radius / std::hypot(vh, v[2]);
+    for (long k = 0;; ++k) {
+      const double tk = std::min(t_up, static_cast<double>(k) * h_up);
+      if (!clear_at(x[0] + v[0] * tk, x[1] + v[1] * tk, x[2] + v[2] * tk - 0.5 * gl0 * tk * tk)) return f;
+      if (tk >= t_up) break;
+    }
+  }
   const double vmax = std::sqrt(u * u + vh * vh + 2.0 * gl * (z_hi - floor_z));
   const double h = 0.01 * radius / vmax;
   double tau = 0.0;
@@ -328,6 +345,10 @@ FreeFlight fast_forward_flight(const double x[3], const double v[3], double radi
   return f;
 }
 
+bool rises_past(double z, double vz, double top, double g, double radius) {
+  return vz > 0 && std::isfinite(top) && ballistic_apex(launch_speed(vz, z, 0.0, g, radius), g, radius) > top;
+}
+
 FastForwardPlan fast_forward_all(const std::vector<double>& x, const std::vector<double>& v, const std::vector<double>& r,
                                  double top, double box_x, double box_y, double g, double gravity_radius,
                                  double gap_fraction) {
@@ -338,7 +359,8 @@ FastForwardPlan fast_forward_all(const std::vector<double>& x, const std::vector
     std::vector<double> xs = x;
     std::vector<char> obstacle(n, 1);
     for (size_t i = 0; i < n; ++i)
-      if (x[3 * i + 2] > top && !stays[i]) obstacle[i] = 0;
+      if ((x[3 * i + 2] > top || rises_past(x[3 * i + 2], v[3 * i + 2], top, g, gravity_radius)) && !stays[i])
+        obstacle[i] = 0;
     bool grew = false;
     for (size_t i = 0; i < n && !grew; ++i) {
       if (obstacle[i]) continue;

@@ -140,8 +140,11 @@ ContactEnergy contact_sums(const std::vector<double>& x, const std::vector<doubl
 /// hundredth of its radius, the field taken constant over those last metres and its vertical speed
 /// set from the conserved energy at the end.  x, y periodic (box_x, box_y), its spin unchanged.
 /// The obstacles are the grains i with obstacle[i] != 0 (positions xs, 3 per grain, radii rs).
+/// A grain below the highest obstacle's top plus its reach (a bounce off the bed) is moved only if
+/// it is rising, clear of every obstacle where it is and on its way up there (checked in steps of
+/// a hundredth of its radius, the field at its height held constant), and its apex is above it.
 /// `placed` false: the grain does not come down (unbound), or it is not clear of the obstacles
-/// where it is now.
+/// where it is now or on its way up.
 struct FreeFlight {
   bool placed = false;
   double x[3] = {0, 0, 0};  ///< where it is placed, wrapped into the box
@@ -152,10 +155,14 @@ FreeFlight fast_forward_flight(const double x[3], const double v[3], double radi
                                const std::vector<double>& rs, const std::vector<char>& obstacle, double box_x,
                                double box_y, double g, double gravity_radius, double gap);
 
-/// Every grain above `top` moved along its free flight (fast_forward_flight, gap `gap_fraction` of
-/// its own radius) onto the bed: the grains at or below `top`, those already moved and those that
-/// stay where they are (not placed: unbound, or not clear of the obstacles' heights) are the
-/// obstacles.  A grain found to stay makes the placement start again with it among the obstacles
+/// The rising rule of Fast-forward flights: a grain at height z (above the wall's rest position)
+/// moving up at vz whose free flight's apex is above `top` (finite).
+bool rises_past(double z, double vz, double top, double g, double radius);
+
+/// Every grain above `top`, and every grain below it that rises past it (rises_past), moved along
+/// its free flight (fast_forward_flight, gap `gap_fraction` of its own radius) onto the bed: the
+/// other grains below `top`, those already moved and those that stay where they are (not placed:
+/// unbound, touching a grain, or not clear of the obstacles' heights) are the obstacles.  A grain found to stay makes the placement start again with it among the obstacles
 /// (earlier placements did not see it), until none is added, so no moved grain is placed within the
 /// gap of any other grain where it will be.  Grains in index order; positions x and velocities v 3
 /// per grain, radii r.  `moved[k]` is the index of the grain flights[k] places.
