@@ -931,7 +931,7 @@ TEST(DemShake, ATapEndsWhenTheBedHasLandedWhileAFineStillFlies) {
 // chunk after the hold: its skipped flight ends where the flight ends (the run time at the
 // fast-forward plus the time skipped is the landing time, within the time to fall half a fine's
 // diameter at the landing speed: 467.5 s of 470.6 measured, as it comes down on the rim of its
-// own hole), it is on the bed within a fine's diameter of the height it left from at the tap, and
+// own hole), it is on the bed at the height it left from, or in a bounce off it, at the tap, and
 // the bed's outcome is that of the run that waited.  (The bed below is at rest 18 s into the
 // settling, with the flyer still rising below the at-rest height, clear of every grain: the
 // fast-forward takes that chunk.)
