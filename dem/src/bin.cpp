@@ -309,9 +309,9 @@ struct Bin::Impl {
   // Fast-forward flights: every grain above `top`, or rising past it from below clear of every
   // grain (all fines: the caller checks), moved along its free flight to just above the first
   // grain it would reach (dem::fast_forward_all: the grains below, those already moved and those
-  // that stay are the obstacles).  Set with LAMMPS's `set
-  // atom`, between runs (each run's set-up re-neighbours).  `moved` of them were placed, `left`
-  // stay for LAMMPS, `longest` the longest flight time skipped, s.
+  // that stay are the obstacles).  Set with LAMMPS's `set atom`, between runs (each run's set-up
+  // re-neighbours).  `moved` of them were placed, `left` stay for LAMMPS, `longest` the longest
+  // flight time skipped, s.
   struct FastForward {
     long moved = 0, left = 0;
     double longest = 0.0;

@@ -162,14 +162,15 @@ bool rises_past(double z, double vz, double top, double g, double radius);
 /// Every grain above `top`, and every grain below it that rises past it (rises_past), moved along
 /// its free flight (fast_forward_flight, gap `gap_fraction` of its own radius) onto the bed: the
 /// other grains below `top`, those already moved and those that stay where they are (not placed:
-/// unbound, touching a grain, or not clear of the obstacles' heights) are the obstacles.  A grain found to stay makes the placement start again with it among the obstacles
-/// (earlier placements did not see it), until none is added, so no moved grain is placed within the
-/// gap of any other grain where it will be.  Grains in index order; positions x and velocities v 3
-/// per grain, radii r.  `moved[k]` is the index of the grain flights[k] places.
+/// unbound, touching a grain, or not clear of the obstacles' heights) are the obstacles.  A grain
+/// found to stay makes the placement start again with it among the obstacles (earlier placements
+/// did not see it), until none is added, so no moved grain is placed within the gap of any other
+/// grain where it will be.  Grains in index order; positions x and velocities v 3 per grain, radii
+/// r.  `moved[k]` is the index of the grain flights[k] places.
 struct FastForwardPlan {
   std::vector<size_t> moved;
   std::vector<FreeFlight> flights;
-  long left = 0;          ///< grains above top that stay (LAMMPS follows them)
+  long left = 0;          ///< grains above top, or rising past it, that stay (LAMMPS follows them)
   double longest = 0.0;   ///< the longest flight time skipped, s
 };
 FastForwardPlan fast_forward_all(const std::vector<double>& x, const std::vector<double>& v, const std::vector<double>& r,
