@@ -500,6 +500,18 @@ std::pair<double, double> rk4_flight(double z, double u, double T, double g, dou
   }
   return {z, u};
 }
+
+// The obstacles of the fast-forward tests in a 9 m x 6 m box: a layer of grains of radius 0.3
+// centred at z = 0.3 on a 1 m grid, and one large grain (radius 0.6) at (0.4, 3.0, 1.2) on it.
+void layer_and_large_grain(std::vector<double>& xs, std::vector<double>& rs) {
+  for (int i = 0; i < 9; ++i)
+    for (int j = 0; j < 6; ++j) {
+      xs.insert(xs.end(), {0.5 + i, 0.5 + j, 0.3});
+      rs.push_back(0.3);
+    }
+  xs.insert(xs.end(), {0.4, 3.0, 1.2});
+  rs.push_back(0.6);
+}
 }  // namespace
 
 // The time a free flight takes down to a height, in both fields: against RK4 integrations of the
@@ -543,13 +555,7 @@ TEST(ShakeParts, AFastForwardedFlightStopsJustBeforeItsFirstContact) {
   const double g = 8.5e-5, Lx = 9.0, Ly = 6.0, ri = 0.1125, gap = 0.02 * ri;
   // the bed: one large grain (radius 0.6) standing on a layer of small ones
   std::vector<double> xs, rs;
-  for (int i = 0; i < 9; ++i)
-    for (int j = 0; j < 6; ++j) {
-      xs.insert(xs.end(), {0.5 + i, 0.5 + j, 0.3});
-      rs.push_back(0.3);
-    }
-  xs.insert(xs.end(), {0.4, 3.0, 1.2});
-  rs.push_back(0.6);
+  layer_and_large_grain(xs, rs);
   std::vector<char> obstacle(rs.size(), 1);
   const size_t big = rs.size() - 1;
   // launched up at 0.1 m/s from 20 m, drifting -0.004 m/s in x (10 m, more than a box length):
@@ -634,13 +640,7 @@ TEST(ShakeParts, AFastForwardedFlightStopsJustBeforeItsFirstContact) {
 TEST(ShakeParts, AFineRisingFromTheBedIsMovedOnlyWhenItsWayUpIsClear) {
   const double g = 8.5e-5, Lx = 9.0, Ly = 6.0, ri = 0.1125, gap = 0.02 * ri;
   std::vector<double> xs, rs;
-  for (int i = 0; i < 9; ++i)
-    for (int j = 0; j < 6; ++j) {
-      xs.insert(xs.end(), {0.5 + i, 0.5 + j, 0.3});
-      rs.push_back(0.3);
-    }
-  xs.insert(xs.end(), {0.4, 3.0, 1.2});  // a large grain: the highest top, 1.8 m
-  rs.push_back(0.6);
+  layer_and_large_grain(xs, rs);  // the large grain's top, 1.8 m, is the highest
   const std::vector<char> obstacle(rs.size(), 1);
   const double z_land = 0.6 + ri + gap, z0 = 0.6 + ri + 0.01;
   const double x0[3] = {4.5, 2.5, z0}, v0[3] = {0.0, 0.0, 0.05};
