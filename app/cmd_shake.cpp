@@ -404,6 +404,7 @@ int run_shake(const std::vector<std::string>& in_args) {
   j["energy_capped_J_per_kg"] = r.energy_capped;
   j["stop_reason"] = r.stop_reason;
   j["quiet_gamma"] = p.shake.quiet_gamma;
+  j["quiet_speed_m_per_s"] = p.shake.quiet_speed;
   // events_played .. max_overlap_over_d_s: dem's writer of a shake's result (result_json.h)
   const auto outcome = nlohmann::ordered_json::parse(dem::shake_result_json(r, dem::ResultJson::shake));
   for (const auto& kv : outcome.items()) j[kv.key()] = kv.value();
@@ -443,8 +444,8 @@ int run_shake(const std::vector<std::string>& in_args) {
                                      std::to_string(r.events_capped) + " events capped, the schedule's energy " +
                                      format_number(r.energy_capped / r.energy_total) + " of it as given\n"
                                : "")
-       << (p.shake.quiet_gamma > 0
-               ? "- quiet events (Gamma at the wall below " + format_number(p.shake.quiet_gamma) + "): " +
+       << (!dem::quiet_rule(p.shake).empty()
+               ? "- quiet events (" + dem::quiet_rule(p.shake) + "): " +
                      std::to_string(r.events_elided) + " elided, largest Gamma " + format_number(r.gamma_elided_max) +
                      ", " + format_number(r.energy_total > 0 ? r.energy_elided / r.energy_total : 0.0) +
                      " of the schedule's energy; " + std::to_string(r.events_done) + " of " +

@@ -193,9 +193,9 @@ TEST(DemParameters, AutoEntriesReadAutoOrANumberInRangeAndNothingElse) {
 }
 
 // The studies' and benchmarks' reference (validation/dem_study.h, bench/bench_dem.cpp): the
-// laptop preset with its three main-job shortcuts undone and nothing else changed, read entry by
+// laptop preset with its main-job shortcuts undone and nothing else changed, read entry by
 // entry from the printed subsections of both.
-TEST(DemParameters, ReferenceShakingUndoesTheThreeMainJobShortcutsAndNothingElse) {
+TEST(DemParameters, ReferenceShakingUndoesTheMainJobShortcutsAndNothingElse) {
   auto entries = [](const DemParameters& p) {
     std::ostringstream out;
     print_parameters(out, p);
@@ -206,6 +206,7 @@ TEST(DemParameters, ReferenceShakingUndoesTheThreeMainJobShortcutsAndNothingElse
   const DemParameters lap = preset("laptop");
   ASSERT_NE(lap.contact.stiffness_scale, 1.0);  // the shortcuts are there to undo
   ASSERT_NE(lap.shake.quiet_gamma, 0.0);
+  ASSERT_NE(lap.shake.quiet_speed, 0.0);
   ASSERT_NE(lap.shake.timestep_speed, 0.0);
   const std::vector<std::string> a = entries(lap), b = entries(reference_shaking(lap));
   ASSERT_EQ(a.size(), b.size());
@@ -215,6 +216,7 @@ TEST(DemParameters, ReferenceShakingUndoesTheThreeMainJobShortcutsAndNothingElse
     if (a[i] != b[i]) changed.push_back(b[i]);
   EXPECT_EQ(changed, (std::vector<std::string>{"Regolith bin/Contacts/Stiffness scale = 1",
                                                "Regolith bin/Shaking/Quiet gamma = 0",
+                                               "Regolith bin/Shaking/Quiet speed = 0",
                                                "Regolith bin/Shaking/Timestep speed = 0"}));
   // The ci preset has these defaults already: the reference is the preset itself.
   EXPECT_EQ(entries(reference_shaking(preset("ci"))), entries(preset("ci")));

@@ -463,6 +463,60 @@ TEST(DemShake, QuietEventsAreElidedCountedAndTheRestPlayedAsIfAlone) {
   EXPECT_EQ(r.wall_work, h.wall_work);
 }
 
+// Quiet speed: an event is quiet where its peak wall speed, A 2 pi f with the background's added,
+// is below Quiet speed, whatever its Gamma; with Quiet gamma set too, where either rule says so.
+// Under energy conservation an impact drives the wall at one speed whatever f, so the same impact
+// at a stiff interior's 2.5 Hz has Gamma 129 times its Gamma at 0.0197 Hz (docs/dem.md section 4).
+TEST(DemShake, QuietSpeedElidesSlowEventsWhateverTheirGamma) {
+  const double g = 8.5e-5;
+  auto event = [&](double start, double f, double speed, bool background) {
+    ShakingEvent e;
+    e.start = start;
+    e.duration = 1.0;
+    e.frequency = f;
+    e.amplitude = speed / (2 * M_PI * f);
+    e.gamma = speed * 2 * M_PI * f / g;
+    e.energy = 1.0 + start;
+    e.background = background;
+    return e;
+  };
+  // At 2.547 Hz a wall speed of 2e-4 m/s is Gamma 37.7 (the bed leaves the wall every cycle); at
+  // 0.0197 Hz 5e-4 m/s is Gamma 0.73 and 3e-3 m/s Gamma 4.4.  The background adds 1e-5 m/s.
+  ShakingSchedule s;
+  s.events = {event(0, 0.0197, 1e-5, true), event(1, 2.547, 2e-4, false), event(2, 0.0197, 5e-4, false),
+              event(3, 0.0197, 3e-3, false), event(4, 2.547, 4e-4, false)};
+  ShakeSpec spec;
+  spec.gravity = g;
+  spec.quiet_speed = 3e-4;
+  Elision e;
+  ShakingSchedule kept = elide_quiet(s, spec, e);
+  // The slow loud one goes (Gamma 39.6 with the background); the rest stay, whatever their Gamma.
+  EXPECT_EQ(e.events, 1);
+  EXPECT_DOUBLE_EQ(e.energy, 2.0);
+  EXPECT_NEAR(e.speed_max, 2e-4 + 1e-5, 1e-15);
+  EXPECT_NEAR(e.gamma_max, 2e-4 * 2 * M_PI * 2.547 / g + 1e-5 * 2 * M_PI * 0.0197 / g, 1e-9);
+  ASSERT_EQ(kept.events.size(), 4u);
+  EXPECT_TRUE(kept.events[0].background);
+  EXPECT_EQ(kept.attributes.at("quiet_speed"), "0.0003");
+  // Either rule: Quiet gamma 1 also takes the event of Gamma 0.73, which the speed test keeps.
+  spec.quiet_gamma = 1.0;
+  kept = elide_quiet(s, spec, e);
+  EXPECT_EQ(e.events, 2);
+  ASSERT_EQ(kept.events.size(), 3u);
+  EXPECT_DOUBLE_EQ(kept.events[1].start, 3.0);
+  EXPECT_DOUBLE_EQ(kept.events[2].start, 4.0);
+  EXPECT_EQ(quiet_rule(spec), "Gamma at the wall below 1 or peak wall speed below 0.0003 m/s");
+  // Every foreground event slow: the background, slow alone, goes too.
+  spec.quiet_gamma = 0.0;
+  spec.quiet_speed = 1e-2;
+  EXPECT_TRUE(elide_quiet(s, spec, e).events.empty());
+  EXPECT_EQ(e.events, 5);
+  EXPECT_EQ(quiet_rule(spec), "peak wall speed below 0.01 m/s");
+  spec.quiet_speed = 0.0;
+  EXPECT_EQ(elide_quiet(s, spec, e).events.size(), 5u);
+  EXPECT_EQ(quiet_rule(spec), "");
+}
+
 // The landed hold: a tap is taken once the bed has been landed (back on the wall with at least half
 // its resting wall contacts, its depth within 10 % of its depth at rest) for Landed hold s, before
 // the KE threshold is met.  The two thrown events of the
@@ -749,6 +803,14 @@ TEST(DemShake, OutcomeSentenceSaysWhatHappenedAndWhy) {
   EXPECT_EQ(elided, "No event of the see schedule was played: its 1 event reaches Gamma = 0.0068927 at the wall, "
                     "below Quiet gamma 0.3 (what cannot move a grain measurably, docs/dem.md section 4), so the bed "
                     "was not shaken (z-COM(M)/depth 0.5167, M 5, L 0 in the upper layer).");
+  // With Quiet speed set, the sentence gives the wall speed too and both rules.
+  none.speed_elided_max = 2.1e-4;
+  spec.quiet_speed = 3e-4;
+  const std::string slow = outcome_sentence(none, s, spec);
+  EXPECT_EQ(slow, "No event of the see schedule was played: its 1 event reaches Gamma = 0.0068927 at the wall "
+                  "and a peak wall speed of 0.00021 m/s, each below Quiet gamma 0.3 or Quiet speed 0.0003 m/s (what "
+                  "cannot move a grain measurably, docs/dem.md section 4), so the bed was not shaken (z-COM(M)/depth "
+                  "0.5167, M 5, L 0 in the upper layer).");
 }
 
 // Escape (docs/dem.md § 4): a grain above the bed's surface moving up faster than the escape speed

@@ -705,8 +705,10 @@ TEST(ShakeParts, FinesMovedAtOnceAreClearOfEachOtherAndOfThoseThatStay) {
     return std::sqrt(dx * dx + dy * dy + std::pow(xe[3 * i + 2] - xe[3 * j + 2], 2));
   };
   for (size_t m : plan.moved)
-    for (size_t j = 0; j < r.size(); ++j)
-      if (j != m) EXPECT_GE(dist(m, j), r[m] + r[j] + gap - 1e-12) << m << " " << j;
+    for (size_t j = 0; j < r.size(); ++j) {
+      if (j == m) continue;
+      EXPECT_GE(dist(m, j), r[m] + r[j] + gap - 1e-12) << m << " " << j;
+    }
   // A rests on S (within the 1 % search step), B on A; S is where it was
   EXPECT_NEAR(xe[3 * a + 2], 0.7625 + 2 * rf + gap, 0.0101 * rf);
   EXPECT_GT(xe[3 * b + 2], xe[3 * a + 2] + 1.9 * rf);

@@ -74,6 +74,7 @@ ShakeResult known_result() {
   r.energy_elided = 2.0;
   r.events_elided = 3;
   r.gamma_elided_max = 0.75;
+  r.speed_elided_max = 2.5e-4;
   r.energy_fraction = 0.5;
   r.shaken_time = 9.5;
   r.run_time = 12.25;
@@ -187,6 +188,7 @@ TEST(ShakeResultJson, ShakeKeysAndValues) {
   const ordered_json j = ordered_json::parse(shake_result_json(r, ResultJson::shake));
   const std::vector<std::string> expected = {
       "events_played", "events_elided",        "energy_elided_fraction", "gamma_elided_max",
+      "speed_elided_max_m_per_s",
       "simulated_time_s", "taps",              "taps_not_at_rest",       "escape_speed_m_per_s",
       "grains_escaped", "escaped_energy_J",    "max_overlap_over_d_s"};
   EXPECT_EQ(keys_of(j), expected);
@@ -194,6 +196,7 @@ TEST(ShakeResultJson, ShakeKeysAndValues) {
   EXPECT_EQ(j["events_elided"], 3);
   EXPECT_EQ(j["energy_elided_fraction"].get<double>(), 0.25);
   EXPECT_EQ(j["gamma_elided_max"].get<double>(), 0.75);
+  EXPECT_EQ(j["speed_elided_max_m_per_s"].get<double>(), 2.5e-4);
   EXPECT_EQ(j["simulated_time_s"].get<double>(), 12.25);
   EXPECT_EQ(j["taps_not_at_rest"], 1);
   EXPECT_EQ(j["escape_speed_m_per_s"].get<double>(), 0.02);
@@ -228,7 +231,7 @@ TEST(ShakeResultJson, RunAndMemberShowTheirOwnKeys) {
   EXPECT_EQ(member["shaken_time_s"].get<double>(), 9.5);
   EXPECT_EQ(member["stop_reason"], "budget time");
   EXPECT_EQ(member["steps"], 4738);
-  for (const char* k : {"events_played", "events_elided", "gamma_elided_max", "simulated_time_s", "taps", "taps_not_at_rest",
+  for (const char* k : {"events_played", "events_elided", "gamma_elided_max", "speed_elided_max_m_per_s", "simulated_time_s", "taps", "taps_not_at_rest",
                         "escape_speed_m_per_s", "grains_escaped", "escaped_energy_J", "max_overlap_over_d_s"})
     EXPECT_EQ(member[k], shake[k]) << k;
 }
@@ -242,6 +245,7 @@ TEST(ShakeResultJson, MemberRoundTrips) {
   EXPECT_EQ(back.events_elided, r.events_elided);
   EXPECT_EQ(back.energy_elided, r.energy_elided);
   EXPECT_EQ(back.gamma_elided_max, r.gamma_elided_max);
+  EXPECT_EQ(back.speed_elided_max, r.speed_elided_max);
   EXPECT_EQ(back.run_time, r.run_time);
   EXPECT_EQ(back.taps_not_at_rest, r.taps_not_at_rest);
   EXPECT_EQ(back.escape_speed, r.escape_speed);

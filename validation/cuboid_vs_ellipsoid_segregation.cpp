@@ -759,7 +759,9 @@ int main(int argc, char** argv) {
          << " L, depth " << num(bed_info.surface, "%.3f") << " m, upper layer " << dem_base.shake.upper_layer
          << " m, budget " << dem_base.shake.budget_time << " s of shaking"
          << (dem_base.shake.budget_time > 0 ? "" : " (none: every schedule to its stop)") << ", Quiet gamma "
-         << dem_base.shake.quiet_gamma << ", stiffness scale " << dem_base.contact.stiffness_scale
+         << dem_base.shake.quiet_gamma
+         << (dem_base.shake.quiet_speed > 0 ? ", Quiet speed " + num(dem_base.shake.quiet_speed, "%g") + " m/s" : "")
+         << ", stiffness scale " << dem_base.contact.stiffness_scale
          << (s.parameters.empty() ? "" : ", parameters " + s.parameters) << ")\n\n"
          << out_md.str()
          << "\nM up, L up: boulders with their centre in the upper layer at the end; z-COM(M) change: final - initial "

@@ -12,7 +12,8 @@
 // exceeds the control's mean by more than 2 standard deviations between beds (or by more than 10 %
 // of the control's mean where the beds agree closer than that).  One-sided: shaking adds motion,
 // and a shaken bed that moved less than the control is the spread between runs, not a signal.  Prints a Markdown table and the largest
-// such Gamma below the first distinguishable one; writes quiet_threshold.csv into --work.
+// such Gamma below the first distinguishable one, with its peak wall speed Gamma g / (2 pi f), the
+// measure of `Quiet speed`; writes quiet_threshold.csv into --work.
 //   dem_quiet_threshold [--preset ci|quarter-laptop] [--beds B] [--gammas 0.1,0.3,0.5,0.8]
 //                       [--cycles N] [--frequency F] [--work DIR]
 // `quarter-laptop` is the box of the issue: the laptop bed's depth on a quarter of its area
@@ -225,8 +226,12 @@ int main(int argc, char** argv) {
         << frequency << "\n# per row: one Gamma (0 = the control), the mean and sample std over the beds\n"
         << "gamma,max_disp_ds_mean,max_disp_ds_std,mean_disp_m_mean,mean_disp_m_std,broken_mean,broken_std,dzcom_mean,dzcom_std,"
            "distinguishable\n";
-    std::printf("| Gamma | largest displacement / d_S | mean displacement (m) | contacts broken | change of z-COM(M)/depth | "
-                "told from the control? |\n|---|---|---|---|---|---|\n");
+    // The peak wall speed of each Gamma, A omega = Gamma g / omega: under energy conservation the
+    // measure of an impact that does not change with f (docs/dem.md § 4, "Quiet at any frequency").
+    const double g_bin = bed_parameters(preset_name, 12345u).shake.gravity;
+    auto speed_of = [&](double gamma) { return gamma * g_bin / (2 * M_PI * frequency); };
+    std::printf("| Gamma | peak wall speed (m/s) | largest displacement / d_S | mean displacement (m) | contacts broken | "
+                "change of z-COM(M)/depth | told from the control? |\n|---|---|---|---|---|---|---|\n");
     double quiet = 0.0;
     bool below_all = true;
     for (std::size_t k = 0; k < levels.size(); ++k) {
@@ -243,7 +248,8 @@ int main(int argc, char** argv) {
         }
       if (k > 0 && !distinct && below_all) quiet = levels[k];
       if (distinct) below_all = false;
-      std::printf("| %s |", k == 0 ? "0 (control)" : (std::to_string(levels[k]).substr(0, 5)).c_str());
+      std::printf("| %s | %.3g |", k == 0 ? "0 (control)" : (std::to_string(levels[k]).substr(0, 5)).c_str(),
+                  speed_of(levels[k]));
       csv << levels[k];
       for (int f = 0; f < 4; ++f) {
         const auto v = column(k, fields[f]);
@@ -256,7 +262,9 @@ int main(int argc, char** argv) {
     std::printf("\n%d beds of the '%s' box, %.3g cycles at f = %.4g Hz (%.4g s each); %ld steps in %.0f s wall.\n", beds,
                 preset_name.c_str(), cycles, frequency, cycles / frequency, steps_total, wall);
     if (quiet > 0)
-      std::printf("Largest Gamma indistinguishable from the control, below every distinguishable one: %.3g\n", quiet);
+      std::printf("Largest Gamma indistinguishable from the control, below every distinguishable one: %.3g "
+                  "(a peak wall speed of %.3g m/s at g = %.3g m/s^2)\n",
+                  quiet, speed_of(quiet), g_bin);
     else
       std::printf("Every Gamma tried is distinguishable from the control: the quiet threshold is below %.3g\n", gammas.front());
     return 0;

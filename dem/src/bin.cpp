@@ -827,9 +827,9 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
   static_assert(max_wall_amplitude <= 0.8 * -kWallLow, "the wall must stay inside the box bottom");
   if (hooks.log && elided.events > 0)
     hooks.log("quiet events: " + std::to_string(elided.events) + " of " + std::to_string(given.events.size()) +
-              " below Gamma " + format_number(p.shake.quiet_gamma) + " at the wall elided (largest " +
-              format_number(elided.gamma_max) + ", " + format_number(elided.energy) + " J/kg); " +
-              std::to_string(fg.size()) + " to play");
+              " elided, " + quiet_rule(p.shake) + " (largest Gamma " + format_number(elided.gamma_max) +
+              ", largest wall speed " + format_number(elided.speed_max) + " m/s, " + format_number(elided.energy) +
+              " J/kg); " + std::to_string(fg.size()) + " to play");
   if (hooks.log && events_capped > 0)
     hooks.log("amplitude cap " + format_number(p.shake.amplitude_cap) + " m: " + std::to_string(events_capped) +
               " of " + std::to_string(fg.size()) + " events capped; the schedule's energy " +
@@ -1247,6 +1247,7 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
   r.events_elided = elided.events;
   r.energy_elided = elided.energy;
   r.gamma_elided_max = elided.gamma_max;
+  r.speed_elided_max = elided.speed_max;
   r.energy_delivered = delivered_now();
   r.energy_fraction = total_energy > 0 ? r.energy_delivered / total_energy : 0.0;
   r.shaken_time = st.shaken;
@@ -1468,8 +1469,14 @@ std::string outcome_sentence(const ShakeResult& r, const ShakingSchedule& schedu
   if (r.stop_reason == "schedule complete" && r.events_done == 0 && r.events_elided > 0 && r.taps.empty()) {
     s << "No event of the " << schedule.kind << " schedule was played: its " << r.events_elided << " event"
       << (r.events_elided == 1 ? " reaches" : "s reach at most") << " Gamma = " << f(r.gamma_elided_max)
-      << " at the wall, below Quiet gamma " << f(shake.quiet_gamma)
-      << " (what cannot move a grain measurably, docs/dem.md section 4), so the bed was not shaken";
+      << " at the wall";
+    if (shake.quiet_speed > 0)
+      s << " and a peak wall speed of " << f(r.speed_elided_max) << " m/s, each below "
+        << (shake.quiet_gamma > 0 ? "Quiet gamma " + f(shake.quiet_gamma) + " or " : "") << "Quiet speed "
+        << f(shake.quiet_speed) << " m/s";
+    else
+      s << ", below Quiet gamma " << f(shake.quiet_gamma);
+    s << " (what cannot move a grain measurably, docs/dem.md section 4), so the bed was not shaken";
     if (!r.series.empty())
       s << " (z-COM(M)/depth " << f(r.series.front().zcom_medium) << ", M " << r.series.front().medium_upper << ", L "
         << r.series.front().large_upper << " in the upper layer)";
@@ -1523,15 +1530,26 @@ std::string outcome_sentence(const ShakeResult& r, const ShakingSchedule& schedu
 
 ShakingSchedule elide_quiet(const ShakingSchedule& schedule, const ShakeSpec& shake, Elision& elided) {
   elided = Elision{};
-  if (!(shake.quiet_gamma > 0)) return schedule;
-  auto gamma_of = [&](const ShakingEvent& e) {
-    const double w = 2 * kPi * e.frequency;
-    return e.amplitude * w * w / shake.gravity;
+  const bool by_gamma = shake.quiet_gamma > 0, by_speed = shake.quiet_speed > 0;
+  if (!by_gamma && !by_speed) return schedule;
+  auto speed_of = [](const ShakingEvent& e) { return e.amplitude * 2 * kPi * e.frequency; };
+  auto gamma_of = [&](const ShakingEvent& e) { return speed_of(e) * 2 * kPi * e.frequency / shake.gravity; };
+  auto quiet = [&](double gamma, double speed) {
+    return (by_gamma && gamma < shake.quiet_gamma) || (by_speed && speed < shake.quiet_speed);
   };
-  double gamma_bg = 0.0;
+  auto elide = [&](const ShakingEvent& e, double gamma, double speed) {
+    ++elided.events;
+    elided.energy += e.energy;
+    elided.gamma_max = std::max(elided.gamma_max, gamma);
+    elided.speed_max = std::max(elided.speed_max, speed);
+  };
+  double gamma_bg = 0.0, speed_bg = 0.0;
   bool any_foreground = false;
   for (const ShakingEvent& e : schedule.events) {
-    if (e.background && shake.background) gamma_bg += gamma_of(e);
+    if (e.background && shake.background) {
+      gamma_bg += gamma_of(e);
+      speed_bg += speed_of(e);
+    }
     any_foreground = any_foreground || !e.background;
   }
   ShakingSchedule out = schedule;
@@ -1543,31 +1561,35 @@ ShakingSchedule elide_quiet(const ShakingSchedule& schedule, const ShakeSpec& sh
       continue;
     }
     const double g = gamma_of(e) + (any_foreground ? gamma_bg : 0.0);
-    if (g < shake.quiet_gamma) {
-      ++elided.events;
-      elided.energy += e.energy;
-      elided.gamma_max = std::max(elided.gamma_max, g);
-    } else {
+    const double v = speed_of(e) + (any_foreground ? speed_bg : 0.0);
+    if (quiet(g, v))
+      elide(e, g, v);
+    else
       out.events.push_back(e);
-    }
   }
   // The background is superimposed on the events played; with none played it is an event of
   // its own, elided where it is quiet alone.
   const bool played = !out.events.empty();
   for (const ShakingEvent* b : backgrounds) {
-    if (played || gamma_of(*b) >= shake.quiet_gamma) {
+    if (played || !quiet(gamma_of(*b), speed_of(*b)))
       out.events.push_back(*b);
-    } else {
-      ++elided.events;
-      elided.energy += b->energy;
-      elided.gamma_max = std::max(elided.gamma_max, gamma_of(*b));
-    }
+    else
+      elide(*b, gamma_of(*b), speed_of(*b));
   }
   std::stable_sort(out.events.begin(), out.events.end(),
                    [](const ShakingEvent& a, const ShakingEvent& b) { return a.start < b.start; });
   out.attributes["quiet_gamma"] = format_number(shake.quiet_gamma);
+  if (by_speed) out.attributes["quiet_speed"] = format_number(shake.quiet_speed);
   out.attributes["events_elided"] = std::to_string(elided.events);
   return out;
+}
+
+std::string quiet_rule(const ShakeSpec& shake) {
+  std::string s;
+  if (shake.quiet_gamma > 0) s = "Gamma at the wall below " + format_number(shake.quiet_gamma);
+  if (shake.quiet_speed > 0)
+    s += (s.empty() ? "" : " or ") + std::string("peak wall speed below ") + format_number(shake.quiet_speed) + " m/s";
+  return s;
 }
 
 ShakingSchedule paper_gamma3_schedule(double g) {

@@ -149,6 +149,7 @@ void ShakeSpec::validate() const {
   require_positive("gravity", gravity, "m/s^2");
   require_in_range("amplitude cap", amplitude_cap, 0.0, max_wall_amplitude, "m");
   require_in_range("quiet gamma", quiet_gamma, 0.0, 1e3, "");
+  require_in_range("quiet speed", quiet_speed, 0.0, 10.0, "m/s");
   require_in_range("landed fraction", landed_fraction, 0.0, 0.1, "");
   require_in_range("landed hold", landed_hold, 0.0, 1e7, "s");
   if (between_events != "settle" && between_events != "immediate")
@@ -206,11 +207,15 @@ DemParameters preset(const std::string& name) {
     // Gamma = 0.3 at the wall elided (the largest Gamma the quarter-area box of this bed cannot
     // tell from an unshaken control by its largest displacement, contacts broken and z-COM(M),
     // section 4), contacts softened tenfold (the softest scale that kept the Gamma_3 outcome,
-    // section 9) and the step resolving contacts at the schedule's own largest wall speed
+    // section 9), the events whose wall moves slower than 2e-4 m/s elided too (the speed of
+    // Gamma = 0.29 at 0.0197 Hz: at the paper's f it elides nothing Gamma = 0.3 keeps, and at a
+    // stiff interior's 2.5 Hz, where Gamma grows with f at the same speed, the bed shaken at it
+    // cannot be told from an unshaken one; section 4, "Quiet at any frequency") and the step resolving contacts at the schedule's own largest wall speed
     // (section 4, "The step at the schedule's own speed").  Measured: the complete `all` schedule
     // of the default history in 13.6 min of shaking on 2 ranks.
     p.contact.stiffness_scale = 0.1;
     p.shake.quiet_gamma = 0.3;
+    p.shake.quiet_speed = 2e-4;
     p.shake.timestep_speed = 0.001;
     p.shake.checkpoint_interval = 50.0;
     return p;
@@ -294,6 +299,7 @@ double launch_speed(double vz, double z, double surface, double g, double radius
 DemParameters reference_shaking(DemParameters p) {
   p.contact.stiffness_scale = 1.0;
   p.shake.quiet_gamma = 0.0;
+  p.shake.quiet_speed = 0.0;
   p.shake.timestep_speed = 0.0;
   return p;
 }

@@ -144,6 +144,12 @@ void visit(D& d, F& f) {
         "Events whose Gamma at the wall (background included, at this bin's g) is below this are "
         "elided: not simulated, but counted (number, energy, largest Gamma elided) in the log, "
         "summary.md and the JSON.  0: none elided.  Applied after the amplitude cap.");
+    f("Quiet speed", d.shake.quiet_speed, P::Double(0, 10),
+        "Events whose peak wall speed (A 2 pi f, background included) is below this are elided too, "
+        "m/s; an event is quiet where either this or Quiet gamma says so.  An impact drives the wall "
+        "at the same speed whatever f, while its Gamma grows with f: at 2.5 Hz the bed leaves the wall "
+        "at Gamma = 39 and cannot be told from an unshaken one (docs/dem.md section 4, \"Quiet at any "
+        "frequency\").  0: no such test.");
     f("Escape speed", prm::auto_or(d.shake.escape_speed, 0, 1e4), P::Anything(),
         "Grains above the bed's surface moving up faster than this leave the body: removed from the "
         "bin and counted by class per tap and in total (grains_escaped), m/s.  0: none removed; "

@@ -93,6 +93,8 @@ const std::vector<Key> kKeys = {
      [](const ojson& j, ShakeResult& r) { r.energy_elided = num_of(j); }},
     {"gamma_elided_max", kAll, [](const ShakeResult& r) { return num(r.gamma_elided_max); },
      [](const ojson& j, ShakeResult& r) { r.gamma_elided_max = num_of(j); }},
+    {"speed_elided_max_m_per_s", kAll, [](const ShakeResult& r) { return num(r.speed_elided_max); },
+     [](const ojson& j, ShakeResult& r) { r.speed_elided_max = num_of(j); }},
     {"simulated_time_s", kAll, [](const ShakeResult& r) { return num(r.run_time); },
      [](const ojson& j, ShakeResult& r) { r.run_time = num_of(j); }},
     {"taps", kAll, [](const ShakeResult& r) { return taps_array(r.taps); },

@@ -289,6 +289,7 @@ RunOutcome write_outputs(RunContext& s) {
   j["duration_rounding"] = dem_params.shake.duration_rounding;
   j["program_energy_ratio"] = number(program_ratio);
   j["quiet_gamma"] = number(dem_params.shake.quiet_gamma);
+  j["quiet_speed_m_per_s"] = number(dem_params.shake.quiet_speed);
   // events_played .. max_overlap_over_d_s: dem's writer of a shake's result (result_json.h)
   const ojson shake_keys = ojson::parse(dem::shake_result_json(sr, dem::ResultJson::run));
   for (const auto& kv : shake_keys.items()) j[kv.key()] = kv.value();
@@ -385,10 +386,10 @@ RunOutcome write_outputs(RunContext& s) {
      << " steps, energy fraction delivered " << format_number(sr.energy_fraction) << "; durations played as "
      << dem_params.shake.duration_rounding << " (the wall's program carries " << format_number(program_ratio)
      << " times the played events' energy)"
-     << (dem_params.shake.quiet_gamma > 0
+     << (!dem::quiet_rule(dem_params.shake).empty()
              ? "; " + std::to_string(sr.events_done) + " of " + std::to_string(sr.events_total) + " events played, " +
-                   std::to_string(sr.events_elided) + " quiet ones elided (Gamma at the wall below " +
-                   format_number(dem_params.shake.quiet_gamma) + ", largest " + format_number(sr.gamma_elided_max) + ", " +
+                   std::to_string(sr.events_elided) + " quiet ones elided (" + dem::quiet_rule(dem_params.shake) +
+                   ", largest Gamma " + format_number(sr.gamma_elided_max) + ", " +
                    format_number(energy_elided_fraction) + " of the energy)"
              : "")
      << (ensemble ? " (member 0)" : "") << " | "

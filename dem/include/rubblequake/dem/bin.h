@@ -95,6 +95,7 @@ struct ShakeResult {
   long events_elided = 0;       ///< foreground events below ShakeSpec::quiet_gamma, not simulated
   double energy_elided = 0;     ///< their energy (after the cap), J/kg
   double gamma_elided_max = 0;  ///< the largest Gamma at the wall among them
+  double speed_elided_max = 0;  ///< the largest peak wall speed among them, m/s
   double energy_delivered = 0;  ///< energy of the events in proportion to the time they ran, J/kg
   double energy_fraction = 0;
   double shaken_time = 0;       ///< schedule time covered, s
@@ -277,13 +278,18 @@ struct Elision {
   long events = 0;
   double energy = 0.0;     ///< J/kg, in the schedule's energy reading
   double gamma_max = 0.0;  ///< the largest Gamma at the wall elided
+  double speed_max = 0.0;  ///< the largest peak wall speed elided, m/s
 };
 /// The schedule less its quiet events: each foreground event whose Gamma at the wall, A (2 pi
 /// f)^2 / g at the bin's g (shake.gravity) plus the background's sum_b A_b (2 pi f_b)^2 / g, is
-/// below shake.quiet_gamma.  The background stays while any foreground event is played; with
-/// none left it is elided too where it is quiet itself.  The schedule unchanged when
-/// quiet_gamma is 0.
+/// below shake.quiet_gamma, or whose peak wall speed, A 2 pi f plus the background's
+/// sum_b A_b 2 pi f_b, is below shake.quiet_speed (each test off at 0).  The background stays
+/// while any foreground event is played; with none left it is elided too where it is quiet
+/// itself.  The schedule unchanged when both thresholds are 0.
 ShakingSchedule elide_quiet(const ShakingSchedule& schedule, const ShakeSpec& shake, Elision& elided);
+/// The rule elide_quiet applies, for reports: "Gamma at the wall below 0.3", "peak wall speed
+/// below 0.0002 m/s", or both joined by "or"; "" where neither threshold is set.
+std::string quiet_rule(const ShakeSpec& shake);
 
 /// The paper's Gamma_3 EE case (meanimpact): Gamma = 101.35 at the default f (SeismicProperties,
 /// 0.0197 Hz) and g_A (Body::surface_gravity, 8.5e-5 m/s^2), A = Gamma g /

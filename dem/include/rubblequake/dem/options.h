@@ -114,6 +114,12 @@ struct ShakeSpec {
   /// is below this are elided: not simulated, counted (number, energy, largest Gamma elided) in
   /// ShakeResult (0: none elided).  Applied after the amplitude cap.  docs/dem.md § 4.
   double quiet_gamma = 0.0;
+  /// Events whose peak wall speed (A 2 pi f, the background's sum_b A_b 2 pi f_b added) is below
+  /// this are elided as well, m/s (0: no such test).  Under energy conservation an impact drives
+  /// the wall at the same speed whatever f, while its Gamma grows with f: at a stiff interior's
+  /// 2.5 Hz the bed leaves the wall at Gamma = 39 and still cannot be told from an unshaken one
+  /// (docs/dem.md § 4, "Quiet at any frequency").  An event is quiet where either test says so.
+  double quiet_speed = 0.0;
   /// Grains above the bed's surface moving up faster than this leave the body: they are removed
   /// from the bin and counted by class, per tap and in total (ShakeResult::escaped), m/s.  0: no
   /// removal; < 0 (the default, "auto"): `rubblequake run` takes the local escape speed of the
@@ -234,11 +240,11 @@ struct DemParameters {
 DemParameters preset(const std::string& name);
 
 /// `p` with the shortcuts of the main job's bin undone: the reference contacts K (`Stiffness
-/// scale` 1), nothing elided (`Quiet gamma` 0) and the default step (`Timestep speed` 0); the rest
+/// scale` 1), nothing elided (`Quiet gamma` and `Quiet speed` 0) and the default step (`Timestep speed` 0); the rest
 /// as it is.  The studies and benchmarks measure their variants (softer contacts, thresholds,
 /// steps) against it, so that `--stiffness 0.1` means K/10 whatever the preset's own defaults
-/// (the `laptop` preset softens to K/10, elides below Gamma = 0.3 and steps at the schedule's wall
-/// speed).  docs/dem.md section 9.
+/// (the `laptop` preset softens to K/10, elides below Gamma = 0.3 or a wall speed of 2e-4 m/s and
+/// steps at the schedule's wall speed).  docs/dem.md section 9.
 DemParameters reference_shaking(DemParameters p);
 
 /// Every input of Bin::prepare as one line of text (17 significant digits): the preset's name

@@ -18,7 +18,7 @@ enum class ResultJson {
 
 /// The keys of `r` that `where` shows, in this order, as the text of one JSON object:
 ///   events_played, events_elided, energy_elided_fraction (shake, run; energy_elided /
-///   energy_total, 0 without energy), energy_elided_J_per_kg (member), gamma_elided_max,
+///   energy_total, 0 without energy), energy_elided_J_per_kg (member), gamma_elided_max, speed_elided_max_m_per_s,
 ///   simulated_time_s, taps (taps_json), taps_not_at_rest, escape_speed_m_per_s,
 ///   grains_escaped {"S", "M", "L"}, escaped_energy_J (shake), max_overlap_over_d_s,
 /// and for a member also the result keys the run reads back: events_total, boulders_total
