@@ -224,9 +224,14 @@ struct Bin::Impl {
   // `rising` (Fast-forward flights): a grain below top moving up fast enough to pass it (its
   // flight's apex above top) counts as aloft too: a fine moved to the bed bounces off it, and
   // the tap waits for that flight as well rather than starting the next event under it.
-  LandingCounts landing(double g, double top, bool rising = false) {
-    const auto x = lmp->gather("x", 3), v = lmp->gather("v", 3), w = lmp->gather("omega", 3), m = lmp->gather("rmass", 1),
-               r = lmp->gather("radius", 1);
+  // Positions, velocities and radii as landing() gathered them, for fast_forward_aloft in the same
+  // chunk (nothing has run in between): one gather of each instead of two.
+  struct Gathered {
+    std::vector<double> x, v, r;
+  };
+  LandingCounts landing(double g, double top, bool rising = false, Gathered* keep = nullptr) {
+    auto x = lmp->gather("x", 3), v = lmp->gather("v", 3), w = lmp->gather("omega", 3), m = lmp->gather("rmass", 1),
+         r = lmp->gather("radius", 1);
     const double r_fine = 0.5 * p.bed.classes[0].diameter * (1.0 + p.bed.size_spread);
     LandingCounts l;
     l.natoms = static_cast<long>(lmp->natoms());
@@ -249,6 +254,7 @@ struct Bin::Impl {
     const double n = lmp->natoms();  // as ke_ratio writes it, to the last bit
     l.ratio_all = e_all / (n * fine_mass() * g * p.bed.classes[0].diameter);
     l.ratio = below > 0 ? e / (static_cast<double>(below) * fine_mass() * g * p.bed.classes[0].diameter) : INFINITY;
+    if (keep) *keep = Gathered{std::move(x), std::move(v), std::move(r)};
     return l;
   }
 
@@ -316,9 +322,8 @@ struct Bin::Impl {
     long moved = 0, left = 0;
     double longest = 0.0;
   };
-  FastForward fast_forward_aloft(double top, double g) {
-    const auto x = lmp->gather("x", 3), v = lmp->gather("v", 3), r = lmp->gather("radius", 1);
-    const FastForwardPlan plan = fast_forward_all(x, v, r, top, p.bed.box_x, p.bed.box_y, g, gravity_radius, 0.02);
+  FastForward fast_forward_aloft(const Gathered& now, double top, double g) {
+    const FastForwardPlan plan = fast_forward_all(now.x, now.v, now.r, top, p.bed.box_x, p.bed.box_y, g, gravity_radius, 0.02);
     for (size_t k = 0; k < plan.moved.size(); ++k) {
       const FreeFlight& f = plan.flights[k];
       lmp->command("set atom " + std::to_string(plan.moved[k] + 1) + " x " + num(f.x[0]) + " y " + num(f.x[1]) + " z " +
@@ -1106,7 +1111,9 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
       // The bed has landed (Landed fraction > 0): the grains below that height at rest, and at most
       // that fraction of all grains, fines only, still higher.
       const double top = st.rest_surface > 0 ? st.rest_surface + 2.0 * largest_diameter : INFINITY;
-      const LandingCounts landing = s.landing(p.shake.gravity, top, p.shake.fast_forward_flights);
+      Impl::Gathered gathered;  // filled where Fast-forward flights may use it
+      const LandingCounts landing =
+          s.landing(p.shake.gravity, top, p.shake.fast_forward_flights, p.shake.fast_forward_flights ? &gathered : nullptr);
       const SettleVerdict verdict = settle_verdict(landing, p.shake.settle_ke_threshold, p.shake.landed_fraction);
       const bool settled = verdict.settled;
       const double ratio = verdict.ratio;
@@ -1130,7 +1137,7 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
       bool forwarded = false;
       if (p.shake.fast_forward_flights && landing.aloft > 0 && landing.aloft_boulders == 0 &&
           (landing.ratio < p.shake.settle_ke_threshold || hold_over) && st.settle_time < st.settle_limit) {
-        const Impl::FastForward ff = s.fast_forward_aloft(top, p.shake.gravity);
+        const Impl::FastForward ff = s.fast_forward_aloft(gathered, top, p.shake.gravity);
         if (ff.moved > 0) {
           forwarded = true;
           st.tap_fast_forwarded += ff.moved;
