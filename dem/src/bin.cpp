@@ -1539,8 +1539,11 @@ ShakingSchedule elide_quiet(const ShakingSchedule& schedule, const ShakeSpec& sh
   elided = Elision{};
   const bool by_gamma = shake.quiet_gamma > 0, by_speed = shake.quiet_speed > 0;
   if (!by_gamma && !by_speed) return schedule;
-  auto speed_of = [](const ShakingEvent& e) { return e.amplitude * 2 * kPi * e.frequency; };
-  auto gamma_of = [&](const ShakingEvent& e) { return speed_of(e) * 2 * kPi * e.frequency / shake.gravity; };
+  auto speed_of = [](const ShakingEvent& e) { return e.amplitude * (2 * kPi * e.frequency); };
+  auto gamma_of = [&](const ShakingEvent& e) {
+    const double w = 2 * kPi * e.frequency;
+    return e.amplitude * w * w / shake.gravity;  // as before Quiet speed, to the last bit
+  };
   auto quiet = [&](double gamma, double speed) {
     return (by_gamma && gamma < shake.quiet_gamma) || (by_speed && speed < shake.quiet_speed);
   };
