@@ -433,6 +433,7 @@ int run_shake(const std::vector<std::string>& in_args) {
     dem::write_series_hdf5(r, bed, rd->path("metrics.h5"));
     write_file_atomically(rd->path("result.json"), j.dump() + "\n");
     const std::string figure_note = write_figures(*rd, r, p.shake.upper_layer, bed.box_x);
+    const std::string quiet = dem::quiet_rule(p.shake);  // "" where nothing is elided
     std::ostringstream sm;
     sm << "# rubblequake shake\n\n"
        << (o.is_set("prepare-only") ? "" : dem::outcome_sentence(r, schedule, p.shake) + "\n\n") << "preset " << p.preset << ": " << bed.counts[0] << " S, " << bed.counts[1] << " M, "
@@ -444,8 +445,8 @@ int run_shake(const std::vector<std::string>& in_args) {
                                      std::to_string(r.events_capped) + " events capped, the schedule's energy " +
                                      format_number(r.energy_capped / r.energy_total) + " of it as given\n"
                                : "")
-       << (!dem::quiet_rule(p.shake).empty()
-               ? "- quiet events (" + dem::quiet_rule(p.shake) + "): " +
+       << (!quiet.empty()
+               ? "- quiet events (" + quiet + "): " +
                      std::to_string(r.events_elided) + " elided, largest Gamma " + format_number(r.gamma_elided_max) +
                      ", " + format_number(r.energy_total > 0 ? r.energy_elided / r.energy_total : 0.0) +
                      " of the schedule's energy; " + std::to_string(r.events_done) + " of " +

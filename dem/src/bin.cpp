@@ -1581,10 +1581,11 @@ ShakingSchedule elide_quiet(const ShakingSchedule& schedule, const ShakeSpec& sh
   // its own, elided where it is quiet alone.
   const bool played = !out.events.empty();
   for (const ShakingEvent* b : backgrounds) {
-    if (played || !quiet(gamma_of(*b), speed_of(*b)))
+    const double g = gamma_of(*b), v = speed_of(*b);
+    if (played || !quiet(g, v))
       out.events.push_back(*b);
     else
-      elide(*b, gamma_of(*b), speed_of(*b));
+      elide(*b, g, v);
   }
   std::stable_sort(out.events.begin(), out.events.end(),
                    [](const ShakingEvent& a, const ShakingEvent& b) { return a.start < b.start; });

@@ -350,6 +350,7 @@ RunOutcome write_outputs(RunContext& s) {
   for (std::size_t i = 0; i < s.resumed.size(); ++i) resumed_text += (i ? ", " : "") + s.resumed[i];
   std::string added_rows;  // the added stages (stages.h), between shake and outputs
   for (const auto& [name, w] : s.added_wall) added_rows += "| " + name + " | added stage | " + format_number(w) + " |\n";
+  const std::string quiet = dem::quiet_rule(dem_params.shake);  // "" where nothing is elided
   std::ostringstream md;
   md << "# rubblequake run\n\n"
      << (ensemble ? ensemble_sentence(results, schedule.kind, n_hist, n_beds, dem_params.shake.gravity) : dem::outcome_sentence(sr, schedule, dem_params.shake))
@@ -386,9 +387,9 @@ RunOutcome write_outputs(RunContext& s) {
      << " steps, energy fraction delivered " << format_number(sr.energy_fraction) << "; durations played as "
      << dem_params.shake.duration_rounding << " (the wall's program carries " << format_number(program_ratio)
      << " times the played events' energy)"
-     << (!dem::quiet_rule(dem_params.shake).empty()
+     << (!quiet.empty()
              ? "; " + std::to_string(sr.events_done) + " of " + std::to_string(sr.events_total) + " events played, " +
-                   std::to_string(sr.events_elided) + " quiet ones elided (" + dem::quiet_rule(dem_params.shake) +
+                   std::to_string(sr.events_elided) + " quiet ones elided (" + quiet +
                    ", largest Gamma " + format_number(sr.gamma_elided_max) + ", " +
                    format_number(energy_elided_fraction) + " of the energy)"
              : "")
