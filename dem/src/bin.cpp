@@ -36,6 +36,13 @@ std::string num(double v) {
   return b;
 }
 double sphere_volume(double d) { return kPi / 6.0 * d * d * d; }
+// Gamma of an event at the wall, A omega^2 / g, computed as (A omega) omega / g everywhere: the
+// quiet rule decides on this value, so it must not change by a rounding (a run resumed across
+// such a change could elide an event at the threshold differently).
+double wall_gamma(const ShakingEvent& e, double g) {
+  const double w = 2 * kPi * e.frequency;
+  return e.amplitude * w * w / g;
+}
 
 bool is_lammps_restart(const std::string& path) {
   // LAMMPS restart files start with the magic string "LammpS RestartT" and its terminating NUL
@@ -1049,9 +1056,8 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
 
   // Gamma of a foreground event at the wall, the background's added (as elide_quiet measures it).
   auto gamma_at_wall = [&](const ShakingEvent& ev) {
-    auto g = [&](const ShakingEvent& e) { return e.amplitude * std::pow(2 * kPi * e.frequency, 2) / p.shake.gravity; };
-    double sum = g(ev);
-    for (size_t b : bg) sum += g(schedule.events[b]);
+    double sum = wall_gamma(ev, p.shake.gravity);
+    for (size_t b : bg) sum += wall_gamma(schedule.events[b], p.shake.gravity);
     return sum;
   };
   // The bed after an event: a tap, measured now.
@@ -1216,7 +1222,7 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
       if (hooks.log)
         hooks.log("event " + std::to_string(st.event + 1) + "/" + std::to_string(fg.size()) + ": f = " +
                   format_number(ev.frequency) + " Hz, A = " + format_number(ev.amplitude) + " m, Gamma = " +
-                  format_number(ev.amplitude * std::pow(2 * kPi * ev.frequency, 2) / p.shake.gravity) + ", " +
+                  format_number(wall_gamma(ev, p.shake.gravity)) + ", " +
                   format_number(len) + " s shaken (of " + format_number(ev.duration) + " s)");
       if (p.shake.between_events == "settle") {
         // The settling limit from this event's flight: a grain leaving at v_up lands after
@@ -1458,7 +1464,7 @@ std::string outcome_sentence(const ShakeResult& r, const ShakingSchedule& schedu
     long capped = 0;
     Elision e;
     const ShakingSchedule played = played_schedule(schedule, shake, capped, e);
-    auto g = [&](const ShakingEvent& ev) { return ev.amplitude * std::pow(2 * kPi * ev.frequency, 2) / shake.gravity; };
+    auto g = [&](const ShakingEvent& ev) { return wall_gamma(ev, shake.gravity); };
     double g_bg = 0.0;
     std::vector<const ShakingEvent*> fg;
     for (const ShakingEvent& ev : played.events) {
@@ -1540,10 +1546,7 @@ ShakingSchedule elide_quiet(const ShakingSchedule& schedule, const ShakeSpec& sh
   const bool by_gamma = shake.quiet_gamma > 0, by_speed = shake.quiet_speed > 0;
   if (!by_gamma && !by_speed) return schedule;
   auto speed_of = [](const ShakingEvent& e) { return e.amplitude * (2 * kPi * e.frequency); };
-  auto gamma_of = [&](const ShakingEvent& e) {
-    const double w = 2 * kPi * e.frequency;
-    return e.amplitude * w * w / shake.gravity;  // as before Quiet speed, to the last bit
-  };
+  auto gamma_of = [&](const ShakingEvent& e) { return wall_gamma(e, shake.gravity); };
   auto quiet = [&](double gamma, double speed) {
     return (by_gamma && gamma < shake.quiet_gamma) || (by_speed && speed < shake.quiet_speed);
   };
