@@ -419,6 +419,9 @@ int run_shake(const std::vector<std::string>& in_args) {
   j["upper_layer_m"] = p.shake.upper_layer;
   j["timestep_s"] = r.timestep;
   j["steps"] = r.steps;
+  j["cloud_steps"] = r.cloud_steps;  // run at Cloud step factor times timestep_s
+  j["cloud_time_s"] = r.cloud_time;
+  j["cloud_step_factor"] = p.shake.cloud_step_factor;
   j["wall_work_J"] = r.wall_work;
   j["kinetic_change_J"] = r.kinetic_change;
   j["potential_change_J"] = r.potential_change;

@@ -12,6 +12,7 @@ set(cases
   "--first-seed 7 --seeds 12345|given with --first-seed"
   "--beds 1|one bed: --seeds S"
   "--stiffness 0.1,-1|--stiffness"
+  "--cloud-step 1,8|cloud step factor"
   "--frobnicate 1|unknown option")
 foreach(c IN LISTS cases)
   string(FIND "${c}" "|" bar)

@@ -568,6 +568,104 @@ TEST(DemShake, ALandedHoldTakesTheTapBeforeTheBedIsQuiteAtRest) {
       << outcome_sentence(held, given, p.shake);
 }
 
+// Cloud step factor: after a throw the bed is a dilute cloud for most of its flight.  Run there
+// at twice the step, the flight covers the same time in fewer steps, the wall's work (one
+// trajectory until the event's end) is dissipated as before but for the bed's own small change of
+// height (the cloud's collisions at the larger step neither gain energy nor lose more), and a run
+// killed in the cloud resumes to the same end, bit for bit.
+TEST(DemShake, ADiluteCloudFliesAtTheLargerStepAndLandsAsAtTheSmaller) {
+  // 80 fines and one M: a layer ~0.5 m deep, which a throw turns into a cloud several times as
+  // deep (the bed of the tests above, 1.04 m deep with its two M, reaches 2.65 m at this Gamma).
+  DemParameters p = rq_test::small_bed(80, 1, 0, 1.6, 30.0);
+  p.shake.between_events = "settle";
+  p.shake.settle_margin = 600.0;
+  p.shake.checkpoint_interval = 40.0;
+  // One period at 0.2 Hz, A = 16.2 mm: Gamma = A (2 pi f)^2 / g = 301; the wall's peak speed is
+  // 0.020 m/s, so the bed's bottom rises ~2.4 m and its fastest fines ~10 m over a 1,000 s flight.
+  const ShakingSchedule given =
+      read_schedule_file(manual_schedule("sched-cloud", "cloud.csv", "0,5,0.2,0.0162,300.97,2,0,1.0,0\n"));
+  const fs::path bed = rq_test::fresh_dir("cloud-bed");
+  {
+    Bin prep(p, bed.string());
+    prep.prepare();
+  }
+  auto run = [&](double factor, const std::string& name, const Hooks& h = {}, bool resume = false) {
+    p.shake.cloud_step_factor = factor;
+    const fs::path work = rq_test::fresh_dir(name + (resume ? "-resumed" : ""));
+    const fs::path ck = work.parent_path() / (name + "-ckpt");  // kept for the resumed run
+    if (!resume) fs::remove_all(ck);
+    Bin bin(p, work.string());
+    bin.load_bed(bed.string());
+    const ShakeResult r = bin.shake(given, h, ck.string(), resume);
+    return std::make_pair(r, bin.lammps().gather("x", 3));
+  };
+  std::vector<std::string> log;
+  Hooks logged;
+  logged.log = [&](const std::string& l) { log.push_back(l); };
+  const auto [one, x_one] = run(1.0, "cloud-1");
+  const auto [two, x_two] = run(2.0, "cloud-2", logged);
+  double deepest = 0.0;
+  for (const Metrics& m : one.series) deepest = std::max(deepest, m.depth);
+  for (const auto& l : log)
+    if (l.find("settle after") != std::string::npos || l.find("shake: stopped") != std::string::npos) std::printf("  %s\n", l.c_str());
+  std::printf("  depth at rest %.3f m, deepest sample %.3f m; steps %ld (factor 1), %ld of which %ld in the cloud (2)\n",
+              one.series.front().depth, deepest, one.steps, two.steps, two.cloud_steps);
+  ASSERT_GT(deepest, kCloudDepthFactor * one.series.front().depth) << "the bed must become a cloud for this test";
+  ASSERT_EQ(one.taps.size(), 1u);
+  ASSERT_EQ(two.taps.size(), 1u);
+  EXPECT_TRUE(one.taps[0].at_rest);
+  EXPECT_TRUE(two.taps[0].at_rest);
+  EXPECT_EQ(one.cloud_steps, 0);
+  ASSERT_GT(two.cloud_steps, 0);
+  EXPECT_EQ(two.timestep, one.timestep);  // the event's step; the cloud's is twice it
+  EXPECT_NEAR(two.cloud_time, 2 * two.timestep * static_cast<double>(two.cloud_steps), 1e-9 * two.cloud_time);
+  // The same simulated time in fewer steps: each cloud step covers two of the event's.
+  EXPECT_NEAR(static_cast<double>(two.steps + two.cloud_steps) * two.timestep, two.run_time, 1e-9 * two.run_time);
+  EXPECT_GT(two.run_time / static_cast<double>(two.steps), one.run_time / static_cast<double>(one.steps));
+  // The flights: the bed back on the wall (depth within 10 % of rest) after about as long (the
+  // bed's own flight is ballistic, 2 v / g; the cloud's collisions move when its last fines land).
+  auto landed_at = [](const ShakeResult& r) {
+    const double rest = r.series.front().depth;
+    bool flew = false;
+    for (const Metrics& m : r.series) {
+      if (m.depth > kCloudDepthFactor * rest) flew = true;
+      if (flew && m.depth < (1 + kLandedDepthTolerance) * rest) return m.run_time;
+    }
+    return -1.0;
+  };
+  std::printf("  landed after %.1f s (factor 1) and %.1f s (2); at rest after %.1f s and %.1f s, depth %.4f m and %.4f m\n",
+              landed_at(one), landed_at(two), one.taps[0].time, two.taps[0].time, one.taps[0].metrics.depth,
+              two.taps[0].metrics.depth);
+  ASSERT_GT(landed_at(one), 0.0);
+  ASSERT_GT(landed_at(two), 0.0);
+  // Measured: 1,104 s and 1,007 s; the time at rest differs more (1,461 s, 1,672 s): the last
+  // bounces of a small bed under the KE threshold are its chance, not the step's.
+  EXPECT_NEAR(landed_at(two) / landed_at(one), 1.0, 0.2);
+  // The energy: the wall did the same work; at rest it is dissipated but for the change of the
+  // bed's potential energy (millimetres of a different packing against metres of flight).
+  EXPECT_EQ(two.wall_work, one.wall_work);
+  EXPECT_GT(two.dissipated(), 0.0);
+  EXPECT_NEAR(two.dissipated() / one.dissipated(), 1.0, 0.02);
+  EXPECT_LT(two.max_overlap_over_d, kOverlapWarning);
+  EXPECT_NE(std::find_if(log.begin(), log.end(),
+                         [](const std::string& l) { return l.find("a dilute cloud at 2 times the step") != std::string::npos; }),
+            log.end());
+  // Killed in the cloud and resumed: the same end as the run that was not killed.
+  const double flight = two.taps[0].time - 5.0;
+  Hooks kill;
+  kill.progress = [&](const ShakeProgress& pr) {
+    if (pr.settling && pr.settle_time > 0.4 * flight) throw std::runtime_error("killed");
+  };
+  EXPECT_THROW(run(2.0, "cloud-3", kill), std::runtime_error);
+  const auto [resumed, x_resumed] = run(2.0, "cloud-3", {}, true);
+  ASSERT_EQ(x_resumed.size(), x_two.size());
+  double diff = 0.0;
+  for (std::size_t i = 0; i < x_two.size(); ++i) diff = std::max(diff, std::abs(x_two[i] - x_resumed[i]));
+  EXPECT_EQ(diff, 0.0);
+  EXPECT_EQ(resumed.steps, two.steps);
+  EXPECT_EQ(resumed.cloud_steps, two.cloud_steps);
+}
+
 // Taps: in "settle" mode each event is followed until the bed is at rest, at most the event's
 // flight (2 v_up / g) / (1 - e) plus the margin; the bed is measured then, once per event.
 TEST(DemShake, EachEventIsFollowedToRestWithinItsFlightAndMeasuredAsATap) {

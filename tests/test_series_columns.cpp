@@ -87,6 +87,8 @@ ShakeResult known_result() {
   r.max_overlap_over_d = 0.015;
   r.stop_reason = "budget time";
   r.steps = 4738;
+  r.cloud_steps = 1200;
+  r.cloud_time = 300.5;
   return r;
 }
 }  // namespace
@@ -231,6 +233,9 @@ TEST(ShakeResultJson, RunAndMemberShowTheirOwnKeys) {
   EXPECT_EQ(member["shaken_time_s"].get<double>(), 9.5);
   EXPECT_EQ(member["stop_reason"], "budget time");
   EXPECT_EQ(member["steps"], 4738);
+  EXPECT_EQ(member["cloud_steps"], 1200);
+  EXPECT_EQ(member["cloud_time_s"].get<double>(), 300.5);
+  EXPECT_FALSE(shake.contains("cloud_steps"));  // shake --json writes its own, beside steps
   for (const char* k : {"events_played", "events_elided", "gamma_elided_max", "speed_elided_max_m_per_s", "simulated_time_s", "taps", "taps_not_at_rest",
                         "escape_speed_m_per_s", "grains_escaped", "escaped_energy_J", "max_overlap_over_d_s"})
     EXPECT_EQ(member[k], shake[k]) << k;
@@ -258,6 +263,8 @@ TEST(ShakeResultJson, MemberRoundTrips) {
   EXPECT_EQ(back.shaken_time, r.shaken_time);
   EXPECT_EQ(back.stop_reason, r.stop_reason);
   EXPECT_EQ(back.steps, r.steps);
+  EXPECT_EQ(back.cloud_steps, r.cloud_steps);
+  EXPECT_EQ(back.cloud_time, r.cloud_time);
   ASSERT_EQ(back.taps.size(), 1u);
   EXPECT_EQ(taps_json(back.taps), taps_json(r.taps));
   EXPECT_EQ(back.energy_total, 0.0);  // not a key: the run sets it from the schedule

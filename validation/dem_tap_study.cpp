@@ -2,7 +2,9 @@
 // steps: the softening and time-step studies of the bin (docs/dem.md § 9, "Softening and the time
 // step, measured").  Each variant is a stiffness scale s (ContactSpec::stiffness_scale: K and k_t
 // times s; the time step follows, as the contact time of two fines over Steps per contact) and a
-// time-step factor f (the step times f: Steps per contact over f).  For each variant and each of B
+// time-step factor f (the step times f: Steps per contact over f), and a Cloud step factor c
+// (--cloud-step: the flights' dilute clouds at c times the step; the bed is the one prepared for
+// s and f, shared with c = 1, so the variants are one trajectory until the first cloud).  For each variant and each of B
 // beds (seeds 12345, 12346, ..., or from --first-seed; or exactly the seeds of --seeds), the bed is
 // prepared at rest at g_A with that variant's contacts
 // and step, then shaken with T taps: one wall period each at --gamma (A = Gamma g / omega^2),
@@ -21,7 +23,7 @@
 // variants with f = 1, the softest that keeps the outcome; writes tap_study.csv into --work (one
 // row per variant, bed and tap).
 //   dem_tap_study [--preset ci|quarter-laptop|laptop] [--beds B] [--first-seed S | --seeds S1,S2,...] [--taps T] [--gamma G]
-//                 [--frequency F] [--stiffness s1,s2,...] [--dt-factor f1,f2,...]
+//                 [--frequency F] [--stiffness s1,s2,...] [--dt-factor f1,f2,...] [--cloud-step c1,c2,...]
 //                 [--box-height H] [--gravity-radius R] [--landed-fraction F] [--landed-hold S] [--fast-forward]
 //                 [--prep-contacts scaled|reference]
 //                 [--work DIR]
@@ -62,10 +64,17 @@ namespace fs = std::filesystem;
 namespace {
 
 struct Variant {
-  double stiffness = 1, dt_factor = 1;
-  std::string label() const {
+  double stiffness = 1, dt_factor = 1, cloud = 1;
+  /// The prepared bed's: a Cloud step factor changes only the flights after an event.
+  std::string bed_label() const {
     std::ostringstream s;
     s << "s" << stiffness << "-f" << dt_factor;
+    return s.str();
+  }
+  std::string label() const {
+    std::ostringstream s;
+    s << bed_label();
+    if (cloud != 1) s << "-c" << cloud;
     return s.str();
   }
 };
@@ -113,6 +122,7 @@ DemParameters variant_parameters(const std::string& box_name, unsigned seed, con
     p.shake.timestep *= v.dt_factor;
   else
     p.shake.steps_per_contact /= v.dt_factor;
+  p.shake.cloud_step_factor = v.cloud;
   p.shake.between_events = "settle";
   if (box_height > 0) p.bed.box_height = box_height;
   p.shake.gravity_radius = gravity_radius;
@@ -177,7 +187,7 @@ int main(int argc, char** argv) {
     bool fast_forward = false;
     bool prep_reference = false, beds_given = false, first_given = false;
     std::vector<unsigned> seeds;  // --seeds; otherwise first_seed, first_seed + 1, ... (--beds of them)
-    std::vector<double> stiffness = {1.0}, dt_factors = {1.0};
+    std::vector<double> stiffness = {1.0}, dt_factors = {1.0}, clouds = {1.0};
     for (int i = 1; i < argc; ++i) {
       const std::string a = argv[i];
       auto value = [&]() -> std::string {
@@ -198,6 +208,7 @@ int main(int argc, char** argv) {
       else if (a == "--frequency") frequency = parse_double(a, value(), 1e-4, 100, "1e-4 ... 100 Hz");
       else if (a == "--stiffness") stiffness = study::positive_list(a, value());
       else if (a == "--dt-factor") dt_factors = study::positive_list(a, value());
+      else if (a == "--cloud-step") clouds = study::positive_list(a, value());
       else if (a == "--box-height") box_height = parse_double(a, value(), 1, 1e5, "1 ... 1e5 m");
       else if (a == "--gravity-radius") gravity_radius = parse_double(a, value(), -1, 1e7, "-1 (auto), 0 (uniform) or R > 0 m");
       else if (a == "--landed-fraction") landed_fraction = parse_double(a, value(), 0, 0.1, "0 ... 0.1");
@@ -211,8 +222,8 @@ int main(int argc, char** argv) {
       }
       else
         throw InputError(a, "unknown option",
-                         "--preset --beds --first-seed --seeds --taps --gamma --frequency --stiffness --dt-factor --box-height "
-                         "--gravity-radius --landed-fraction --landed-hold --fast-forward --prep-contacts --work");
+                         "--preset --beds --first-seed --seeds --taps --gamma --frequency --stiffness --dt-factor --cloud-step "
+                         "--box-height --gravity-radius --landed-fraction --landed-hold --fast-forward --prep-contacts --work");
     }
     if (!seeds.empty() && (beds_given || first_given))
       throw InputError("--seeds", "given with " + std::string(beds_given ? "--beds" : "--first-seed"),
@@ -223,7 +234,8 @@ int main(int argc, char** argv) {
     first_seed = seeds.front();
     std::vector<Variant> variants;
     for (double s : stiffness)
-      for (double f : dt_factors) variants.push_back({s, f});
+      for (double f : dt_factors)
+        for (double c : clouds) variants.push_back({s, f, c});
     // Every variant's parameters checked before any work (a stiffness or step out of range).
     for (const auto& v : variants) variant_parameters(box_name, first_seed, v, box_height, gravity_radius, landed_fraction, landed_hold,
                                                          fast_forward, prep_reference);
@@ -257,7 +269,7 @@ int main(int argc, char** argv) {
         const DemParameters p = variant_parameters(box_name, seed, v, box_height, gravity_radius, landed_fraction, landed_hold,
                                                   fast_forward, prep_reference);
         const std::string tag = v.label() + "-" + std::to_string(seed);
-        const fs::path bed_dir = fs::path(work) / ("bed-" + tag);
+        const fs::path bed_dir = fs::path(work) / ("bed-" + v.bed_label() + "-" + std::to_string(seed));
         const fs::path result = fs::path(work) / ("result-" + tag + ".txt");
         {
           BedRun kept;
@@ -317,7 +329,7 @@ int main(int argc, char** argv) {
         << " --frequency " << frequency << " --gravity-radius " << gravity_radius << " --landed-fraction "
         << landed_fraction << " --landed-hold " << landed_hold << (fast_forward ? " --fast-forward" : "") << " --prep-contacts " << (prep_reference ? "reference" : "scaled") << "\n"
         << "stiffness_scale,dt_factor,bed_seed,tap,zcom_medium,medium_upper,large_upper,timestep_s,steps,wall_s,"
-           "max_overlap_over_d_s,escaped,taps_not_at_rest\n";
+           "max_overlap_over_d_s,escaped,taps_not_at_rest,cloud_step\n";
     // zcom over beds after tap t (0 = before the first)
     auto zcoms = [&](std::size_t k, std::size_t t) {
       std::vector<double> z;
@@ -325,16 +337,16 @@ int main(int argc, char** argv) {
         if (t < r.zcom.size()) z.push_back(r.zcom[t]);
       return z;
     };
-    std::printf("| stiffness scale | dt factor | time step (s) | steps per tap | wall per tap (s) | largest overlap / d_S |");
+    std::printf("| stiffness scale | dt factor | cloud step | time step (s) | steps per tap | wall per tap (s) | largest overlap / d_S |");
     for (int t = 0; t <= ntaps; ++t) std::printf(t == 0 ? " z-COM(M)/depth at rest |" : " after tap %d |", t);
-    std::printf(" M, L in the upper layer after the last tap | escaped | keeps the outcome? |\n|---|---|---|---|---|---|");
+    std::printf(" M, L in the upper layer after the last tap | escaped | keeps the outcome? |\n|---|---|---|---|---|---|---|");
     for (int t = 0; t <= ntaps; ++t) std::printf("---|");
     std::printf("---|---|---|\n");
     double softest = 0;
     for (std::size_t k = 0; k < variants.size(); ++k) {
       const Variant& v = variants[k];
       if (!failed[k].empty()) {
-        std::printf("| %.4g | %.4g | failed: %s |\n", v.stiffness, v.dt_factor, failed[k].c_str());
+        std::printf("| %.4g | %.4g | %.4g | failed: %s |\n", v.stiffness, v.dt_factor, v.cloud, failed[k].c_str());
         continue;
       }
       double steps = 0, wall_v = 0, dt = 0, overlap = 0, m_last = 0, l_last = 0;
@@ -351,7 +363,7 @@ int main(int argc, char** argv) {
         for (std::size_t t = 0; t < r.zcom.size(); ++t)
           csv << v.stiffness << "," << v.dt_factor << "," << seeds[static_cast<std::size_t>(&r - runs[k].data())] << "," << t << "," << r.zcom[t]
               << "," << r.m_upper[t] << "," << r.l_upper[t] << "," << r.timestep << "," << r.steps << "," << r.wall << ","
-              << r.max_overlap_over_d << "," << r.escaped << "," << r.taps_not_at_rest << "\n";
+              << r.max_overlap_over_d << "," << r.escaped << "," << r.taps_not_at_rest << "," << v.cloud << "\n";
       }
       bool keeps = beds > 1;  // one bed has no spread to compare against
       std::string worst = beds > 1 ? "" : "one bed: no spread";
@@ -365,8 +377,8 @@ int main(int argc, char** argv) {
           if (worst.empty()) worst = b;
         }
       }
-      if (k > 0 && keeps && v.dt_factor == 1.0 && (softest == 0 || v.stiffness < softest)) softest = v.stiffness;
-      std::printf("| %.4g | %.4g | %.4g | %.4g | %.1f | %.3g |", v.stiffness, v.dt_factor, dt, steps, wall_v, overlap);
+      if (k > 0 && keeps && v.dt_factor == 1.0 && v.cloud == 1.0 && (softest == 0 || v.stiffness < softest)) softest = v.stiffness;
+      std::printf("| %.4g | %.4g | %.4g | %.4g | %.4g | %.1f | %.3g |", v.stiffness, v.dt_factor, v.cloud, dt, steps, wall_v, overlap);
       for (int t = 0; t <= ntaps; ++t) std::printf(" %.3f +- %.3f |", study::mean(zcoms(k, t)), study::sdev(zcoms(k, t)));
       std::printf(" %.2g, %.2g | %ld | %s |\n", m_last, l_last, escaped,
                   k == 0 ? "reference" : keeps ? "yes" : worst.c_str());

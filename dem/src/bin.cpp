@@ -250,6 +250,8 @@ struct Bin::Impl {
       const double ei = 0.5 * m[i] * v2 + 0.5 * 0.4 * m[i] * r[i] * r[i] * w2;
       e_all += ei;  // the same terms in the same order as kinetic_energy(): ratio_all == ke_ratio(g)
       const double zi = x[3 * i + 2], vz = v[3 * i + 2];
+      l.wall_gap = std::min(l.wall_gap, zi - r[i] - wall_z);
+      l.speed_max = std::max(l.speed_max, std::sqrt(v2));
       if (zi > top || (rising && rises_past(zi, vz, top, g, gravity_radius))) {
         ++l.aloft;
         if (r[i] > r_fine) ++l.aloft_boulders;
@@ -353,6 +355,12 @@ struct Bin::Impl {
     return kinetic_energy() / (n * fine_mass() * g * p.bed.classes[0].diameter);
   }
 
+  // The step of the next runs (LAMMPS's `timestep` only when it changes).
+  void set_timestep(double t) {
+    if (t == dt) return;
+    lmp->command("timestep " + num(t));
+    dt = t;
+  }
   void run_steps(long n) {
     if (n <= 0) return;
     // LAMMPS 29 Sep 2021's fix wall/gran/region converts the tsuji restitution coefficient into
@@ -1109,9 +1117,18 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
     const double len = shake_length(ev, p.shake.duration_rounding), taper = taper_length(ev, p.shake.duration_rounding);
     if (st.settling) {
       set_wall({}, 1);
-      const long n = max_chunk;
+      // Cloud step factor: a dilute cloud clear of the wall (decided after the last chunk) runs at
+      // the larger step, over the same sample interval in time.
+      const double factor = st.cloud ? p.shake.cloud_step_factor : 1.0;
+      s.set_timestep(dt * factor);
+      const long n = st.cloud ? std::max<long>(1, std::lround(max_chunk / factor)) : max_chunk;
       run_chunk(n, false);
-      st.settle_time += n * dt;
+      st.settle_time += n * s.dt;
+      if (st.cloud) {
+        st.cloud_steps += n;
+        st.cloud_time += n * s.dt;
+        st.tap_cloud_time += n * s.dt;
+      }
       // At rest: the KE ratio below the threshold and no grain higher than two of the largest grains' diameters above
       // the bed's surface before the event (the KE test alone passes a lone grain at its apex).
       // The bed has landed (Landed fraction > 0): the grains below that height at rest, and at most
@@ -1166,7 +1183,12 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
                             : "STILL MOVING at the settling limit (the event's flight + margin)") +
                     " after " + format_number(st.settle_time) + " s of " + format_number(st.settle_limit) +
                     " s allowed (KE ratio " + format_number(ratio) + ", largest upward speed at the event's end " +
-                    format_number(st.up_speed) + " m/s)");
+                    format_number(st.up_speed) + " m/s" +
+                    (st.tap_cloud_time > 0 ? "; " + format_number(st.tap_cloud_time) + " s of it a dilute cloud at " +
+                                                 format_number(p.shake.cloud_step_factor) + " times the step"
+                                           : std::string()) +
+                    ")");
+        st.tap_cloud_time = 0.0;
         record_tap(ev, settled, aloft, held);
         st.settling = false;
         st.settle_time = 0.0;
@@ -1174,6 +1196,11 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
         ++st.event;
         st.tau = 0.0;
       }
+      // The next chunk's step: the cloud's where the bed is still settling as a dilute cloud clear
+      // of the wall (the fines just moved by Fast-forward flights land in the next chunk: not).
+      st.cloud = st.settling && !forwarded && p.shake.cloud_step_factor > 1.0 &&
+                 cloud_step(st.series.back().depth, st.rest_depth, landing.wall_gap, landing.speed_max, max_chunk * dt,
+                            p.bed.classes[0].diameter);
       trajectory_dump();
       checkpoint();
       report_progress();  // settling: the schedule time shaken stays where the event left it
@@ -1189,6 +1216,7 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
       continue;
     }
     if (stop_for_budget()) break;
+    s.set_timestep(dt);  // the wall moves: the event's step
     // The next boundary: the output interval, the taper start, the event end, the budget.
     double t_end = std::min(len, st.tau + out_steps * dt);
     if (st.tau < len - taper - 1e-12) t_end = std::min(t_end, len - taper);
@@ -1231,6 +1259,7 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
         st.settle_limit = settle_limit(st.up_speed, p.shake.gravity, gravity_radius, p.contact.restitution, p.shake.settle_margin);
         st.settling = true;
         st.settle_time = 0.0;
+        st.cloud = false;  // the bed leaves the wall during the first chunks
       } else {
         st.up_speed = 0.0;
         st.settle_limit = 0.0;
@@ -1247,6 +1276,7 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
   // The contacts' energy with the wall where the last forces were computed (the end of the last
   // chunk: its rest position unless a budget stopped an event midway), before it is reset.
   const ContactEnergy c_end = s.contact_energy();
+  s.set_timestep(dt);
   set_wall({}, 1);
   s.wall_at_rest = false;  // the next runs (a preparation, another shake) start with the region wall
 
@@ -1279,6 +1309,8 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
               ": the contacts are too soft for this shaking (raise Contact/Stiffness scale or lower the time step)");
   r.timestep = dt;
   r.steps = st.steps;
+  r.cloud_steps = st.cloud_steps;
+  r.cloud_time = st.cloud_time;
   r.natoms = static_cast<long>(s.lmp->natoms());
   r.wall_seconds = wall_elapsed();
   r.wall_work = st.wall_work;
@@ -1292,7 +1324,12 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
   }
   if (hooks.log)
     hooks.log("shake: stopped (" + r.stop_reason + ") after " + format_number(r.shaken_time) + " s of shaking, " +
-              std::to_string(r.steps) + " steps; energy delivered " + format_number(r.energy_fraction) +
+              std::to_string(r.steps) + " steps" +
+              (r.cloud_steps > 0 ? " (" + std::to_string(r.cloud_steps) + " of them a dilute cloud's, at " +
+                                       format_number(p.shake.cloud_step_factor) + " times the step, over " +
+                                       format_number(r.cloud_time) + " s)"
+                                 : std::string()) +
+              "; energy delivered " + format_number(r.energy_fraction) +
               " of the schedule's");
   return r;
 }

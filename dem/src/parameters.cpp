@@ -117,6 +117,11 @@ void visit(D& d, F& f) {
         "reach, where they land in the next chunk, instead of simulating the packed bed for the rest of their flights; "
         "a grain rising fast enough to pass two largest-grain diameters above the surface then counts as aloft too "
         "(a moved fine bounces off the bed).  taps[].fast_forwarded counts the moves.  The bed does not creep meanwhile.");
+    f("Cloud step factor", d.shake.cloud_step_factor, P::Double(1, 4),
+        "While the bed is a dilute cloud after an event (its depth more than 3 times its depth at rest, its lowest "
+        "grain further above the wall than the fastest grain moves in a sample interval plus a fine's diameter), "
+        "settle with this multiple of the time step (1 to 4; 1: off).  The cloud's fines collide at up to their "
+        "launch speed; each sample interval keeps its length in time.  cloud_steps counts the steps so run.");
     f("Plateau taps", d.shake.plateau_taps, P::Integer(0),
         "Stop when z-COM(M)/depth measured at rest after each of the last N taps spans less than "
         "Plateau tolerance (0: off; N >= 2).  The plateau of the outcome: Plateau window looks at the "

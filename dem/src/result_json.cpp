@@ -128,6 +128,10 @@ const std::vector<Key> kKeys = {
      [](const ojson& j, ShakeResult& r) { r.stop_reason = j.get<std::string>(); }},
     {"steps", kMember, [](const ShakeResult& r) { return ojson(r.steps); },
      [](const ojson& j, ShakeResult& r) { r.steps = j.get<long>(); }},
+    {"cloud_steps", kMember, [](const ShakeResult& r) { return ojson(r.cloud_steps); },
+     [](const ojson& j, ShakeResult& r) { r.cloud_steps = j.get<long>(); }},
+    {"cloud_time_s", kMember, [](const ShakeResult& r) { return num(r.cloud_time); },
+     [](const ojson& j, ShakeResult& r) { r.cloud_time = num_of(j); }},
 };
 }  // namespace
 

@@ -106,6 +106,12 @@ ShakeState from_json(const json& j) {
   if (j.contains("escaped_energy")) st.escaped_energy = number_from_json(j.at("escaped_energy"));
   if (j.contains("max_overlap")) st.max_overlap = number_from_json(j.at("max_overlap"));
   if (j.contains("tap_fast_forwarded")) st.tap_fast_forwarded = j.at("tap_fast_forwarded");
+  if (j.contains("cloud")) {  // absent in checkpoints written before Cloud step factor
+    st.cloud = j.at("cloud");
+    st.cloud_steps = j.at("cloud_steps");
+    st.cloud_time = number_from_json(j.at("cloud_time"));
+    st.tap_cloud_time = number_from_json(j.at("tap_cloud_time"));
+  }
   return st;
 }
 }  // namespace
@@ -152,6 +158,10 @@ std::string shake_state_text(const ShakeState& st) {
   j["escaped"] = {st.escaped[0], st.escaped[1], st.escaped[2]};
   j["tap_escaped"] = {st.tap_escaped[0], st.tap_escaped[1], st.tap_escaped[2]};
   j["tap_fast_forwarded"] = st.tap_fast_forwarded;
+  j["cloud"] = st.cloud;
+  j["cloud_steps"] = st.cloud_steps;
+  j["cloud_time"] = num(st.cloud_time);
+  j["tap_cloud_time"] = num(st.tap_cloud_time);
   j["escaped_energy"] = num(st.escaped_energy);
   j["max_overlap"] = num(st.max_overlap);
   return j.dump() + "\n";
@@ -245,6 +255,10 @@ bool bed_landed(long wall_contacts, long rest_wall_contacts, double depth, doubl
   // interpolation was clamped (0.80 m against 1.76 m at rest on a laptop bed 2,945 s after a
   // Gamma_3 event, z-COM(M)/depth 8), and an upper bound alone took that for a landed bed.
   return 2 * wall_contacts >= rest_wall_contacts && std::fabs(depth - rest_depth) <= kLandedDepthTolerance * rest_depth;
+}
+
+bool cloud_step(double depth, double rest_depth, double wall_gap, double speed_max, double chunk_time, double clearance) {
+  return rest_depth > 0 && depth > kCloudDepthFactor * rest_depth && wall_gap > speed_max * chunk_time + clearance;
 }
 
 bool landed_hold_over(double& landed_at, double settle_time, bool landed, double hold) {

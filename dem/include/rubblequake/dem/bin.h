@@ -112,6 +112,10 @@ struct ShakeResult {
   std::string stop_reason;      ///< "schedule complete" | "budget time" | "budget taps" | "budget wall" | "plateau"
   double timestep = 0;
   long steps = 0;
+  /// Of them, those run at the dilute cloud's step (ShakeSpec::cloud_step_factor times timestep),
+  /// and the simulated time they cover, s.
+  long cloud_steps = 0;
+  double cloud_time = 0;
   long natoms = 0;
   double wall_seconds = 0;
   // Energy bookkeeping over the run, J: the work of the wall on the grains (trapezoidal rule over

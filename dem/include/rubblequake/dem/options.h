@@ -103,6 +103,11 @@ inline constexpr double max_wall_amplitude = 4.0;
 /// metres deep against ~1-3 m at rest; a tap dilates a bed at rest by a few per cent.
 inline constexpr double kLandedDepthTolerance = 0.10;
 
+/// The bed is a dilute cloud after an event when its depth is more than this many times its depth
+/// at rest before the event (ShakeSpec::cloud_step_factor): its mean solid fraction a third of the
+/// bed's or less, its collisions few and binary.
+inline constexpr double kCloudDepthFactor = 3.0;
+
 struct ShakeSpec {
   double gravity = 8.5e-5;              ///< g_A at the patch, m/s^2
   /// Largest amplitude an event is played with, m (0: none: a schedule whose events plus
@@ -169,6 +174,15 @@ struct ShakeSpec {
   /// it counts as aloft too (a moved fine bounces off the bed): the tap waits for that flight, and
   /// moves it in its turn.  Tap::fast_forwarded counts the moves.
   bool fast_forward_flights = false;
+  /// While the bed is a dilute cloud after an event, the settling runs with this multiple of the
+  /// time step (1: off; at most 4).  A cloud here (cloud_step in shake_state.h): its depth more than
+  /// kCloudDepthFactor times its depth at rest, and its lowest grain further above the wall than the
+  /// fastest grain moves in a sample interval plus a fine's diameter, so no grain can meet the wall
+  /// or the packed bed at the larger step; each sample interval keeps its length in time.  The
+  /// cloud's fines collide at up to their launch speed (0.17 m/s at Gamma_3), where the step of
+  /// factor 1 resolves a contact with about 21 steps, 2 with about 10.  ShakeResult::cloud_steps
+  /// counts the steps so run; docs/dem.md section 9 measures what it gives and what it moves.
+  double cloud_step_factor = 1.0;
   long budget_taps = 0;                 ///< stop after this many played events (0: none)
   bool follow_envelope = false;         ///< use each event's envelope A(t) ~ sqrt(eps(t)) if it has one
   /// How an event of duration D is played (docs/dem.md § 4, "Duration"; the wall always ends at

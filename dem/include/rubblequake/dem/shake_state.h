@@ -4,6 +4,7 @@
 // runs LAMMPS around them.
 #pragma once
 
+#include <cmath>
 #include <functional>
 #include <string>
 #include <vector>
@@ -44,6 +45,10 @@ struct ShakeState {
   long escaped[3] = {0, 0, 0};       ///< grains escaped so far, S M L
   long tap_escaped[3] = {0, 0, 0};   ///< of them, since the last tap
   long tap_fast_forwarded = 0;       ///< fines fast-forwarded since the last tap (ShakeSpec::fast_forward_flights)
+  bool cloud = false;                ///< the next settling chunk runs at the cloud's step (ShakeSpec::cloud_step_factor)
+  long cloud_steps = 0;              ///< steps run at the cloud's step so far
+  double cloud_time = 0.0;           ///< simulated time run at it so far, s
+  double tap_cloud_time = 0.0;       ///< of it, since the last tap, s
   double escaped_energy = 0.0;       ///< J carried away
   double max_overlap = 0.0;          ///< the largest contact overlap at the samples, m
 };
@@ -92,12 +97,20 @@ struct LandingCounts {
   long aloft = 0;            ///< grains above top
   long aloft_boulders = 0;   ///< of them, M and L
   long natoms = 0;
+  double wall_gap = INFINITY;  ///< the lowest grain's gap to the wall (its bottom above the wall's position), m
+  double speed_max = 0.0;      ///< the fastest grain's speed, m/s
 };
 struct SettleVerdict {
   bool settled = false;  ///< the tap can be taken
   double ratio = 0.0;    ///< the KE ratio the verdict rests on
   long aloft = 0;        ///< fines still in flight left to the next event (landed, not at rest)
 };
+/// Whether the next settling chunk may run at the dilute cloud's larger step
+/// (ShakeSpec::cloud_step_factor): the bed's depth more than kCloudDepthFactor times its depth at
+/// rest (rest_depth > 0), and its lowest grain's gap to the wall larger than the fastest grain's
+/// speed times the chunk's duration plus `clearance` (a fine's diameter), so that no grain can
+/// reach the wall, or a bed packing on it, within the chunk.
+bool cloud_step(double depth, double rest_depth, double wall_gap, double speed_max, double chunk_time, double clearance);
 /// Whether the grains aloft (above top) allow a tap: none, or (landed_fraction > 0) at most that
 /// fraction of all grains, fines only.
 bool aloft_allowed(const LandingCounts& l, double landed_fraction);
