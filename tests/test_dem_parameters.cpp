@@ -60,6 +60,32 @@ TEST(DemParameters, UnknownEntriesAndBadValuesAreInputErrors) {
                InputError);
 }
 
+// A value outside its entry's pattern is refused on one line naming the entry as the file has it,
+// the value and the allowed values (deal.II's own text names neither: its value and name lines
+// were dropped).
+TEST(DemParameters, AValueOutsideItsRangeNamesTheEntryAndTheRange) {
+  try {
+    read_parameters_file(write("h.prm", "subsection Regolith bin\n  subsection Shaking\n    # a comment\n"
+                                        "    set Cloud step factor = 9\n  end\nend\n"),
+                         preset("laptop"));
+    ADD_FAILURE() << "a cloud step factor of 9 was accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.parameter(), "Regolith bin/Shaking/Cloud step factor") << e.what();
+    EXPECT_NE(e.problem().find("9"), std::string::npos) << e.what();
+    EXPECT_NE(e.problem().find("line 4"), std::string::npos) << e.what();
+    EXPECT_NE(e.allowed().find("4"), std::string::npos) << e.what();  // [Double 1...4 ...]
+    EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos) << e.what();
+  }
+  try {
+    read_parameters_file(write("i.prm", "subsection Regolith bin\n set Nonsense = 1\nend\n"), preset("ci"));
+    ADD_FAILURE() << "an unknown entry was accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.parameter(), "--parameters");
+    EXPECT_NE(std::string(e.what()).find("Nonsense"), std::string::npos) << e.what();
+    EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos) << e.what();
+  }
+}
+
 // The key of the bed cache: every input of the preparation changes it, the shaking does not.
 TEST(DemParameters, PreparationInputsNameEveryInputOfThePreparationAndNoneOfTheShaking) {
   using rubblequake::dem::DemParameters;

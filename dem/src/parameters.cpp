@@ -225,17 +225,8 @@ DemParameters read_parameters_file(const std::string& file, const DemParameters&
   try {
     prm.parse_input(in, file);
   } catch (const std::exception& e) {
-    std::string what = e.what();
-    // deal.II's messages span several lines; keep the informative one.
-    std::string line;
-    std::istringstream s(what);
-    std::string best;
-    while (std::getline(s, line))
-      if (line.find("Line") != std::string::npos || line.find("entry") != std::string::npos ||
-          line.find("pattern") != std::string::npos)
-        best += (best.empty() ? "" : " ") + line.substr(line.find_first_not_of(" \t") == std::string::npos ? 0 : line.find_first_not_of(" \t"));
-    throw InputError("--parameters", "'" + file + "': " + (best.empty() ? std::string("malformed") : best),
-                     "entries of subsection 'Regolith bin' (rubblequake shake --print-parameters)");
+    throw prm::parse_error(e.what(), file, "--parameters",
+                           "entries of subsection 'Regolith bin' (rubblequake shake --print-parameters)");
   }
   return parse_parameters(prm, defaults);
 }

@@ -84,62 +84,11 @@ void visit_run_entries(D& d, F& f) {
   f.leave();
 }
 
-// deal.II's exception texts span many lines; keep "Additional information" as one line.
-std::string first_useful_line(const std::string& what) {
-  std::string text = what;
-  const auto info = text.find("Additional information:");
-  if (info != std::string::npos) text = text.substr(info + 23);
-  const auto stack = text.find("Stacktrace");
-  if (stack != std::string::npos) text = text.substr(0, stack);
-  std::istringstream in(text);
-  std::string line, out;
-  while (std::getline(in, line)) {
-    const auto first = line.find_first_not_of(" \t");
-    if (first == std::string::npos || line.find_first_not_of("- \t") == std::string::npos) continue;
-    line = line.substr(first, line.find_last_not_of(" \t") - first + 1);
-    out += (out.empty() ? "" : " ") + line;
-  }
-  return out.empty() ? "could not be parsed" : out;
-}
-
 void print_handler(ParameterHandler& h, std::ostream& out, const std::map<std::string, std::string>& notes = {}) {
   prm::print_documented(h, out, notes);
 }
 
 void declare_all(ParameterHandler& h) { declare_all_parameters(h); }
-
-// deal.II refuses a value outside its entry's pattern (the physical ranges, for instance) with
-// "Line <N> of file <F>: The entry value V for the entry named E does not match the given
-// pattern: P".  This names the entry as everywhere else, "Subsection/Entry" (the subsections
-// open at line N of the file), so that the error is the same whichever check caught the value.
-std::optional<InputError> pattern_error(const std::string& one_line, const std::string& file) {
-  static const std::regex re(
-      R"(Line <(\d+)> of file <[^>]*>: The entry value (.*) for the entry named (.*) does not match the given pattern: (.*))");
-  std::smatch m;
-  if (!std::regex_search(one_line, m, re)) return std::nullopt;
-  const long line_no = std::stol(m[1]);
-  std::ifstream in(file);
-  std::vector<std::string> path;
-  std::string line;
-  for (long n = 1; n < line_no && std::getline(in, line); ++n) {
-    const auto hash = line.find('#');
-    std::string t = hash == std::string::npos ? line : line.substr(0, hash);
-    const auto a = t.find_first_not_of(" \t");
-    if (a == std::string::npos) continue;
-    t = t.substr(a, t.find_last_not_of(" \t") - a + 1);
-    if (t.rfind("subsection ", 0) == 0) {
-      std::string name = t.substr(11);
-      name = name.substr(name.find_first_not_of(" \t"));
-      path.push_back(name);
-    } else if (t == "end" && !path.empty()) {
-      path.pop_back();
-    }
-  }
-  std::string entry;
-  for (const auto& s : path) entry += s + "/";
-  entry += m[3].str();
-  return InputError(entry, "got " + m[2].str() + " (line " + m[1].str() + " of '" + file + "')", m[4].str());
-}
 
 }  // namespace
 
@@ -226,9 +175,7 @@ RunParameters read_parameters(const std::string& file, const HandlerFn& declare_
     try {
       h.parse_input(in, file);
     } catch (const std::exception& e) {
-      const std::string what = first_useful_line(e.what());
-      if (const auto named = pattern_error(what, file)) throw *named;
-      throw InputError("parameter file", "'" + file + "': " + what, "entries listed by rubblequake --print-parameters");
+      throw prm::parse_error(e.what(), file, "parameter file", "entries listed by rubblequake --print-parameters");
     }
   }
   RunParameters p;

@@ -22,6 +22,7 @@
 #include <map>
 #include <string>
 
+#include "rubblequake/core/errors.h"
 #include "rubblequake/core/properties.h"
 #include "rubblequake/core/vec3.h"
 
@@ -53,6 +54,13 @@ std::string vec3(const Vec3& v);
 double get_number(dealii::ParameterHandler& prm, const std::string& subsection, const std::string& entry);
 /// Three comma-separated numbers.
 Vec3 get_vec3(dealii::ParameterHandler& prm, const std::string& entry);
+/// The error of a parameter file deal.II's parse_input refused (`what`: its exception text) as one
+/// line: a value outside its entry's pattern names the entry as everywhere else,
+/// "Subsection/Entry" (from the subsections open at the value's line of `file`), with the value,
+/// the line and the allowed values; any other refusal (an unknown entry, a malformed line) is
+/// InputError(option, "'file': " + deal.II's message on one line, allowed).
+InputError parse_error(const std::string& what, const std::string& file, const std::string& option,
+                       const std::string& allowed);
 /// The one printed form of every parameter listing (--print-parameters, shake --print-parameters,
 /// a run's parameters.prm): the handler's entries in declaration order, each with its
 /// documentation, default and allowed values (the pattern in words), then "set Name = value".
