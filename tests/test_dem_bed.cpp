@@ -64,6 +64,26 @@ TEST(DemBed, LoadedBedIsAtRestAndMeasuresAsDescribed) {
   for (size_t i = 0; i < r.size(); ++i) EXPECT_GT(x[3 * i + 2] - r[i], -0.00125);
 }
 
+// A bed of fines alone has no z-COM(M) (NaN, written as null in bed.json): it is saved, loaded
+// and measured like any other (it used to be refused on loading, "type must be number, but is null").
+TEST(DemBed, ABedWithoutBouldersLoadsAndMeasures) {
+  const DemParameters p = rq_test::small_bed(60, 0, 0, 1.2, 8.0);
+  const fs::path dir = rq_test::fresh_dir("fines-only");
+  {
+    Bin bin(p, dir.string());
+    const BedDescription b = bin.prepare();
+    EXPECT_TRUE(std::isnan(b.zcom_medium));
+  }
+  Bin bin(p, rq_test::fresh_dir("fines-only-load").string());
+  const BedDescription b = bin.load_bed(dir.string());
+  EXPECT_EQ(b.counts[0], 60);
+  EXPECT_EQ(b.counts[1] + b.counts[2], 0);
+  EXPECT_TRUE(std::isnan(b.zcom_medium));
+  const Metrics m = bin.measure();
+  EXPECT_NEAR(m.surface, b.surface, 1e-9);
+  EXPECT_EQ(m.medium_upper + m.large_upper, 0);
+}
+
 // A bed is handed over at rest at g_A (its KE ratio below Settle KE threshold, recorded in
 // bed.json), or the preparation fails and names the time cap: with Final relax time shorter than
 // the first quenches (4 contact times per gravity step, 0.8 s for the seven steps of this bed) the

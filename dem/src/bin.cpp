@@ -765,7 +765,9 @@ BedDescription Bin::load_bed(const std::string& path) {
     s.bed.surface = j.at("surface_m");
     s.bed.packing_core = j.at("packing_core");
     s.bed.packing_bulk = j.at("packing_bulk");
-    s.bed.zcom_medium = j.value("zcom_medium_normalized", 0.0);
+    // null where the bed has no M grain (its z-COM(M) is NaN); absent in the oldest beds
+    const auto zm = j.find("zcom_medium_normalized");
+    s.bed.zcom_medium = zm == j.end() ? 0.0 : zm->is_null() ? std::numeric_limits<double>::quiet_NaN() : zm->get<double>();
     s.bed.gravity = j.at("gravity_m_per_s2");
     s.bed.solid_volume = j.at("solid_volume_m3");
     s.bed.seed = j.at("seed");
