@@ -242,7 +242,7 @@ struct Bin::Impl {
     const double r_fine = 0.5 * p.bed.classes[0].diameter * (1.0 + p.bed.size_spread);
     LandingCounts l;
     l.natoms = static_cast<long>(lmp->natoms());
-    double e = 0.0, e_all = 0.0;
+    double e = 0.0, e_all = 0.0, v2_max = 0.0;
     long below = 0;
     for (size_t i = 0; i < m.size(); ++i) {
       const double v2 = v[3 * i] * v[3 * i] + v[3 * i + 1] * v[3 * i + 1] + v[3 * i + 2] * v[3 * i + 2];
@@ -251,7 +251,7 @@ struct Bin::Impl {
       e_all += ei;  // the same terms in the same order as kinetic_energy(): ratio_all == ke_ratio(g)
       const double zi = x[3 * i + 2], vz = v[3 * i + 2];
       l.wall_gap = std::min(l.wall_gap, zi - r[i] - wall_z);
-      l.speed_max = std::max(l.speed_max, std::sqrt(v2));
+      v2_max = std::max(v2_max, v2);
       if (zi > top || (rising && rises_past(zi, vz, top, g, gravity_radius))) {
         ++l.aloft;
         if (r[i] > r_fine) ++l.aloft_boulders;
@@ -260,6 +260,7 @@ struct Bin::Impl {
       ++below;
       e += ei;
     }
+    l.speed_max = std::sqrt(v2_max);  // one root: sqrt is monotonic and correctly rounded, the same value
     const double n = lmp->natoms();  // as ke_ratio writes it, to the last bit
     l.ratio_all = e_all / (n * fine_mass() * g * p.bed.classes[0].diameter);
     l.ratio = below > 0 ? e / (static_cast<double>(below) * fine_mass() * g * p.bed.classes[0].diameter) : INFINITY;
