@@ -13,6 +13,8 @@ set(cases
   "--beds 1|one bed: --seeds S"
   "--stiffness 0.1,-1|--stiffness"
   "--cloud-step 1,8|cloud step factor"
+  "--quench 0,2|--quench"
+  "--quench 1|quench held taps"
   "--frobnicate 1|unknown option")
 foreach(c IN LISTS cases)
   string(FIND "${c}" "|" bar)

@@ -568,6 +568,98 @@ TEST(DemShake, ALandedHoldTakesTheTapBeforeTheBedIsQuiteAtRest) {
       << outcome_sentence(held, given, p.shake);
 }
 
+// Quench held taps: a tap the landed hold takes still has grains bouncing (the KE threshold not
+// met); impacts come years apart, so the bed the next one finds is at rest.  The quench stops every
+// grain below `top` that touches another or the wall, every contact time, so that the bed is held
+// where it is while a grain in free flight lands, and is stopped there.  The two thrown events of
+// the hold test, followed to rest, held 10 s, and held and quenched: one trajectory until the held
+// tap.  The quenched taps are at rest (the KE ratio far below the threshold: every grain stopped
+// where it touches), no grain still flies, within tens of seconds where the bed followed to rest
+// takes hundreds, and the quench leaves the boulders where they were held (what the bed would do in
+// the 270 s it still takes to come to rest is the hold's question, section 9 of docs/dem.md): the
+// stopped bed cannot move, and only the grains in a bounce, here fines, land meanwhile.
+TEST(DemShake, AQuenchedHeldTapIsAtRestAndMeasuresTheHeldBedAsItIs) {
+  DemParameters p = small_bed();
+  p.shake.between_events = "settle";
+  p.shake.settle_margin = 300.0;
+  const ShakingSchedule given = read_schedule_file(write_schedule(rq_test::fresh_dir("sched-quench")));
+  std::vector<std::string> log;
+  double end_ratio = -1.0;
+  auto run = [&](double hold, bool quench, const std::string& name) {
+    p.shake.landed_hold = hold;
+    p.shake.quench_held_taps = quench;
+    p.validate();
+    Bin bin(p, rq_test::fresh_dir(name).string());
+    bin.load_bed(prepared().string());
+    Hooks h;
+    h.log = [&](const std::string& l) { log.push_back(l); };
+    const ShakeResult r = bin.shake(given, h);
+    end_ratio = bin.ke_ratio(p.shake.gravity);
+    return r;
+  };
+  const ShakeResult rest = run(0.0, false, "quench-rest");
+  const ShakeResult held = run(10.0, false, "quench-held");
+  log.clear();
+  const ShakeResult q = run(10.0, true, "quench-on");
+  ASSERT_EQ(rest.taps.size(), 2u);
+  ASSERT_EQ(held.taps.size(), 2u);
+  ASSERT_EQ(q.taps.size(), 2u);
+  const double z0 = rest.series.front().zcom_medium;
+  for (int k = 0; k < 2; ++k)
+    std::printf("  tap %d: at rest after %.1f s z-COM(M)/depth %.4f; held %.1f s %.4f (KE %.3g J); quenched %.1f s %.4f "
+                "(KE %.3g J, %.3g J removed)\n",
+                k + 1, rest.taps[k].time, rest.taps[k].metrics.zcom_medium, held.taps[k].time, held.taps[k].metrics.zcom_medium,
+                held.taps[k].metrics.kinetic, q.taps[k].time, q.taps[k].metrics.zcom_medium, q.taps[k].metrics.kinetic,
+                q.taps[k].quenched_energy);
+  for (const std::string& l : log)
+    if (l.find("Quench held taps") != std::string::npos) std::printf("  %s\n", l.c_str());
+  // Both taps held and brought to rest; the run ends at its last tap, at rest far below the
+  // threshold (1e-4: every grain stopped where it touches, none in flight).
+  for (const Tap& t : q.taps) {
+    EXPECT_TRUE(t.landed);
+    EXPECT_TRUE(t.quenched);
+    EXPECT_FALSE(t.at_rest);  // at rest by the quench, not by dissipation
+    EXPECT_EQ(t.aloft, 0);
+  }
+  EXPECT_LT(end_ratio, 0.01 * p.shake.settle_ke_threshold);
+  EXPECT_FALSE(held.taps[0].quenched);
+  EXPECT_EQ(held.quenched_energy, 0.0);
+  // One trajectory until the held tap; the quench takes its tens of seconds after it, far less than
+  // the bed followed to rest takes (269 s), and removes about the held bed's kinetic energy (the
+  // grains in flight fall meanwhile, the stopped contacts release a little).
+  EXPECT_GT(q.taps[0].time, held.taps[0].time);
+  EXPECT_LT(q.taps[0].time - held.taps[0].time, 0.5 * (rest.taps[0].time - held.taps[0].time));
+  EXPECT_NEAR(q.taps[0].quenched_energy, held.taps[0].metrics.kinetic, 0.1 * held.taps[0].metrics.kinetic);
+  EXPECT_NEAR(q.quenched_energy, q.taps[0].quenched_energy + q.taps[1].quenched_energy, 1e-12 * q.quenched_energy);
+  // The wall's work over the two events is the same; what the quench removed is not dissipated.
+  EXPECT_GT(q.dissipated(), 0.0);
+  // The outcome: tap 1 is the held bed's, to a tenth of what the tap moved the boulders (the
+  // stopped bed cannot creep; the landing fines shift the measured surface by a few mm).
+  const double moved = rest.taps[0].metrics.zcom_medium - z0;
+  ASSERT_GT(std::abs(moved), 0.01) << "the tap must move the boulders for this test";
+  EXPECT_LT(std::abs(q.taps[0].metrics.zcom_medium - held.taps[0].metrics.zcom_medium), 0.1 * std::abs(moved));
+  EXPECT_LT(std::abs(q.taps[0].metrics.depth - held.taps[0].metrics.depth), 0.01 * held.taps[0].metrics.depth);
+  EXPECT_NE(taps_json(q.taps).find("\"quenched\":true"), std::string::npos);
+  EXPECT_NE(outcome_sentence(q, given, p.shake).find("after the bed landed and brought to rest"), std::string::npos)
+      << outcome_sentence(q, given, p.shake);
+  EXPECT_NE(tap_endings_note(q, p.shake).find("2 of them taken once the bed had been landed for at least 10 s (Landed hold), "
+                                             "before the KE threshold and brought to rest"),
+            std::string::npos)
+      << tap_endings_note(q, p.shake);
+  bool logged = false;
+  for (const std::string& l : log) logged = logged || l.find("the held bed brought to rest (Quench held taps)") != std::string::npos;
+  EXPECT_TRUE(logged);
+  // Only with a hold: a quench without one is refused, naming the entry.
+  p.shake.landed_hold = 0.0;
+  p.shake.quench_held_taps = true;
+  try {
+    p.validate();
+    ADD_FAILURE() << "Quench held taps without a hold was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("quench held taps"), std::string::npos) << e.what();
+  }
+}
+
 // Cloud step factor: after a throw the bed is a dilute cloud for most of its flight.  Run there
 // at twice the step, the flight covers the same time in fewer steps, the wall's work (one
 // trajectory until the event's end) is dissipated as before but for the bed's own small change of

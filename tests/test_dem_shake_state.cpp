@@ -101,6 +101,8 @@ TEST(ShakeParts, CheckpointStateReadsBackBitForBit) {
     t.aloft = 5 - k;
     t.landed = k == 1;
     t.fast_forwarded = 7 * k;
+    t.quenched = k == 1;
+    t.quenched_energy = 1e-4 * k / 7.0;
     t.metrics = some_metrics(3 + k);
     st.taps.push_back(t);
   }
@@ -109,6 +111,7 @@ TEST(ShakeParts, CheckpointStateReadsBackBitForBit) {
   st.tap_escaped[0] = 2;
   st.tap_fast_forwarded = 3;
   st.escaped_energy = 1e-3 / 3.0;
+  st.quenched_energy = 1e-4 / 7.0;
   st.max_overlap = 0.024 * 0.25;
 
   const std::string text = shake_state_text(st);
@@ -145,6 +148,10 @@ TEST(ShakeParts, CheckpointStateReadsBackBitForBit) {
   EXPECT_EQ(b.escaped[1], 1);
   EXPECT_EQ(b.tap_escaped[0], 2);
   EXPECT_EQ(b.escaped_energy, st.escaped_energy);
+  EXPECT_EQ(b.quenched_energy, st.quenched_energy);
+  EXPECT_EQ(b.taps[1].quenched, true);
+  EXPECT_EQ(b.taps[0].quenched, false);
+  EXPECT_EQ(b.taps[1].quenched_energy, st.taps[1].quenched_energy);
   EXPECT_EQ(b.max_overlap, st.max_overlap);
 
   EXPECT_THROW(read_shake_state(R"({"format": "rubblequake-shake-state-1"})", "s.json"), InputError);

@@ -65,6 +65,8 @@ ShakeResult known_result() {
   t.escaped[0] = 2;
   t.escaped[2] = 1;
   t.aloft = 4;
+  t.quenched = true;
+  t.quenched_energy = 0.0625;
   t.metrics = sample(5.0);
   r.taps = {t};
   r.taps_not_at_rest = 1;
@@ -83,6 +85,7 @@ ShakeResult known_result() {
   r.escaped[0] = 6;
   r.escaped[1] = 1;
   r.escaped_energy = 0.125;
+  r.quenched_energy = 0.0625;
   r.escape_speed = 0.02;
   r.max_overlap_over_d = 0.015;
   r.stop_reason = "budget time";
@@ -144,6 +147,7 @@ TEST(SeriesColumns, TapsCsvHasOneRowPerTapInTheTableOrder) {
     t.metrics.zcom_medium = 0.5 + 0.1 * k;
     t.metrics.medium_upper = k;
     t.escaped[0] = 2 * k;
+    t.quenched = k == 1;
     r.taps.push_back(t);
   }
   write_taps_csv(r, f.string());
@@ -170,6 +174,7 @@ TEST(SeriesColumns, TapsCsvHasOneRowPerTapInTheTableOrder) {
     EXPECT_NEAR(std::stod(at("zcom_medium_normalized")), r.taps[k].metrics.zcom_medium, 1e-12);
     EXPECT_EQ(at("medium_upper"), std::to_string(k));
     EXPECT_EQ(at("escaped_S"), std::to_string(2 * k));
+    EXPECT_EQ(at("quenched"), k == 1 ? "1" : "0");
   }
   EXPECT_THROW(tap_column("zcom"), std::invalid_argument);
 }
@@ -192,7 +197,7 @@ TEST(ShakeResultJson, ShakeKeysAndValues) {
       "events_played", "events_elided",        "energy_elided_fraction", "gamma_elided_max",
       "speed_elided_max_m_per_s",
       "simulated_time_s", "taps",              "taps_not_at_rest",       "escape_speed_m_per_s",
-      "grains_escaped", "escaped_energy_J",    "max_overlap_over_d_s"};
+      "grains_escaped", "escaped_energy_J",    "quenched_energy_J",      "max_overlap_over_d_s"};
   EXPECT_EQ(keys_of(j), expected);
   EXPECT_EQ(j["events_played"], 2);
   EXPECT_EQ(j["events_elided"], 3);
@@ -204,6 +209,7 @@ TEST(ShakeResultJson, ShakeKeysAndValues) {
   EXPECT_EQ(j["escape_speed_m_per_s"].get<double>(), 0.02);
   EXPECT_EQ(j["grains_escaped"].dump(), R"({"S":6,"M":1,"L":0})");
   EXPECT_EQ(j["escaped_energy_J"].get<double>(), 0.125);
+  EXPECT_EQ(j["quenched_energy_J"].get<double>(), 0.0625);
   EXPECT_EQ(j["max_overlap_over_d_s"].get<double>(), 0.015);
   // the taps as taps_json writes them (docs/dem.md § 5)
   EXPECT_EQ(j["taps"].dump(), ordered_json::parse(taps_json(r.taps)).dump());
@@ -216,6 +222,8 @@ TEST(ShakeResultJson, ShakeKeysAndValues) {
   EXPECT_EQ(t["upper_layer"]["M"], 3);
   EXPECT_EQ(t["escaped"]["S"], 2);
   EXPECT_EQ(t["aloft"], 4);
+  EXPECT_EQ(t["quenched"], true);
+  EXPECT_EQ(t["quenched_energy_J"].get<double>(), 0.0625);
 }
 
 TEST(ShakeResultJson, RunAndMemberShowTheirOwnKeys) {
@@ -237,7 +245,7 @@ TEST(ShakeResultJson, RunAndMemberShowTheirOwnKeys) {
   EXPECT_EQ(member["cloud_time_s"].get<double>(), 300.5);
   EXPECT_FALSE(shake.contains("cloud_steps"));  // shake --json writes its own, beside steps
   for (const char* k : {"events_played", "events_elided", "gamma_elided_max", "speed_elided_max_m_per_s", "simulated_time_s", "taps", "taps_not_at_rest",
-                        "escape_speed_m_per_s", "grains_escaped", "escaped_energy_J", "max_overlap_over_d_s"})
+                        "escape_speed_m_per_s", "grains_escaped", "escaped_energy_J", "quenched_energy_J", "max_overlap_over_d_s"})
     EXPECT_EQ(member[k], shake[k]) << k;
 }
 
@@ -255,6 +263,7 @@ TEST(ShakeResultJson, MemberRoundTrips) {
   EXPECT_EQ(back.taps_not_at_rest, r.taps_not_at_rest);
   EXPECT_EQ(back.escape_speed, r.escape_speed);
   EXPECT_EQ(back.escaped_energy, r.escaped_energy);
+  EXPECT_EQ(back.quenched_energy, r.quenched_energy);
   for (int k = 0; k < 3; ++k) EXPECT_EQ(back.escaped[k], r.escaped[k]) << k;
   EXPECT_EQ(back.max_overlap_over_d, r.max_overlap_over_d);
   EXPECT_EQ(back.medium_total, r.medium_total);

@@ -4,7 +4,9 @@
 // times s; the time step follows, as the contact time of two fines over Steps per contact) and a
 // time-step factor f (the step times f: Steps per contact over f), and a Cloud step factor c
 // (--cloud-step: the flights' dilute clouds at c times the step; the bed is the one prepared for
-// s and f, shared with c = 1, so the variants are one trajectory until the first cloud).  For each variant and each of B
+// s and f, shared with c = 1, so the variants are one trajectory until the first cloud), and the
+// quench of held taps on or off (--quench 0,1: Quench held taps, with --landed-hold; the bed shared
+// too, one trajectory until the first held tap).  For each variant and each of B
 // beds (seeds 12345, 12346, ..., or from --first-seed; or exactly the seeds of --seeds), the bed is
 // prepared at rest at g_A with that variant's contacts
 // and step, then shaken with T taps: one wall period each at --gamma (A = Gamma g / omega^2),
@@ -23,7 +25,7 @@
 // variants with f = 1, the softest that keeps the outcome; writes tap_study.csv into --work (one
 // row per variant, bed and tap).
 //   dem_tap_study [--preset ci|quarter-laptop|laptop] [--beds B] [--first-seed S | --seeds S1,S2,...] [--taps T] [--gamma G]
-//                 [--frequency F] [--stiffness s1,s2,...] [--dt-factor f1,f2,...] [--cloud-step c1,c2,...]
+//                 [--frequency F] [--stiffness s1,s2,...] [--dt-factor f1,f2,...] [--cloud-step c1,c2,...] [--quench 0,1]
 //                 [--box-height H] [--gravity-radius R] [--landed-fraction F] [--landed-hold S] [--fast-forward]
 //                 [--prep-contacts scaled|reference]
 //                 [--work DIR]
@@ -65,6 +67,7 @@ namespace {
 
 struct Variant {
   double stiffness = 1, dt_factor = 1, cloud = 1;
+  bool quench = false;  ///< Quench held taps (--quench): the held taps brought to rest; the bed is shared
   /// The prepared bed's: a Cloud step factor changes only the flights after an event.
   std::string bed_label() const {
     std::ostringstream s;
@@ -75,6 +78,7 @@ struct Variant {
     std::ostringstream s;
     s << bed_label();
     if (cloud != 1) s << "-c" << cloud;
+    if (quench) s << "-q";
     return s.str();
   }
 };
@@ -129,6 +133,7 @@ DemParameters variant_parameters(const std::string& box_name, unsigned seed, con
   p.shake.landed_fraction = landed_fraction;
   p.shake.landed_hold = landed_hold;
   p.shake.fast_forward_flights = fast_forward;
+  p.shake.quench_held_taps = v.quench;
   p.validate();
   return p;
 }
@@ -188,6 +193,7 @@ int main(int argc, char** argv) {
     bool prep_reference = false, beds_given = false, first_given = false;
     std::vector<unsigned> seeds;  // --seeds; otherwise first_seed, first_seed + 1, ... (--beds of them)
     std::vector<double> stiffness = {1.0}, dt_factors = {1.0}, clouds = {1.0};
+    std::vector<bool> quenches = {false};
     for (int i = 1; i < argc; ++i) {
       const std::string a = argv[i];
       auto value = [&]() -> std::string {
@@ -209,6 +215,15 @@ int main(int argc, char** argv) {
       else if (a == "--stiffness") stiffness = study::positive_list(a, value());
       else if (a == "--dt-factor") dt_factors = study::positive_list(a, value());
       else if (a == "--cloud-step") clouds = study::positive_list(a, value());
+      else if (a == "--quench") {
+        quenches.clear();
+        std::stringstream list(value());
+        for (std::string item; std::getline(list, item, ',');) {
+          if (item != "0" && item != "1") throw InputError(a, "'" + item + "'", "0 (off), 1 (on) or 0,1 (both, paired on one bed)");
+          quenches.push_back(item == "1");
+        }
+        if (quenches.empty()) throw InputError(a, "an empty list", "0 (off), 1 (on) or 0,1 (both, paired on one bed)");
+      }
       else if (a == "--box-height") box_height = parse_double(a, value(), 1, 1e5, "1 ... 1e5 m");
       else if (a == "--gravity-radius") gravity_radius = parse_double(a, value(), -1, 1e7, "-1 (auto), 0 (uniform) or R > 0 m");
       else if (a == "--landed-fraction") landed_fraction = parse_double(a, value(), 0, 0.1, "0 ... 0.1");
@@ -222,7 +237,7 @@ int main(int argc, char** argv) {
       }
       else
         throw InputError(a, "unknown option",
-                         "--preset --beds --first-seed --seeds --taps --gamma --frequency --stiffness --dt-factor --cloud-step "
+                         "--preset --beds --first-seed --seeds --taps --gamma --frequency --stiffness --dt-factor --cloud-step --quench "
                          "--box-height --gravity-radius --landed-fraction --landed-hold --fast-forward --prep-contacts --work");
     }
     if (!seeds.empty() && (beds_given || first_given))
@@ -235,7 +250,8 @@ int main(int argc, char** argv) {
     std::vector<Variant> variants;
     for (double s : stiffness)
       for (double f : dt_factors)
-        for (double c : clouds) variants.push_back({s, f, c});
+        for (double c : clouds)
+          for (bool q : quenches) variants.push_back({s, f, c, q});
     // Every variant's parameters checked before any work (a stiffness or step out of range).
     for (const auto& v : variants) variant_parameters(box_name, first_seed, v, box_height, gravity_radius, landed_fraction, landed_hold,
                                                          fast_forward, prep_reference);
@@ -329,7 +345,7 @@ int main(int argc, char** argv) {
         << " --frequency " << frequency << " --gravity-radius " << gravity_radius << " --landed-fraction "
         << landed_fraction << " --landed-hold " << landed_hold << (fast_forward ? " --fast-forward" : "") << " --prep-contacts " << (prep_reference ? "reference" : "scaled") << "\n"
         << "stiffness_scale,dt_factor,bed_seed,tap,zcom_medium,medium_upper,large_upper,timestep_s,steps,wall_s,"
-           "max_overlap_over_d_s,escaped,taps_not_at_rest,cloud_step\n";
+           "max_overlap_over_d_s,escaped,taps_not_at_rest,cloud_step,quench\n";
     // zcom over beds after tap t (0 = before the first)
     auto zcoms = [&](std::size_t k, std::size_t t) {
       std::vector<double> z;
@@ -337,16 +353,17 @@ int main(int argc, char** argv) {
         if (t < r.zcom.size()) z.push_back(r.zcom[t]);
       return z;
     };
-    std::printf("| stiffness scale | dt factor | cloud step | time step (s) | steps per tap | wall per tap (s) | largest overlap / d_S |");
+    std::printf("| stiffness scale | dt factor | cloud step | quench | time step (s) | steps per tap | wall per tap (s) | largest overlap / d_S |");
     for (int t = 0; t <= ntaps; ++t) std::printf(t == 0 ? " z-COM(M)/depth at rest |" : " after tap %d |", t);
-    std::printf(" M, L in the upper layer after the last tap | escaped | keeps the outcome? |\n|---|---|---|---|---|---|---|");
+    std::printf(" M, L in the upper layer after the last tap | escaped | keeps the outcome? |\n|---|---|---|---|---|---|---|---|");
     for (int t = 0; t <= ntaps; ++t) std::printf("---|");
     std::printf("---|---|---|\n");
     double softest = 0;
     for (std::size_t k = 0; k < variants.size(); ++k) {
       const Variant& v = variants[k];
       if (!failed[k].empty()) {
-        std::printf("| %.4g | %.4g | %.4g | failed: %s |\n", v.stiffness, v.dt_factor, v.cloud, failed[k].c_str());
+        std::printf("| %.4g | %.4g | %.4g | %s | failed: %s |\n", v.stiffness, v.dt_factor, v.cloud, v.quench ? "on" : "off",
+                    failed[k].c_str());
         continue;
       }
       double steps = 0, wall_v = 0, dt = 0, overlap = 0, m_last = 0, l_last = 0;
@@ -363,7 +380,7 @@ int main(int argc, char** argv) {
         for (std::size_t t = 0; t < r.zcom.size(); ++t)
           csv << v.stiffness << "," << v.dt_factor << "," << seeds[static_cast<std::size_t>(&r - runs[k].data())] << "," << t << "," << r.zcom[t]
               << "," << r.m_upper[t] << "," << r.l_upper[t] << "," << r.timestep << "," << r.steps << "," << r.wall << ","
-              << r.max_overlap_over_d << "," << r.escaped << "," << r.taps_not_at_rest << "," << v.cloud << "\n";
+              << r.max_overlap_over_d << "," << r.escaped << "," << r.taps_not_at_rest << "," << v.cloud << "," << v.quench << "\n";
       }
       bool keeps = beds > 1;  // one bed has no spread to compare against
       std::string worst = beds > 1 ? "" : "one bed: no spread";
@@ -377,8 +394,9 @@ int main(int argc, char** argv) {
           if (worst.empty()) worst = b;
         }
       }
-      if (k > 0 && keeps && v.dt_factor == 1.0 && v.cloud == 1.0 && (softest == 0 || v.stiffness < softest)) softest = v.stiffness;
-      std::printf("| %.4g | %.4g | %.4g | %.4g | %.4g | %.1f | %.3g |", v.stiffness, v.dt_factor, v.cloud, dt, steps, wall_v, overlap);
+      if (k > 0 && keeps && v.dt_factor == 1.0 && v.cloud == 1.0 && !v.quench && (softest == 0 || v.stiffness < softest)) softest = v.stiffness;
+      std::printf("| %.4g | %.4g | %.4g | %s | %.4g | %.4g | %.1f | %.3g |", v.stiffness, v.dt_factor, v.cloud, v.quench ? "on" : "off", dt,
+                  steps, wall_v, overlap);
       for (int t = 0; t <= ntaps; ++t) std::printf(" %.3f +- %.3f |", study::mean(zcoms(k, t)), study::sdev(zcoms(k, t)));
       std::printf(" %.2g, %.2g | %ld | %s |\n", m_last, l_last, escaped,
                   k == 0 ? "reference" : keeps ? "yes" : worst.c_str());

@@ -268,6 +268,59 @@ struct Bin::Impl {
     return l;
   }
 
+  // Quench held taps.  A grain in free flight is one on which no contact acts: its force at the
+  // last step is its weight alone (to 1e-3 of it; gravity's fix is in the force LAMMPS keeps after
+  // a run).  `free_flag` defines the atom-style variable rqqfree, 1 for such a grain.
+  void free_flag() {
+    const std::string weight = gravity_radius > 0 ? "v_rqgz" : "-mass*" + num(gravity);
+    lmp->command("variable rqqfree atom \"abs(fx)+abs(fy)+abs(fz-(" + weight + "))<" + num(1e-3 * gravity) + "*mass\"");
+  }
+  static std::string below(double top) { return std::isfinite(top) ? "(z<=" + num(top) + ")" : std::string("1"); }
+  // Every grain whose centre is at most `top` above the wall and which touches another grain or
+  // the wall is stopped, velocity and spin set to zero: the grains in free flight fly on (stopped
+  // in the air they would hang there, and read as at rest), and so do the fines above `top`.
+  // Returns the kinetic energy so removed, J (as kinetic_energy() counts it).
+  double quench(double top) {
+    const double before = kinetic_energy();
+    free_flag();
+    lmp->command("variable rqqstop atom \"" + below(top) + "*(v_rqqfree==0)\"");
+    lmp->command("group rqquench variable rqqstop");
+    lmp->command("velocity rqquench set 0.0 0.0 0.0 units box");
+    lmp->command("set group rqquench omega 0.0 0.0 0.0");
+    lmp->command("group rqquench delete");
+    return before - kinetic_energy();
+  }
+  // The held bed as the quench judges it: of the grains at most `top` above the wall, the KE ratio
+  // (as ke_ratio, over all grains' count) of those touching a grain or the wall, and how many M or
+  // L and how many fines are in free flight (the same test as free_flag, on the gathered forces).
+  struct QuenchSurvey {
+    double ratio_touching = 0.0;
+    long boulders_flying = 0, fines_flying = 0;
+  };
+  QuenchSurvey quench_survey(double top) {
+    const auto x = lmp->gather("x", 3), v = lmp->gather("v", 3), w = lmp->gather("omega", 3), f = lmp->gather("f", 3),
+               m = lmp->gather("rmass", 1), r = lmp->gather("radius", 1);
+    const double r_fine = 0.5 * p.bed.classes[0].diameter * (1.0 + p.bed.size_spread);
+    QuenchSurvey q;
+    double e = 0.0;
+    for (size_t i = 0; i < m.size(); ++i) {
+      const double zi = x[3 * i + 2];
+      if (zi > top) continue;
+      const double weight = gravity_radius > 0 ? -m[i] * gravity * std::pow(gravity_radius / (gravity_radius + zi), 2)
+                                               : -m[i] * gravity;
+      const bool flying = std::abs(f[3 * i]) + std::abs(f[3 * i + 1]) + std::abs(f[3 * i + 2] - weight) < 1e-3 * gravity * m[i];
+      if (flying) {
+        ++(r[i] > r_fine ? q.boulders_flying : q.fines_flying);
+        continue;
+      }
+      const double v2 = v[3 * i] * v[3 * i] + v[3 * i + 1] * v[3 * i + 1] + v[3 * i + 2] * v[3 * i + 2];
+      const double w2 = w[3 * i] * w[3 * i] + w[3 * i + 1] * w[3 * i + 1] + w[3 * i + 2] * w[3 * i + 2];
+      e += 0.5 * m[i] * v2 + 0.5 * 0.4 * m[i] * r[i] * r[i] * w2;
+    }
+    q.ratio_touching = e / (lmp->natoms() * fine_mass() * gravity * p.bed.classes[0].diameter);
+    return q;
+  }
+
   double potential_energy(double g) {
     const auto x = lmp->gather("x", 3), m = lmp->gather("rmass", 1);
     double e = 0.0;
@@ -1142,7 +1195,7 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
           s.landing(p.shake.gravity, top, p.shake.fast_forward_flights, p.shake.fast_forward_flights ? &gathered : nullptr);
       const SettleVerdict verdict = settle_verdict(landing, p.shake.settle_ke_threshold, p.shake.landed_fraction);
       const bool settled = verdict.settled;
-      const double ratio = verdict.ratio;
+      double ratio = verdict.ratio;  // the quench of a held tap updates it
       long aloft = verdict.aloft;
       // The landed hold: the bed landed (bed_landed: on the wall again, its depth back within
       // kLandedDepthTolerance of its depth at rest) at every sample of the last Landed hold s.  The
@@ -1176,6 +1229,61 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
         }
       }
       if (!forwarded && (settled || held || st.settle_time >= st.settle_limit)) {
+        // Quench held taps: the held bed brought to rest before it is measured (the next impact
+        // comes years later).
+        bool quenched = false;
+        double quenched_energy = 0.0;
+        if (held && p.shake.quench_held_taps) {
+          // Every contact time the grains below top that touch another or the wall are stopped:
+          // the bed is held where it is (its elastic energy drained, as the preparation drains its
+          // beds), while a grain in free flight (a fine in a bounce, an M caught mid-bounce) flies
+          // on until it lands, and is stopped there.  Until no grain below top flies and the
+          // touching grains' KE ratio meets the threshold, checked every fourth stop; at most
+          // kQuenchTime s.
+          const double ratio_held = ratio, time_held = st.settle_time;
+          const long contact_steps = std::max<long>(1, std::lround(p.shake.steps_per_contact));
+          int stops = 0;
+          Impl::QuenchSurvey survey;  // the bed below top: the touching grains' KE, the grains in free flight
+          bool sampled = false;       // the series has a sample of the bed as it is now
+          s.set_timestep(dt);
+          double next_sample = st.settle_time + max_chunk * dt;
+          for (;;) {
+            quenched_energy += s.quench(top);
+            run_chunk(contact_steps, false);
+            st.settle_time += contact_steps * s.dt;
+            sampled = false;
+            if (++stops % 4 != 0) continue;
+            survey = s.quench_survey(top);
+            if (survey.ratio_touching < p.shake.settle_ke_threshold && survey.boulders_flying == 0 && survey.fines_flying == 0) {
+              quenched = true;
+              break;
+            }
+            if (st.settle_time - time_held >= kQuenchTime) break;
+            if (st.settle_time >= next_sample) {  // the series keeps its sample interval
+              record();
+              sampled = true;
+              next_sample += max_chunk * dt;
+            }
+          }
+          {
+            const LandingCounts lq = s.landing(p.shake.gravity, top);
+            ratio = settle_verdict(lq, p.shake.settle_ke_threshold, p.shake.landed_fraction).ratio;
+            aloft = lq.aloft;
+          }
+          if (!sampled) record();  // the tap's sample (its wall contacts, for the next landing)
+          st.quenched_energy += quenched_energy;
+          if (hooks.log)
+            hooks.log("settle after event " + std::to_string(st.event + 1) + ": the held bed " +
+                      (quenched ? std::string("brought to rest") : std::string("NOT brought to rest")) +
+                      " (Quench held taps): KE ratio " + format_number(ratio_held) + " -> " + format_number(survey.ratio_touching) +
+                      " of the grains in contact (" + format_number(ratio) + " of all)" +
+                      " in " + std::to_string(stops) + " stops and " + format_number(st.settle_time - time_held) + " s, " +
+                      format_number(quenched_energy) + " J removed" +
+                      (survey.boulders_flying + survey.fines_flying > 0
+                           ? ", " + std::to_string(survey.boulders_flying) + " M or L and " + std::to_string(survey.fines_flying) +
+                                 " fines still in flight below top after " + format_number(kQuenchTime) + " s"
+                           : std::string()));
+        }
         if (hooks.log)
           hooks.log("settle after event " + std::to_string(st.event + 1) + ": " +
                     (settled ? (aloft > 0 ? "the bed has landed (" + std::to_string(aloft) + " fines still aloft)"
@@ -1193,6 +1301,8 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
                     ")");
         st.tap_cloud_time = 0.0;
         record_tap(ev, settled, aloft, held);
+        st.taps.back().quenched = quenched;
+        st.taps.back().quenched_energy = quenched_energy;
         st.settling = false;
         st.settle_time = 0.0;
         st.landed_at = -1.0;
@@ -1303,6 +1413,7 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
   r.stop_reason = st.stop_reason;
   for (int k = 0; k < 3; ++k) r.escaped[k] = st.escaped[k];
   r.escaped_energy = st.escaped_energy;
+  r.quenched_energy = st.quenched_energy;
   r.escape_speed = v_esc;
   r.max_overlap = st.max_overlap;
   r.max_overlap_over_d = st.max_overlap / p.bed.classes[0].diameter;
@@ -1469,6 +1580,10 @@ std::string tap_endings_note(const ShakeResult& r, const ShakeSpec& shake) {
   if (landed > 0)
     s += ", " + std::to_string(landed) + " of them taken once the bed had been landed for at least " +
          format_number(shake.landed_hold) + " s (Landed hold), before the KE threshold";
+  const auto quenched = std::count_if(r.taps.begin(), r.taps.end(), [](const Tap& t) { return t.quenched; });
+  if (quenched > 0)
+    s += std::string(quenched == landed ? " and" : ", " + std::to_string(quenched) + " of these") +
+         " brought to rest by stopping the bed's grains (Quench held taps)";
   long forwarded = 0;
   for (const Tap& t : r.taps) forwarded += t.fast_forwarded;
   if (forwarded > 0)
@@ -1570,7 +1685,9 @@ std::string outcome_sentence(const ShakeResult& r, const ShakingSchedule& schedu
     s << "the M boulders' height changed (z-COM(M)/depth " << f(a.zcom_medium) << " -> " << f(z.zcom_medium)
       << ") with the upper-layer counts unchanged";
   s << (!r.taps.empty() && !outcome_tap && shake.between_events == "settle" ? ", measured with the bed still moving"
-        : !r.taps.empty() && r.taps.back().landed ? ", measured at least " + f(shake.landed_hold) + " s after the bed landed"
+        : !r.taps.empty() && r.taps.back().landed
+            ? ", measured at least " + f(shake.landed_hold) + " s after the bed landed" +
+                  (r.taps.back().quenched ? std::string(" and brought to rest") : std::string())
                                                   : "");
   const long escaped = r.escaped[0] + r.escaped[1] + r.escaped[2];
   if (escaped > 0)

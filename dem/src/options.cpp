@@ -153,6 +153,8 @@ void ShakeSpec::validate() const {
   require_in_range("landed fraction", landed_fraction, 0.0, 0.1, "");
   require_in_range("landed hold", landed_hold, 0.0, 1e7, "s");
   require_in_range("cloud step factor", cloud_step_factor, 1.0, 4.0, "");
+  if (quench_held_taps && !(landed_hold > 0))
+    throw InputError("quench held taps", "true with Landed hold 0 (no tap is held)", "false, or Landed hold > 0 s");
   if (between_events != "settle" && between_events != "immediate")
     throw InputError("between events", "'" + between_events + "'", "settle | immediate");
   if (duration_rounding != "half periods" && duration_rounding != "exact" && duration_rounding != "energy")

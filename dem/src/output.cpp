@@ -60,6 +60,7 @@ const std::vector<TapColumn> kTapColumns = {
     {"aloft", "1", [](const Tap& t) { return static_cast<double>(t.aloft); }, true},
     {"landed", "1", [](const Tap& t) { return t.landed ? 1.0 : 0.0; }, true},
     {"fast_forwarded", "1", [](const Tap& t) { return static_cast<double>(t.fast_forwarded); }, true},
+    {"quenched", "1", [](const Tap& t) { return t.quenched ? 1.0 : 0.0; }, true},
 };
 }  // namespace
 
@@ -77,7 +78,7 @@ void write_taps_csv(const ShakeResult& r, const std::string& path) {
   const std::string tmp = path + ".tmp";
   {
     std::ofstream out(tmp);
-    out << "# rubblequake: the bed measured after each played event (tap), at rest unless at_rest = 0 (landed = 1: Landed hold s after landing; docs/dem.md)\n";
+    out << "# rubblequake: the bed measured after each played event (tap), at rest unless at_rest = 0 (landed = 1: Landed hold s after landing; quenched = 1: then brought to rest; docs/dem.md)\n";
     const char* sep = "";
     for (const auto& c : kTapColumns) {
       out << sep << c.name;

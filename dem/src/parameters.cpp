@@ -111,6 +111,14 @@ void visit(D& d, F& f) {
         "A tap may also be taken this long after the bed has landed (on the wall with half its resting wall "
         "contacts, its depth back within 10 % of its depth at rest), before Settle KE threshold is met; taps[].landed marks it.  "
         "0: off, s.");
+    f("Quench held taps", d.shake.quench_held_taps, P::Bool(),
+        "Bring a tap Landed hold takes to rest before it is measured and before the next event (impacts come years "
+        "apart): every grain within two largest-grain diameters above the bed's surface before the event and touching "
+        "another or the wall stopped (velocity and spin zero; grains in free flight fly on) four times a contact time "
+        "apart, then the bed settled freely until the KE ratio is below Settle KE threshold and no grain there is in "
+        "flight (at most 20 sample intervals; at most 5 such rounds).  Without it the next event throws fines still bouncing, and a "
+        "boulder may be measured mid-bounce.  quenched_energy_J counts the kinetic energy removed, taps[].quenched "
+        "marks the tap.  Needs Landed hold > 0.");
     f("Fast-forward flights", d.shake.fast_forward_flights, P::Bool(),
         "When the bed below is done (at rest, or landed for Landed hold) and only fines are still in free flight "
         "above it, move them along their flights (exact in the bin's field) to just above the grain each would first "

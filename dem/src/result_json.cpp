@@ -46,7 +46,9 @@ ojson tap_json(const Tap& t) {
                {"upper_layer", {{"M", t.metrics.medium_upper}, {"L", t.metrics.large_upper}}},
                {"escaped", counts_sml(t.escaped)},
                {"aloft", t.aloft},
-               {"fast_forwarded", t.fast_forwarded}};
+               {"fast_forwarded", t.fast_forwarded},
+               {"quenched", t.quenched},
+               {"quenched_energy_J", num(t.quenched_energy)}};
 }
 
 ojson taps_array(const std::vector<Tap>& taps) {
@@ -71,6 +73,8 @@ Tap tap_of(const ojson& t) {
   if (t.contains("escaped")) read_sml(t.at("escaped"), a.escaped);
   a.aloft = t.value("aloft", 0L);
   a.fast_forwarded = t.value("fast_forwarded", 0L);
+  a.quenched = t.value("quenched", false);
+  if (t.contains("quenched_energy_J")) a.quenched_energy = num_of(t.at("quenched_energy_J"));
   return a;
 }
 
@@ -110,6 +114,8 @@ const std::vector<Key> kKeys = {
      [](const ojson& j, ShakeResult& r) { read_sml(j, r.escaped); }},
     {"escaped_energy_J", kAll, [](const ShakeResult& r) { return num(r.escaped_energy); },
      [](const ojson& j, ShakeResult& r) { r.escaped_energy = num_of(j); }},
+    {"quenched_energy_J", kAll, [](const ShakeResult& r) { return num(r.quenched_energy); },
+     [](const ojson& j, ShakeResult& r) { r.quenched_energy = num_of(j); }},
     {"max_overlap_over_d_s", kAll, [](const ShakeResult& r) { return num(r.max_overlap_over_d); },
      [](const ojson& j, ShakeResult& r) { r.max_overlap_over_d = num_of(j); }},
     // what a member records besides (shake --json and result.json place these among their own keys)

@@ -96,6 +96,10 @@ ShakeState from_json(const json& j) {
     if (t.size() > 8) tap.aloft = t.at(8);
     if (t.size() > 9) tap.landed = t.at(9);
     if (t.size() > 10) tap.fast_forwarded = t.at(10);
+    if (t.size() > 12) {
+      tap.quenched = t.at(11);
+      tap.quenched_energy = number_from_json(t.at(12));
+    }
     st.taps.push_back(tap);
   }
   if (j.contains("escaped"))  // absent in checkpoints written before escape was counted
@@ -104,6 +108,7 @@ ShakeState from_json(const json& j) {
       st.tap_escaped[k] = j.at("tap_escaped").at(k);
     }
   if (j.contains("escaped_energy")) st.escaped_energy = number_from_json(j.at("escaped_energy"));
+  if (j.contains("quenched_energy")) st.quenched_energy = number_from_json(j.at("quenched_energy"));  // Quench held taps
   if (j.contains("max_overlap")) st.max_overlap = number_from_json(j.at("max_overlap"));
   if (j.contains("tap_fast_forwarded")) st.tap_fast_forwarded = j.at("tap_fast_forwarded");
   if (j.contains("cloud")) {  // absent in checkpoints written before Cloud step factor
@@ -153,7 +158,8 @@ std::string shake_state_text(const ShakeState& st) {
   json taps = json::array();
   for (const Tap& t : st.taps)
     taps.push_back({t.event, num(t.gamma), num(t.time), num(t.settle_limit), num(t.up_speed), t.at_rest,
-                    metrics_json(t.metrics), {t.escaped[0], t.escaped[1], t.escaped[2]}, t.aloft, t.landed, t.fast_forwarded});
+                    metrics_json(t.metrics), {t.escaped[0], t.escaped[1], t.escaped[2]}, t.aloft, t.landed, t.fast_forwarded,
+                    t.quenched, num(t.quenched_energy)});
   j["taps"] = taps;
   j["escaped"] = {st.escaped[0], st.escaped[1], st.escaped[2]};
   j["tap_escaped"] = {st.tap_escaped[0], st.tap_escaped[1], st.tap_escaped[2]};
@@ -163,6 +169,7 @@ std::string shake_state_text(const ShakeState& st) {
   j["cloud_time"] = num(st.cloud_time);
   j["tap_cloud_time"] = num(st.tap_cloud_time);
   j["escaped_energy"] = num(st.escaped_energy);
+  j["quenched_energy"] = num(st.quenched_energy);
   j["max_overlap"] = num(st.max_overlap);
   return j.dump() + "\n";
 }

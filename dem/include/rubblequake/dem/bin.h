@@ -81,6 +81,10 @@ struct Tap {
   long escaped[3] = {0, 0, 0};  ///< S, M, L grains that left the body during this tap (ShakeSpec::escape_speed)
   long aloft = 0;             ///< fines still in flight when the tap was taken (ShakeSpec::landed_fraction; 0: every grain at rest)
   long fast_forwarded = 0;    ///< fines moved along their free flights to the bed before the tap (ShakeSpec::fast_forward_flights)
+  /// Brought to rest before it was measured (ShakeSpec::quench_held_taps): a held tap whose grains
+  /// below `top` were stopped, and settled, until the KE ratio met the threshold.
+  bool quenched = false;
+  double quenched_energy = 0;  ///< the kinetic energy so removed at this tap, J
   Metrics metrics;            ///< z-COM(M)/depth, M and L in the upper layer, depth, ...
 };
 
@@ -105,6 +109,8 @@ struct ShakeResult {
   /// escape_speed), and the kinetic + potential energy they carried away, J.
   long escaped[3] = {0, 0, 0};
   double escaped_energy = 0;
+  /// Kinetic energy removed by bringing held taps to rest (ShakeSpec::quench_held_taps), J.
+  double quenched_energy = 0;
   double escape_speed = 0;      ///< the escape speed used, m/s (0: no removal)
   /// The largest contact overlap at the samples (every output interval), m, and over d_S; a run
   /// above kOverlapWarning logs a warning (too soft for its shaking).
@@ -124,7 +130,7 @@ struct ShakeResult {
   // energy is left out of the balance; tangential_bound bounds it (the larger of start and end).
   double wall_work = 0, kinetic_change = 0, potential_change = 0, elastic_change = 0;
   double tangential_bound = 0;
-  double dissipated() const { return wall_work - kinetic_change - potential_change - elastic_change - escaped_energy; }
+  double dissipated() const { return wall_work - kinetic_change - potential_change - elastic_change - escaped_energy - quenched_energy; }
 };
 
 /// Largest overlap / d_S a run may reach at its samples without a warning: 5 % of a fine's

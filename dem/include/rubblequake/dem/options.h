@@ -108,6 +108,12 @@ inline constexpr double kLandedDepthTolerance = 0.10;
 /// bed's or less, its collisions few and binary.
 inline constexpr double kCloudDepthFactor = 3.0;
 
+/// A held tap is brought to rest (ShakeSpec::quench_held_taps) in at most this much simulated
+/// time, s: the longest free flight below `top` (two of the largest diameters, 3 m of the presets'
+/// L boulder, above the surface) lasts 2 sqrt(2 * 3 m / g_A) = 531 s.  A bed with a grain still
+/// in flight below `top`, or above the KE threshold, is then measured as it is and the log says so.
+inline constexpr double kQuenchTime = 600.0;
+
 struct ShakeSpec {
   double gravity = 8.5e-5;              ///< g_A at the patch, m/s^2
   /// Largest amplitude an event is played with, m (0: none: a schedule whose events plus
@@ -164,6 +170,19 @@ struct ShakeSpec {
   /// within 0.006 of its at-rest value 900 s after landing, while the KE threshold takes another
   /// ~2,000 s of packed steps (docs/dem.md section 9).  Tap::landed marks such a tap.  0: off, s.
   double landed_hold = 0.0;
+  /// A tap the landed hold takes is brought to rest before it is measured and before the next
+  /// event.  Impacts come years apart, so the bed the next one finds is at rest; a held tap is not:
+  /// at Gamma_3 on `ci` its KE ratio is 0.1-1, most of it fines bouncing up to ~1 m over the surface
+  /// (the fast-forwarded fines land at ~0.16 m/s), and now and then an M caught mid-bounce.  Every
+  /// contact time (Steps per contact steps) each grain at most `top` above the wall (two of the
+  /// bed's largest diameters over its surface before the event) that touches another grain or the
+  /// wall is stopped, velocity and spin set to zero: the bed is held where it is while a grain in
+  /// free flight flies on until it lands, and is stopped there (stopped in the air it would hang
+  /// there).  Until no grain below `top` is in free flight and the KE ratio of the touching ones is
+  /// below settle_ke_threshold (at most kQuenchTime s).  The kinetic energy so removed is
+  /// ShakeResult::quenched_energy (taken out of the dissipation); Tap::quenched marks the tap.  Only
+  /// with landed_hold > 0; docs/dem.md section 9, "Bringing a held tap to rest".
+  bool quench_held_taps = false;
   /// Fines in free flight over a bed that is otherwise done (the grains below `top` at rest, or
   /// landed for landed_hold) are moved along their flights to just above the grain they would first
   /// come to (fast_forward_flights in shake_state.h: exact in the bin's field), and land there in the

@@ -20,7 +20,7 @@ enum class ResultJson {
 ///   events_played, events_elided, energy_elided_fraction (shake, run; energy_elided /
 ///   energy_total, 0 without energy), energy_elided_J_per_kg (member), gamma_elided_max, speed_elided_max_m_per_s,
 ///   simulated_time_s, taps (taps_json), taps_not_at_rest, escape_speed_m_per_s,
-///   grains_escaped {"S", "M", "L"}, escaped_energy_J (shake), max_overlap_over_d_s,
+///   grains_escaped {"S", "M", "L"}, escaped_energy_J, quenched_energy_J (Quench held taps), max_overlap_over_d_s,
 /// and for a member also the result keys the run reads back: events_total, boulders_total
 /// {"M", "L"}, energy_fraction_delivered, shaken_time_s, stop_reason, steps.
 /// `shake --json` and result.json place this object's keys, in order, among their own.

@@ -41,7 +41,8 @@ struct TapColumn {
 /// run's simulated time at the measurement), at_rest (1/0), settle_limit_s, up_speed_m_per_s,
 /// zcom_medium_normalized, depth_m, medium_upper, large_upper, escaped_S, escaped_M, escaped_L,
 /// aloft, landed (1/0: taken Landed hold s after the bed landed), fast_forwarded (fines moved along
-/// their free flights to the bed before the tap: Fast-forward flights).  The tap's number is its row's; the value function of "tap" returns 0.
+/// their free flights to the bed before the tap: Fast-forward flights), quenched (1/0: a held tap brought
+/// to rest before it was measured: Quench held taps).  The tap's number is its row's; the value function of "tap" returns 0.
 const std::vector<TapColumn>& tap_columns();
 /// The 1-based number of the column `name` in taps.csv; std::invalid_argument when none.
 int tap_column(const std::string& name);

@@ -50,6 +50,7 @@ struct ShakeState {
   double cloud_time = 0.0;           ///< simulated time run at it so far, s
   double tap_cloud_time = 0.0;       ///< of it, since the last tap, s
   double escaped_energy = 0.0;       ///< J carried away
+  double quenched_energy = 0.0;      ///< J removed bringing held taps to rest (ShakeSpec::quench_held_taps)
   double max_overlap = 0.0;          ///< the largest contact overlap at the samples, m
 };
 
