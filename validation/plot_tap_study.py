@@ -2,7 +2,10 @@
 """The at-rest outcome of a tap study against the tap: z-COM(M)/depth of every bed after each tap
 (0 = the bed before the first), the mean over the beds, and the boulders in the upper layer; one
 panel per variant (stiffness scale, time-step factor) of dem_tap_study's tap_study.csv, every row of
-panels on one y-scale.
+panels on one y-scale.  A variant is a stiffness scale, a time-step factor, a cloud step factor and
+the quench of held taps (the last two where the file has their columns).  The y-axis says how the
+taps were taken: at rest (followed to rest), or held (--landed-hold > 0: at the hold's end; with
+the quench, brought to rest there).
 
     python3 validation/plot_tap_study.py WORK/tap_study.csv OUT.png [TITLE]
 
@@ -32,12 +35,18 @@ def main(argv):
     if len(argv) < 3:
         raise SystemExit(__doc__)
     head, rows = read(argv[1])
-    variants = sorted({(float(r["stiffness_scale"]), float(r["dt_factor"])) for r in rows}, reverse=True)
+    def variant(r):
+        return (float(r["stiffness_scale"]), float(r["dt_factor"]), float(r.get("cloud_step") or 1),
+                int(r.get("quench") or 0))
+
+    variants = sorted({variant(r) for r in rows}, key=lambda v: (-v[0], -v[1], v[2], v[3]))
+    held = "--landed-hold" in head and "--landed-hold 0 " not in head + " "
     # One y-scale per row, so that the variants compare by eye.
     fig, axes = plt.subplots(2, len(variants), figsize=(max(8, 3.6 * len(variants)), 7), sharex=True, sharey="row",
                              squeeze=False)
-    for k, (s, f) in enumerate(variants):
-        mine = [r for r in rows if float(r["stiffness_scale"]) == s and float(r["dt_factor"]) == f]
+    for k, v in enumerate(variants):
+        s, f, cloud, q = v
+        mine = [r for r in rows if variant(r) == v]
         seeds = sorted({int(r["bed_seed"]) for r in mine})
         z_ax, n_ax = axes[0][k], axes[1][k]
         series = []
@@ -53,8 +62,10 @@ def main(argv):
         n = min(len(z) for z in series)
         mean = np.mean([z[:n] for z in series], axis=0)
         z_ax.plot(range(n), mean, "k-", lw=2.5, label="mean of %d beds" % len(seeds))
-        z_ax.set_title("stiffness x %g, dt x %g" % (s, f))
-        z_ax.set_ylabel("z-COM(M) / depth, at rest")
+        z_ax.set_title("stiffness x %g, dt x %g" % (s, f) + (", cloud step x %g" % cloud if cloud != 1 else "")
+                       + (", quenched" if q else ""))
+        z_ax.set_ylabel("z-COM(M) / depth, " + ("at rest" if not held else "brought to rest at the hold's end" if q
+                                                 else "at the hold's end (not at rest)"))
         z_ax.grid(alpha=0.3)
         z_ax.legend(fontsize=7)
         n_ax.set_xlabel("tap (0: before the first)")
