@@ -42,7 +42,7 @@ def main(argv):
     variants = sorted({variant(r) for r in rows}, key=lambda v: (-v[0], -v[1], v[2], v[3]))
     held = "--landed-hold" in head and "--landed-hold 0 " not in head + " "
     # One y-scale per row, so that the variants compare by eye.
-    fig, axes = plt.subplots(2, len(variants), figsize=(max(8, 3.6 * len(variants)), 7), sharex=True, sharey="row",
+    fig, axes = plt.subplots(2, len(variants), figsize=(max(8, 4.6 * len(variants)), 7), sharex=True, sharey="row",
                              squeeze=False)
     for k, v in enumerate(variants):
         s, f, cloud, q = v
@@ -64,8 +64,8 @@ def main(argv):
         z_ax.plot(range(n), mean, "k-", lw=2.5, label="mean of %d beds" % len(seeds))
         z_ax.set_title("stiffness x %g, dt x %g" % (s, f) + (", cloud step x %g" % cloud if cloud != 1 else "")
                        + (", quenched" if q else ""))
-        z_ax.set_ylabel("z-COM(M) / depth, " + ("at rest" if not held else "brought to rest at the hold's end" if q
-                                                 else "at the hold's end (not at rest)"))
+        z_ax.set_ylabel("z-COM(M) / depth: " + ("at rest" if not held else "held, then brought to rest" if q
+                                                 else "held (not at rest)"))
         z_ax.grid(alpha=0.3)
         z_ax.legend(fontsize=7)
         n_ax.set_xlabel("tap (0: before the first)")
