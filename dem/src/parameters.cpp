@@ -113,10 +113,10 @@ void visit(D& d, F& f) {
         "0: off, s.");
     f("Quench held taps", d.shake.quench_held_taps, P::Bool(),
         "Bring a tap Landed hold takes to rest before it is measured and before the next event (impacts come years "
-        "apart): every grain within two largest-grain diameters above the bed's surface before the event and touching "
-        "another or the wall stopped (velocity and spin zero; grains in free flight fly on) four times a contact time "
-        "apart, then the bed settled freely until the KE ratio is below Settle KE threshold and no grain there is in "
-        "flight (at most 20 sample intervals; at most 5 such rounds).  Without it the next event throws fines still bouncing, and a "
+        "apart): every contact time, each grain within two largest-grain diameters above the bed's surface before the "
+        "event that touches another or the wall is stopped (velocity and spin zero), while a grain in free flight flies "
+        "on until it lands and is stopped there; until no grain there is in flight and the touching grains' KE ratio "
+        "is below Settle KE threshold, at most 600 s.  Without it the next event throws fines still bouncing, and a "
         "boulder may be measured mid-bounce.  quenched_energy_J counts the kinetic energy removed, taps[].quenched "
         "marks the tap.  Needs Landed hold > 0.");
     f("Fast-forward flights", d.shake.fast_forward_flights, P::Bool(),
