@@ -1125,10 +1125,13 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
     return sum;
   };
   // The bed after an event: a tap, measured now.
-  auto record_tap = [&](const ShakingEvent& ev, bool at_rest, long aloft, bool landed) {
+  auto record_tap = [&](const ShakingEvent& ev, bool at_rest, long aloft, bool landed, bool quenched = false,
+                        double quenched_energy = 0.0) {
     Tap t;
     t.aloft = aloft;
     t.landed = landed && !at_rest;
+    t.quenched = quenched;
+    t.quenched_energy = quenched_energy;
     t.fast_forwarded = st.tap_fast_forwarded;
     st.tap_fast_forwarded = 0;
     t.event = static_cast<long>(fg[st.event]);
@@ -1300,9 +1303,7 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
                                            : std::string()) +
                     ")");
         st.tap_cloud_time = 0.0;
-        record_tap(ev, settled, aloft, held);
-        st.taps.back().quenched = quenched;
-        st.taps.back().quenched_energy = quenched_energy;
+        record_tap(ev, settled, aloft, held, quenched, quenched_energy);
         st.settling = false;
         st.settle_time = 0.0;
         st.landed_at = -1.0;
