@@ -423,6 +423,7 @@ int run_shake(const std::vector<std::string>& in_args) {
   j["cloud_time_s"] = r.cloud_time;
   j["cloud_step_factor"] = p.shake.cloud_step_factor;
   j["quench_held_taps"] = p.shake.quench_held_taps;  // quenched_energy_J: what it removed
+  j["quench_settle_s"] = p.shake.quench_settle;
   j["wall_work_J"] = r.wall_work;
   j["kinetic_change_J"] = r.kinetic_change;
   j["potential_change_J"] = r.potential_change;

@@ -15,6 +15,8 @@ set(cases
   "--cloud-step 1,8|cloud step factor"
   "--quench 0,2|--quench"
   "--quench 1|quench held taps"
+  "--quench-settle 300 --landed-hold 600|--quench-settle"
+  "--quench 1 --landed-hold 600 --quench-settle -5|--quench-settle"
   "--frobnicate 1|unknown option")
 foreach(c IN LISTS cases)
   string(FIND "${c}" "|" bar)

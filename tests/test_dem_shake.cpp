@@ -577,7 +577,9 @@ TEST(DemShake, ALandedHoldTakesTheTapBeforeTheBedIsQuiteAtRest) {
 // where it touches), no grain still flies, within tens of seconds where the bed followed to rest
 // takes hundreds, and the quench leaves the boulders where they were held (what the bed would do in
 // the 270 s it still takes to come to rest is the hold's question, section 9 of docs/dem.md): the
-// stopped bed cannot move, and only the grains in a bounce, here fines, land meanwhile.
+// stopped bed cannot move, and only the grains in a bounce, here fines, land meanwhile.  A fourth
+// run adds Quench settle time: the quenched bed is then followed freely until it meets the at-rest
+// rule, on one trajectory with the quench alone until then.
 TEST(DemShake, AQuenchedHeldTapIsAtRestAndMeasuresTheHeldBedAsItIs) {
   DemParameters p = small_bed();
   p.shake.between_events = "settle";
@@ -585,9 +587,10 @@ TEST(DemShake, AQuenchedHeldTapIsAtRestAndMeasuresTheHeldBedAsItIs) {
   const ShakingSchedule given = read_schedule_file(write_schedule(rq_test::fresh_dir("sched-quench")));
   std::vector<std::string> log;
   double end_ratio = -1.0;
-  auto run = [&](double hold, bool quench, const std::string& name) {
+  auto run = [&](double hold, bool quench, const std::string& name, double settle = 0.0) {
     p.shake.landed_hold = hold;
     p.shake.quench_held_taps = quench;
+    p.shake.quench_settle = settle;
     p.validate();
     Bin bin(p, rq_test::fresh_dir(name).string());
     bin.load_bed(prepared().string());
@@ -649,6 +652,45 @@ TEST(DemShake, AQuenchedHeldTapIsAtRestAndMeasuresTheHeldBedAsItIs) {
   bool logged = false;
   for (const std::string& l : log) logged = logged || l.find("the held bed brought to rest (Quench held taps)") != std::string::npos;
   EXPECT_TRUE(logged);
+  // Quench settle time: the quenched bed then followed freely until it meets the at-rest rule (the
+  // fines stopped where they first touched roll off).  One trajectory with the quench alone until
+  // the first quench ends (the same energy removed, to the last bit); every tap settles to the rule
+  // within the limit, and the run ends below the KE threshold.
+  log.clear();
+  const double settle = 300.0;
+  const ShakeResult qs = run(10.0, true, "quench-settle", settle);
+  ASSERT_EQ(qs.taps.size(), 2u);
+  EXPECT_EQ(qs.taps[0].quenched_energy, q.taps[0].quenched_energy);
+  int settled_logs = 0;
+  for (const std::string& l : log) {
+    if (l.find("(Quench settle time): at rest") != std::string::npos) ++settled_logs;
+    if (l.find("Quench settle time") != std::string::npos) std::printf("  %s\n", l.c_str());
+  }
+  for (int k = 0; k < 2; ++k) {
+    std::printf("  tap %d quenched and settled %.1f s: z-COM(M)/depth %.4f (quenched alone %.4f), KE %.3g J\n", k + 1,
+                qs.taps[k].quench_settle, qs.taps[k].metrics.zcom_medium, q.taps[k].metrics.zcom_medium, qs.taps[k].metrics.kinetic);
+    EXPECT_TRUE(qs.taps[k].quenched);
+    EXPECT_GT(qs.taps[k].quench_settle, 0.0);
+    EXPECT_LT(qs.taps[k].quench_settle, settle);  // at rest before the limit (the log's "at rest")
+    EXPECT_EQ(q.taps[k].quench_settle, 0.0);
+  }
+  EXPECT_EQ(settled_logs, 2);
+  EXPECT_NEAR(qs.taps[0].time, q.taps[0].time + qs.taps[0].quench_settle, 1e-6 * qs.taps[0].time);
+  EXPECT_LT(end_ratio, p.shake.settle_ke_threshold);
+  EXPECT_GT(qs.dissipated(), 0.0);
+  EXPECT_NE(taps_json(qs.taps).find("\"quench_settle_s\""), std::string::npos);
+  // Refused without the quench, and below 0, naming the entry.
+  for (double bad : {300.0, -1.0}) {
+    p.shake.quench_held_taps = bad < 0;
+    p.shake.quench_settle = bad;
+    try {
+      p.validate();
+      ADD_FAILURE() << "Quench settle time " << bad << " was accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("quench settle time"), std::string::npos) << e.what();
+    }
+  }
+  p.shake.quench_settle = 0.0;
   // Only with a hold: a quench without one is refused, naming the entry.
   p.shake.landed_hold = 0.0;
   p.shake.quench_held_taps = true;

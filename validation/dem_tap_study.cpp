@@ -27,15 +27,16 @@
 //   dem_tap_study [--preset ci|quarter-laptop|laptop] [--beds B] [--first-seed S | --seeds S1,S2,...] [--taps T] [--gamma G]
 //                 [--frequency F] [--stiffness s1,s2,...] [--dt-factor f1,f2,...] [--cloud-step c1,c2,...] [--quench 0,1]
 //                 [--box-height H] [--gravity-radius R] [--landed-fraction F] [--landed-hold S] [--fast-forward]
-//                 [--prep-contacts scaled|reference]
+//                 [--quench-settle S] [--prep-contacts scaled|reference]
 //                 [--work DIR]
 // Defaults: ci, 3 beds, 3 taps, Gamma 101.35 (the paper's Gamma_3), f = 0.0197 Hz, stiffness 1,
 // dt factor 1, the preset's box height, Gravity radius 0 (uniform g_A: a height-dependent field
 // throws fines hundreds of metres up, beyond the presets' boxes; docs/dem.md § 4), Landed fraction
 // 0 (each tap waits for every grain; > 0 ends it when the bed has landed), Landed hold 0 (S > 0:
 // a tap may be taken S s after the bed has landed), no --fast-forward (Fast-forward flights: the
-// last fines in free flight over a bed done are moved to it along their flights), preparation
-// contacts `scaled`.  Exit status 2 on bad options, before any work.
+// last fines in free flight over a bed done are moved to it along their flights), no
+// --quench-settle (S > 0: Quench settle time S for the variants with --quench 1, the quenched bed
+// then followed freely to rest, at most S s), preparation contacts `scaled`.  Exit status 2 on bad options, before any work.
 //
 // --prep-contacts: the Earth-gravity settling of the preparation runs on the working contacts
 // times Preparation/Stiffness factor (100).  `scaled` (the default, as `rubblequake`) softens them
@@ -115,7 +116,7 @@ bool load(BedRun& r, const fs::path& f, std::size_t samples) {
 
 DemParameters variant_parameters(const std::string& box_name, unsigned seed, const Variant& v, double box_height,
                                  double gravity_radius, double landed_fraction, double landed_hold, bool fast_forward,
-                                 bool prep_reference) {
+                                 bool prep_reference, double quench_settle) {
   DemParameters p = study::box(box_name, seed);
   p.contact.stiffness_scale *= v.stiffness;
   if (prep_reference) {
@@ -134,6 +135,7 @@ DemParameters variant_parameters(const std::string& box_name, unsigned seed, con
   p.shake.landed_hold = landed_hold;
   p.shake.fast_forward_flights = fast_forward;
   p.shake.quench_held_taps = v.quench;
+  p.shake.quench_settle = v.quench ? quench_settle : 0.0;
   p.validate();
   return p;
 }
@@ -188,7 +190,7 @@ int main(int argc, char** argv) {
     std::string box_name = "ci", work = "tap_study";
     int beds = 3, ntaps = 3;
     unsigned first_seed = 12345u;  // beds first_seed, first_seed + 1, ... (a second process can take the later beds)
-    double gamma = 101.35, frequency = 0.0197, box_height = 0, gravity_radius = 0, landed_fraction = 0, landed_hold = 0;
+    double gamma = 101.35, frequency = 0.0197, box_height = 0, gravity_radius = 0, landed_fraction = 0, landed_hold = 0, quench_settle = 0;
     bool fast_forward = false;
     bool prep_reference = false, beds_given = false, first_given = false;
     std::vector<unsigned> seeds;  // --seeds; otherwise first_seed, first_seed + 1, ... (--beds of them)
@@ -229,6 +231,7 @@ int main(int argc, char** argv) {
       else if (a == "--landed-fraction") landed_fraction = parse_double(a, value(), 0, 0.1, "0 ... 0.1");
       else if (a == "--landed-hold") landed_hold = parse_double(a, value(), 0, 1e7, "0 ... 1e7 s");
       else if (a == "--fast-forward") fast_forward = true;
+      else if (a == "--quench-settle") quench_settle = parse_double(a, value(), 0, 1e5, "0 ... 1e5 s");
       else if (a == "--work") work = value();
       else if (a == "--prep-contacts") {
         const std::string m = value();
@@ -238,7 +241,7 @@ int main(int argc, char** argv) {
       else
         throw InputError(a, "unknown option",
                          "--preset --beds --first-seed --seeds --taps --gamma --frequency --stiffness --dt-factor --cloud-step --quench "
-                         "--box-height --gravity-radius --landed-fraction --landed-hold --fast-forward --prep-contacts --work");
+                         "--box-height --gravity-radius --landed-fraction --landed-hold --fast-forward --quench-settle --prep-contacts --work");
     }
     if (!seeds.empty() && (beds_given || first_given))
       throw InputError("--seeds", "given with " + std::string(beds_given ? "--beds" : "--first-seed"),
@@ -253,8 +256,10 @@ int main(int argc, char** argv) {
         for (double c : clouds)
           for (bool q : quenches) variants.push_back({s, f, c, q});
     // Every variant's parameters checked before any work (a stiffness or step out of range).
+    if (quench_settle > 0 && std::find(quenches.begin(), quenches.end(), true) == quenches.end())
+      throw InputError("--quench-settle", "given without --quench 1", "with --quench 1 or 0,1 (it settles the quenched taps)");
     for (const auto& v : variants) variant_parameters(box_name, first_seed, v, box_height, gravity_radius, landed_fraction, landed_hold,
-                                                         fast_forward, prep_reference);
+                                                         fast_forward, prep_reference, quench_settle);
     fs::create_directories(work);
     {  // one study per --work: its kept results hold for these settings only
       std::ostringstream settings;
@@ -264,6 +269,7 @@ int main(int argc, char** argv) {
                << (landed_fraction > 0 ? " landed_fraction " + std::to_string(landed_fraction) : std::string())
                << (landed_hold > 0 ? " landed_hold " + std::to_string(landed_hold) : std::string())
                << (fast_forward ? " fast_forward" : "")
+               << (quench_settle > 0 ? " quench_settle " + std::to_string(quench_settle) : std::string())
                << (prep_reference ? " prep_contacts reference" : "") << "\n";
       const fs::path f = fs::path(work) / "study.txt";
       std::string kept;
@@ -271,7 +277,7 @@ int main(int argc, char** argv) {
       if (!kept.empty() && kept + "\n" != settings.str())
         throw InputError("--work", "'" + work + "' holds a study of other settings (" + kept + ")",
                          "a new directory, or the same --preset --taps --gamma --frequency --box-height --gravity-radius "
-                         "--landed-fraction --landed-hold --fast-forward --prep-contacts");
+                         "--landed-fraction --landed-hold --fast-forward --quench-settle --prep-contacts");
       std::ofstream(f) << settings.str();
     }
 
@@ -283,7 +289,7 @@ int main(int argc, char** argv) {
       for (int b = 0; b < beds && failed[k].empty(); ++b) try {
         const unsigned seed = seeds[static_cast<std::size_t>(b)];
         const DemParameters p = variant_parameters(box_name, seed, v, box_height, gravity_radius, landed_fraction, landed_hold,
-                                                  fast_forward, prep_reference);
+                                                  fast_forward, prep_reference, quench_settle);
         const std::string tag = v.label() + "-" + std::to_string(seed);
         const fs::path bed_dir = fs::path(work) / ("bed-" + v.bed_label() + "-" + std::to_string(seed));
         const fs::path result = fs::path(work) / ("result-" + tag + ".txt");
@@ -343,7 +349,8 @@ int main(int argc, char** argv) {
     for (unsigned sd : seeds) seed_text += (seed_text.empty() ? "" : ",") + std::to_string(sd);
     csv << "# dem_tap_study --preset " << box_name << " --seeds " << seed_text << " --taps " << ntaps << " --gamma " << gamma
         << " --frequency " << frequency << " --gravity-radius " << gravity_radius << " --landed-fraction "
-        << landed_fraction << " --landed-hold " << landed_hold << (fast_forward ? " --fast-forward" : "") << " --prep-contacts " << (prep_reference ? "reference" : "scaled") << "\n"
+        << landed_fraction << " --landed-hold " << landed_hold << (fast_forward ? " --fast-forward" : "")
+        << (quench_settle > 0 ? " --quench-settle " + std::to_string(quench_settle) : std::string()) << " --prep-contacts " << (prep_reference ? "reference" : "scaled") << "\n"
         << "stiffness_scale,dt_factor,bed_seed,tap,zcom_medium,medium_upper,large_upper,timestep_s,steps,wall_s,"
            "max_overlap_over_d_s,escaped,taps_not_at_rest,cloud_step,quench\n";
     // zcom over beds after tap t (0 = before the first)

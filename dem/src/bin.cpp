@@ -1126,8 +1126,9 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
   };
   // The bed after an event: a tap, measured now.
   auto record_tap = [&](const ShakingEvent& ev, bool at_rest, long aloft, bool landed, bool quenched = false,
-                        double quenched_energy = 0.0) {
+                        double quenched_energy = 0.0, double quench_settle = 0.0) {
     Tap t;
+    t.quench_settle = quench_settle;
     t.aloft = aloft;
     t.landed = landed && !at_rest;
     t.quenched = quenched;
@@ -1235,7 +1236,7 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
         // Quench held taps: the held bed brought to rest before it is measured (the next impact
         // comes years later).
         bool quenched = false;
-        double quenched_energy = 0.0;
+        double quenched_energy = 0.0, quench_settle = 0.0;
         if (held && p.shake.quench_held_taps) {
           // Every contact time the grains below top that touch another or the wall are stopped:
           // the bed is held where it is (its elastic energy drained, as the preparation drains its
@@ -1266,6 +1267,7 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
               record();
               sampled = true;
               next_sample += max_chunk * dt;
+              report_progress();
             }
           }
           {
@@ -1273,19 +1275,48 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
             ratio = settle_verdict(lq, p.shake.settle_ke_threshold, p.shake.landed_fraction).ratio;
             aloft = lq.aloft;
           }
+          const double ratio_quenched = ratio;  // of all grains, as the quench left them
+          // Quench settle time: then the bed followed freely, a sample interval at a time, until it
+          // meets the at-rest rule: the fines stopped where they first touched roll into the hollows.
+          const double time_quenched = st.settle_time;
+          bool settled_after = false;
+          if (p.shake.quench_settle > 0) {
+            LandingCounts lf;
+            for (;;) {
+              run_chunk(max_chunk, false);
+              st.settle_time += max_chunk * s.dt;
+              record();
+              sampled = true;
+              report_progress();
+              lf = s.landing(p.shake.gravity, top);
+              if (settle_verdict(lf, p.shake.settle_ke_threshold, 0.0).settled) {
+                settled_after = true;
+                break;
+              }
+              if (st.settle_time - time_quenched >= p.shake.quench_settle) break;
+            }
+            quench_settle = st.settle_time - time_quenched;
+            ratio = settle_verdict(lf, p.shake.settle_ke_threshold, p.shake.landed_fraction).ratio;
+            aloft = lf.aloft;
+          }
           if (!sampled) record();  // the tap's sample (its wall contacts, for the next landing)
           st.quenched_energy += quenched_energy;
           if (hooks.log)
             hooks.log("settle after event " + std::to_string(st.event + 1) + ": the held bed " +
                       (quenched ? std::string("brought to rest") : std::string("NOT brought to rest")) +
                       " (Quench held taps): KE ratio " + format_number(ratio_held) + " -> " + format_number(survey.ratio_touching) +
-                      " of the grains in contact (" + format_number(ratio) + " of all)" +
-                      " in " + std::to_string(stops) + " stops and " + format_number(st.settle_time - time_held) + " s, " +
+                      " of the grains in contact (" + format_number(ratio_quenched) + " of all)" +
+                      " in " + std::to_string(stops) + " stops and " + format_number(time_quenched - time_held) + " s, " +
                       format_number(quenched_energy) + " J removed" +
                       (survey.boulders_flying + survey.fines_flying > 0
                            ? ", " + std::to_string(survey.boulders_flying) + " M or L and " + std::to_string(survey.fines_flying) +
                                  " fines still in flight below top after " + format_number(kQuenchTime) + " s"
                            : std::string()));
+          if (hooks.log && p.shake.quench_settle > 0)
+            hooks.log("settle after event " + std::to_string(st.event + 1) + ": after the quench the bed settled freely for " +
+                      format_number(quench_settle) + " s (Quench settle time): " +
+                      (settled_after ? std::string("at rest") : "NOT at rest after " + format_number(p.shake.quench_settle) + " s") +
+                      ", KE ratio " + format_number(ratio) + (aloft > 0 ? ", " + std::to_string(aloft) + " fines aloft" : std::string()));
         }
         if (hooks.log)
           hooks.log("settle after event " + std::to_string(st.event + 1) + ": " +
@@ -1303,7 +1334,7 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
                                            : std::string()) +
                     ")");
         st.tap_cloud_time = 0.0;
-        record_tap(ev, settled, aloft, held, quenched, quenched_energy);
+        record_tap(ev, settled, aloft, held, quenched, quenched_energy, quench_settle);
         st.settling = false;
         st.settle_time = 0.0;
         st.landed_at = -1.0;

@@ -155,6 +155,10 @@ void ShakeSpec::validate() const {
   require_in_range("cloud step factor", cloud_step_factor, 1.0, 4.0, "");
   if (quench_held_taps && !(landed_hold > 0))
     throw InputError("quench held taps", "true with Landed hold 0 (no tap is held)", "false, or Landed hold > 0 s");
+  require_in_range("quench settle time", quench_settle, 0.0, 1e5, "s");
+  if (quench_settle > 0 && !quench_held_taps)
+    throw InputError("quench settle time", format_number(quench_settle) + " s with Quench held taps false",
+                     "0, or Quench held taps true");
   if (between_events != "settle" && between_events != "immediate")
     throw InputError("between events", "'" + between_events + "'", "settle | immediate");
   if (duration_rounding != "half periods" && duration_rounding != "exact" && duration_rounding != "energy")

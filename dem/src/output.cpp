@@ -61,6 +61,7 @@ const std::vector<TapColumn> kTapColumns = {
     {"landed", "1", [](const Tap& t) { return t.landed ? 1.0 : 0.0; }, true},
     {"fast_forwarded", "1", [](const Tap& t) { return static_cast<double>(t.fast_forwarded); }, true},
     {"quenched", "1", [](const Tap& t) { return t.quenched ? 1.0 : 0.0; }, true},
+    {"quench_settle_s", "s", [](const Tap& t) { return t.quench_settle; }, false},
 };
 }  // namespace
 

@@ -119,6 +119,12 @@ void visit(D& d, F& f) {
         "is below Settle KE threshold, at most 600 s.  Without it the next event throws fines still bouncing, and a "
         "boulder may be measured mid-bounce.  quenched_energy_J counts the kinetic energy removed, taps[].quenched "
         "marks the tap.  Needs Landed hold > 0.");
+    f("Quench settle time", d.shake.quench_settle, P::Double(0, 1e5),
+        "After Quench held taps has stopped the bed, follow it freely (nothing stopped) until it is at rest by the "
+        "at-rest rule (KE ratio below Settle KE threshold, nothing aloft), at most this long: the fines the quench "
+        "stopped where they first touched roll into the hollows, as they would in a tap followed to rest.  "
+        "taps[].quench_settle_s is the time it took (the log says whether it met the rule).  Needs Quench held taps.  "
+        "0: off, s.");
     f("Fast-forward flights", d.shake.fast_forward_flights, P::Bool(),
         "When the bed below is done (at rest, or landed for Landed hold) and only fines are still in free flight "
         "above it, move them along their flights (exact in the bin's field) to just above the grain each would first "

@@ -48,7 +48,8 @@ ojson tap_json(const Tap& t) {
                {"aloft", t.aloft},
                {"fast_forwarded", t.fast_forwarded},
                {"quenched", t.quenched},
-               {"quenched_energy_J", num(t.quenched_energy)}};
+               {"quenched_energy_J", num(t.quenched_energy)},
+               {"quench_settle_s", num(t.quench_settle)}};
 }
 
 ojson taps_array(const std::vector<Tap>& taps) {
@@ -75,6 +76,7 @@ Tap tap_of(const ojson& t) {
   a.fast_forwarded = t.value("fast_forwarded", 0L);
   a.quenched = t.value("quenched", false);
   if (t.contains("quenched_energy_J")) a.quenched_energy = num_of(t.at("quenched_energy_J"));
+  if (t.contains("quench_settle_s")) a.quench_settle = num_of(t.at("quench_settle_s"));
   return a;
 }
 

@@ -85,6 +85,7 @@ struct Tap {
   /// below `top` were stopped, and settled, until the KE ratio met the threshold.
   bool quenched = false;
   double quenched_energy = 0;  ///< the kinetic energy so removed at this tap, J
+  double quench_settle = 0;    ///< s of free settling after the quench (ShakeSpec::quench_settle; 0: none)
   Metrics metrics;            ///< z-COM(M)/depth, M and L in the upper layer, depth, ...
 };
 

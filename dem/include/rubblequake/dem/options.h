@@ -183,6 +183,15 @@ struct ShakeSpec {
   /// ShakeResult::quenched_energy (taken out of the dissipation); Tap::quenched marks the tap.  Only
   /// with landed_hold > 0; docs/dem.md section 9, "Bringing a held tap to rest".
   bool quench_held_taps = false;
+  /// After the quench, the bed is followed freely (nothing stopped), a sample interval at a time,
+  /// until it is at rest by the at-rest rule (KE ratio of all grains below settle_ke_threshold,
+  /// nothing aloft), at most this long.  The quench stops each fine where it first touches, perched
+  /// on the grain it landed on; settling lets those fines roll into the hollows, as the ~2,000 s
+  /// more of a tap followed to rest would, and the next throw finds the surface it would.  On three
+  /// `ci` beds the quench alone left about five times the escape count at rest (docs/dem.md section
+  /// 9, "Settling after the quench").  Tap::quench_settle is the time it took (the log says whether
+  /// the rule was met; the tap stays a landed one).  Only with quench_held_taps; 0: off, s.
+  double quench_settle = 0.0;
   /// Fines in free flight over a bed that is otherwise done (the grains below `top` at rest, or
   /// landed for landed_hold) are moved along their flights to just above the grain they would first
   /// come to (fast_forward_flights in shake_state.h: exact in the bin's field), and land there in the
