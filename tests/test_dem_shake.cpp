@@ -672,13 +672,18 @@ TEST(DemShake, AQuenchedHeldTapIsAtRestAndMeasuresTheHeldBedAsItIs) {
     EXPECT_TRUE(qs.taps[k].quenched);
     EXPECT_GT(qs.taps[k].quench_settle, 0.0);
     EXPECT_LT(qs.taps[k].quench_settle, settle);  // at rest before the limit (the log's "at rest")
+    EXPECT_TRUE(qs.taps[k].quench_settled);
+    EXPECT_FALSE(q.taps[k].quench_settled);
     EXPECT_EQ(q.taps[k].quench_settle, 0.0);
   }
   EXPECT_EQ(settled_logs, 2);
   EXPECT_NEAR(qs.taps[0].time, q.taps[0].time + qs.taps[0].quench_settle, 1e-6 * qs.taps[0].time);
   EXPECT_LT(end_ratio, p.shake.settle_ke_threshold);
   EXPECT_GT(qs.dissipated(), 0.0);
-  EXPECT_NE(taps_json(qs.taps).find("\"quench_settle_s\""), std::string::npos);
+  EXPECT_NE(taps_json(qs.taps).find("\"quench_settled\":true"), std::string::npos);
+  EXPECT_NE(tap_endings_note(qs, p.shake).find("then followed freely (Quench settle time): 2 of 2 at rest within 300 s"),
+            std::string::npos)
+      << tap_endings_note(qs, p.shake);
   // Refused without the quench, and below 0, naming the entry.
   for (double bad : {300.0, -1.0}) {
     p.shake.quench_held_taps = bad < 0;

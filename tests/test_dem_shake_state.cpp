@@ -104,6 +104,7 @@ TEST(ShakeParts, CheckpointStateReadsBackBitForBit) {
     t.quenched = k == 1;
     t.quenched_energy = 1e-4 * k / 7.0;
     t.quench_settle = 100.0 * k / 3.0;
+    t.quench_settled = k == 1;
     t.metrics = some_metrics(3 + k);
     st.taps.push_back(t);
   }
@@ -154,6 +155,8 @@ TEST(ShakeParts, CheckpointStateReadsBackBitForBit) {
   EXPECT_EQ(b.taps[0].quenched, false);
   EXPECT_EQ(b.taps[1].quenched_energy, st.taps[1].quenched_energy);
   EXPECT_EQ(b.taps[1].quench_settle, st.taps[1].quench_settle);  // bit for bit
+  EXPECT_TRUE(b.taps[1].quench_settled);
+  EXPECT_FALSE(b.taps[0].quench_settled);
   EXPECT_EQ(b.max_overlap, st.max_overlap);
 
   EXPECT_THROW(read_shake_state(R"({"format": "rubblequake-shake-state-1"})", "s.json"), InputError);

@@ -68,6 +68,7 @@ ShakeResult known_result() {
   t.quenched = true;
   t.quenched_energy = 0.0625;
   t.quench_settle = 312.5;
+  t.quench_settled = true;
   t.metrics = sample(5.0);
   r.taps = {t};
   r.taps_not_at_rest = 1;
@@ -150,6 +151,7 @@ TEST(SeriesColumns, TapsCsvHasOneRowPerTapInTheTableOrder) {
     t.escaped[0] = 2 * k;
     t.quenched = k == 1;
     t.quench_settle = 12.5 * k;
+    t.quench_settled = k == 1;
     r.taps.push_back(t);
   }
   write_taps_csv(r, f.string());
@@ -178,6 +180,7 @@ TEST(SeriesColumns, TapsCsvHasOneRowPerTapInTheTableOrder) {
     EXPECT_EQ(at("escaped_S"), std::to_string(2 * k));
     EXPECT_EQ(at("quenched"), k == 1 ? "1" : "0");
     EXPECT_NEAR(std::stod(at("quench_settle_s")), 12.5 * k, 1e-12);
+    EXPECT_EQ(at("quench_settled"), k == 1 ? "1" : "0");
   }
   EXPECT_THROW(tap_column("zcom"), std::invalid_argument);
 }
@@ -228,6 +231,7 @@ TEST(ShakeResultJson, ShakeKeysAndValues) {
   EXPECT_EQ(t["quenched"], true);
   EXPECT_EQ(t["quenched_energy_J"].get<double>(), 0.0625);
   EXPECT_EQ(t["quench_settle_s"].get<double>(), 312.5);
+  EXPECT_EQ(t["quench_settled"], true);
 }
 
 TEST(ShakeResultJson, RunAndMemberShowTheirOwnKeys) {

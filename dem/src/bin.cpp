@@ -1126,9 +1126,10 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
   };
   // The bed after an event: a tap, measured now.
   auto record_tap = [&](const ShakingEvent& ev, bool at_rest, long aloft, bool landed, bool quenched = false,
-                        double quenched_energy = 0.0, double quench_settle = 0.0) {
+                        double quenched_energy = 0.0, double quench_settle = 0.0, bool quench_settled = false) {
     Tap t;
     t.quench_settle = quench_settle;
+    t.quench_settled = quench_settled;
     t.aloft = aloft;
     t.landed = landed && !at_rest;
     t.quenched = quenched;
@@ -1237,6 +1238,7 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
         // comes years later).
         bool quenched = false;
         double quenched_energy = 0.0, quench_settle = 0.0;
+        bool settled_after = false;  // Quench settle time: the at-rest rule met after the quench
         if (held && p.shake.quench_held_taps) {
           // Every contact time the grains below top that touch another or the wall are stopped:
           // the bed is held where it is (its elastic energy drained, as the preparation drains its
@@ -1279,7 +1281,6 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
           // Quench settle time: then the bed followed freely, a sample interval at a time, until it
           // meets the at-rest rule: the fines stopped where they first touched roll into the hollows.
           const double time_quenched = st.settle_time;
-          bool settled_after = false;
           if (p.shake.quench_settle > 0) {
             LandingCounts lf;
             for (;;) {
@@ -1334,7 +1335,7 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
                                            : std::string()) +
                     ")");
         st.tap_cloud_time = 0.0;
-        record_tap(ev, settled, aloft, held, quenched, quenched_energy, quench_settle);
+        record_tap(ev, settled, aloft, held, quenched, quenched_energy, quench_settle, settled_after);
         st.settling = false;
         st.settle_time = 0.0;
         st.landed_at = -1.0;
@@ -1616,6 +1617,11 @@ std::string tap_endings_note(const ShakeResult& r, const ShakeSpec& shake) {
   if (quenched > 0)
     s += std::string(quenched == landed ? " and" : ", " + std::to_string(quenched) + " of these") +
          " brought to rest by stopping the bed's grains (Quench held taps)";
+  const auto settled_after = std::count_if(r.taps.begin(), r.taps.end(), [](const Tap& t) { return t.quench_settle > 0; });
+  const auto settled_ok = std::count_if(r.taps.begin(), r.taps.end(), [](const Tap& t) { return t.quench_settled; });
+  if (settled_after > 0)
+    s += ", then followed freely (Quench settle time): " + std::to_string(settled_ok) + " of " + std::to_string(settled_after) +
+         " at rest within " + format_number(shake.quench_settle) + " s";
   long forwarded = 0;
   for (const Tap& t : r.taps) forwarded += t.fast_forwarded;
   if (forwarded > 0)

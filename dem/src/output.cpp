@@ -62,6 +62,7 @@ const std::vector<TapColumn> kTapColumns = {
     {"fast_forwarded", "1", [](const Tap& t) { return static_cast<double>(t.fast_forwarded); }, true},
     {"quenched", "1", [](const Tap& t) { return t.quenched ? 1.0 : 0.0; }, true},
     {"quench_settle_s", "s", [](const Tap& t) { return t.quench_settle; }, false},
+    {"quench_settled", "1", [](const Tap& t) { return t.quench_settled ? 1.0 : 0.0; }, true},
 };
 }  // namespace
 

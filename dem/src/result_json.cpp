@@ -49,7 +49,8 @@ ojson tap_json(const Tap& t) {
                {"fast_forwarded", t.fast_forwarded},
                {"quenched", t.quenched},
                {"quenched_energy_J", num(t.quenched_energy)},
-               {"quench_settle_s", num(t.quench_settle)}};
+               {"quench_settle_s", num(t.quench_settle)},
+               {"quench_settled", t.quench_settled}};
 }
 
 ojson taps_array(const std::vector<Tap>& taps) {
@@ -77,6 +78,7 @@ Tap tap_of(const ojson& t) {
   a.quenched = t.value("quenched", false);
   if (t.contains("quenched_energy_J")) a.quenched_energy = num_of(t.at("quenched_energy_J"));
   if (t.contains("quench_settle_s")) a.quench_settle = num_of(t.at("quench_settle_s"));
+  a.quench_settled = t.value("quench_settled", false);
   return a;
 }
 

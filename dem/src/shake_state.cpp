@@ -100,7 +100,10 @@ ShakeState from_json(const json& j) {
       tap.quenched = t.at(11);
       tap.quenched_energy = number_from_json(t.at(12));
     }
-    if (t.size() > 13) tap.quench_settle = number_from_json(t.at(13));
+    if (t.size() > 14) {
+      tap.quench_settle = number_from_json(t.at(13));
+      tap.quench_settled = t.at(14);
+    }
     st.taps.push_back(tap);
   }
   if (j.contains("escaped"))  // absent in checkpoints written before escape was counted
@@ -160,7 +163,7 @@ std::string shake_state_text(const ShakeState& st) {
   for (const Tap& t : st.taps)
     taps.push_back({t.event, num(t.gamma), num(t.time), num(t.settle_limit), num(t.up_speed), t.at_rest,
                     metrics_json(t.metrics), {t.escaped[0], t.escaped[1], t.escaped[2]}, t.aloft, t.landed, t.fast_forwarded,
-                    t.quenched, num(t.quenched_energy), num(t.quench_settle)});
+                    t.quenched, num(t.quenched_energy), num(t.quench_settle), t.quench_settled});
   j["taps"] = taps;
   j["escaped"] = {st.escaped[0], st.escaped[1], st.escaped[2]};
   j["tap_escaped"] = {st.tap_escaped[0], st.tap_escaped[1], st.tap_escaped[2]};

@@ -86,6 +86,7 @@ struct Tap {
   bool quenched = false;
   double quenched_energy = 0;  ///< the kinetic energy so removed at this tap, J
   double quench_settle = 0;    ///< s of free settling after the quench (ShakeSpec::quench_settle; 0: none)
+  bool quench_settled = false; ///< that settling met the at-rest rule within ShakeSpec::quench_settle
   Metrics metrics;            ///< z-COM(M)/depth, M and L in the upper layer, depth, ...
 };
 
