@@ -5,7 +5,7 @@ panel per variant (stiffness scale, time-step factor) of dem_tap_study's tap_stu
 panels on one y-scale.  A variant is a stiffness scale, a time-step factor, a cloud step factor and
 the quench of held taps (the last two where the file has their columns).  The y-axis says how the
 taps were taken: at rest (followed to rest), or held (--landed-hold > 0: at the hold's end; with
-the quench, brought to rest there).
+the quench, brought to rest there; with --quench-settle, then settled freely to rest).
 
     python3 validation/plot_tap_study.py WORK/tap_study.csv OUT.png [TITLE]
 
@@ -41,6 +41,7 @@ def main(argv):
 
     variants = sorted({variant(r) for r in rows}, key=lambda v: (-v[0], -v[1], v[2], v[3]))
     held = "--landed-hold" in head and "--landed-hold 0 " not in head + " "
+    settled = "--quench-settle" in head  # the quenched taps then followed freely to rest (Quench settle time)
     # One y-scale per row, so that the variants compare by eye.
     fig, axes = plt.subplots(2, len(variants), figsize=(max(8, 4.6 * len(variants)), 7), sharex=True, sharey="row",
                              squeeze=False)
@@ -63,9 +64,10 @@ def main(argv):
         mean = np.mean([z[:n] for z in series], axis=0)
         z_ax.plot(range(n), mean, "k-", lw=2.5, label="mean of %d beds" % len(seeds))
         z_ax.set_title("stiffness x %g, dt x %g" % (s, f) + (", cloud step x %g" % cloud if cloud != 1 else "")
-                       + (", quenched" if q else ""))
-        z_ax.set_ylabel("z-COM(M) / depth: " + ("at rest" if not held else "held, then brought to rest" if q
-                                                 else "held (not at rest)"))
+                       + ((", quenched, settled" if settled else ", quenched") if q else ""))
+        z_ax.set_ylabel("z-COM(M) / depth: " + ("at rest" if not held else
+                                                 ("held, quenched, settled to rest" if settled else
+                                                  "held, then brought to rest") if q else "held (not at rest)"))
         z_ax.grid(alpha=0.3)
         z_ax.legend(fontsize=7)
         n_ax.set_xlabel("tap (0: before the first)")
