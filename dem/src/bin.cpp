@@ -1125,15 +1125,15 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
     return sum;
   };
   // The bed after an event: a tap, measured now.
-  auto record_tap = [&](const ShakingEvent& ev, bool at_rest, long aloft, bool landed, bool quenched = false,
-                        double quenched_energy = 0.0, double quench_settle = 0.0, bool quench_settled = false) {
+  // `quench`: the quench's fields of a held tap (Quench held taps, Quench settle time), the rest unused.
+  auto record_tap = [&](const ShakingEvent& ev, bool at_rest, long aloft, bool landed, const Tap& quench = Tap{}) {
     Tap t;
-    t.quench_settle = quench_settle;
-    t.quench_settled = quench_settled;
+    t.quenched = quench.quenched;
+    t.quenched_energy = quench.quenched_energy;
+    t.quench_settle = quench.quench_settle;
+    t.quench_settled = quench.quench_settled;
     t.aloft = aloft;
     t.landed = landed && !at_rest;
-    t.quenched = quenched;
-    t.quenched_energy = quenched_energy;
     t.fast_forwarded = st.tap_fast_forwarded;
     st.tap_fast_forwarded = 0;
     t.event = static_cast<long>(fg[st.event]);
@@ -1236,9 +1236,7 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
       if (!forwarded && (settled || held || st.settle_time >= st.settle_limit)) {
         // Quench held taps: the held bed brought to rest before it is measured (the next impact
         // comes years later).
-        bool quenched = false;
-        double quenched_energy = 0.0, quench_settle = 0.0;
-        bool settled_after = false;  // Quench settle time: the at-rest rule met after the quench
+        Tap q;  // what the quench (and the settling after it) did: its four fields
         if (held && p.shake.quench_held_taps) {
           // Every contact time the grains below top that touch another or the wall are stopped:
           // the bed is held where it is (its elastic energy drained, as the preparation drains its
@@ -1254,14 +1252,14 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
           s.set_timestep(dt);
           double next_sample = st.settle_time + max_chunk * dt;
           for (;;) {
-            quenched_energy += s.quench(top);
+            q.quenched_energy += s.quench(top);
             run_chunk(contact_steps, false);
             st.settle_time += contact_steps * s.dt;
             sampled = false;
             if (++stops % 4 != 0) continue;
             survey = s.quench_survey(top);
             if (survey.ratio_touching < p.shake.settle_ke_threshold && survey.boulders_flying == 0 && survey.fines_flying == 0) {
-              quenched = true;
+              q.quenched = true;
               break;
             }
             if (st.settle_time - time_held >= kQuenchTime) break;
@@ -1291,32 +1289,32 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
               report_progress();
               lf = s.landing(p.shake.gravity, top);
               if (settle_verdict(lf, p.shake.settle_ke_threshold, 0.0).settled) {
-                settled_after = true;
+                q.quench_settled = true;
                 break;
               }
               if (st.settle_time - time_quenched >= p.shake.quench_settle) break;
             }
-            quench_settle = st.settle_time - time_quenched;
+            q.quench_settle = st.settle_time - time_quenched;
             ratio = settle_verdict(lf, p.shake.settle_ke_threshold, p.shake.landed_fraction).ratio;
             aloft = lf.aloft;
           }
           if (!sampled) record();  // the tap's sample (its wall contacts, for the next landing)
-          st.quenched_energy += quenched_energy;
+          st.quenched_energy += q.quenched_energy;
           if (hooks.log)
             hooks.log("settle after event " + std::to_string(st.event + 1) + ": the held bed " +
-                      (quenched ? std::string("brought to rest") : std::string("NOT brought to rest")) +
+                      (q.quenched ? std::string("brought to rest") : std::string("NOT brought to rest")) +
                       " (Quench held taps): KE ratio " + format_number(ratio_held) + " -> " + format_number(survey.ratio_touching) +
                       " of the grains in contact (" + format_number(ratio_quenched) + " of all)" +
                       " in " + std::to_string(stops) + " stops and " + format_number(time_quenched - time_held) + " s, " +
-                      format_number(quenched_energy) + " J removed" +
+                      format_number(q.quenched_energy) + " J removed" +
                       (survey.boulders_flying + survey.fines_flying > 0
                            ? ", " + std::to_string(survey.boulders_flying) + " M or L and " + std::to_string(survey.fines_flying) +
                                  " fines still in flight below top after " + format_number(kQuenchTime) + " s"
                            : std::string()));
           if (hooks.log && p.shake.quench_settle > 0)
             hooks.log("settle after event " + std::to_string(st.event + 1) + ": after the quench the bed settled freely for " +
-                      format_number(quench_settle) + " s (Quench settle time): " +
-                      (settled_after ? std::string("at rest") : "NOT at rest after " + format_number(p.shake.quench_settle) + " s") +
+                      format_number(q.quench_settle) + " s (Quench settle time): " +
+                      (q.quench_settled ? std::string("at rest") : "NOT at rest after " + format_number(p.shake.quench_settle) + " s") +
                       ", KE ratio " + format_number(ratio) + (aloft > 0 ? ", " + std::to_string(aloft) + " fines aloft" : std::string()));
         }
         if (hooks.log)
@@ -1335,7 +1333,7 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
                                            : std::string()) +
                     ")");
         st.tap_cloud_time = 0.0;
-        record_tap(ev, settled, aloft, held, quenched, quenched_energy, quench_settle, settled_after);
+        record_tap(ev, settled, aloft, held, q);
         st.settling = false;
         st.settle_time = 0.0;
         st.landed_at = -1.0;
