@@ -1125,13 +1125,10 @@ ShakeResult Bin::shake(const ShakingSchedule& given, const Hooks& hooks, const s
     return sum;
   };
   // The bed after an event: a tap, measured now.
-  // `quench`: the quench's fields of a held tap (Quench held taps, Quench settle time), the rest unused.
+  // `quench`: the tap as the quench of a held tap left it (Quench held taps, Quench settle time: its
+  // quench fields); every other field is measured here.
   auto record_tap = [&](const ShakingEvent& ev, bool at_rest, long aloft, bool landed, const Tap& quench = Tap{}) {
-    Tap t;
-    t.quenched = quench.quenched;
-    t.quenched_energy = quench.quenched_energy;
-    t.quench_settle = quench.quench_settle;
-    t.quench_settled = quench.quench_settled;
+    Tap t = quench;
     t.aloft = aloft;
     t.landed = landed && !at_rest;
     t.fast_forwarded = st.tap_fast_forwarded;
